@@ -1,0 +1,156 @@
+//! The one configuration of every game and network parameter (SPEC §7), loadable from TOML.
+//!
+//! Unknown keys and out-of-range values are errors that name the key. [`Config::step_params`] turns
+//! the float settings into the integer parameters that the step uses on every backend.
+
+use crate::fixed::{to_geo, to_pos, POS_ONE};
+use crate::game::StepParams;
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct GameConfig {
+    /// Robots per team (1 to 8).
+    pub team_size: u32,
+    /// Robot radius in world units.
+    pub robot_radius: f64,
+    /// Goal radius in world units (goals block robots like walls do).
+    pub goal_radius: f64,
+    /// Wheel speed at motor command 1.0, in units per step.
+    pub wheel_speed: f64,
+    /// Distance between the wheels, in units.
+    pub axle_length: f64,
+    /// A robot whose centre is this close to the opponent goal's centre captures it.
+    pub capture_radius: f64,
+    /// Steps after which an undecided game is a draw.
+    pub max_steps: u32,
+    /// At the start no robot is within this distance of a goal.
+    pub start_goal_clearance: f64,
+    /// A robot that moves less than `stuck_distance` over a window of `stuck_window` steps is stuck.
+    pub stuck_window: u32,
+    pub stuck_distance: f64,
+}
+
+impl Default for GameConfig {
+    fn default() -> Self {
+        GameConfig {
+            team_size: 3,
+            robot_radius: 0.35,
+            goal_radius: 0.35,
+            wheel_speed: 0.08,
+            axle_length: 0.7,
+            capture_radius: 1.0,
+            max_steps: 1000,
+            start_goal_clearance: 2.0,
+            stuck_window: 50,
+            stuck_distance: 0.25,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SenseConfig {
+    /// Range of the range finder, in units (the readings are proximities (R - t)/R).
+    pub range: f64,
+    /// Rays per sector (30 sectors over 180°; the network always sees 30 sectors per class).
+    pub rays_per_sector: u32,
+}
+
+impl Default for SenseConfig {
+    fn default() -> Self {
+        SenseConfig { range: 12.0, rays_per_sector: 2 }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetConfig {
+    /// Most hidden neurons a genome may have (at most 256).
+    pub max_hidden: u32,
+    /// Most connections a genome may have (at most 2048).
+    pub max_connections: u32,
+}
+
+impl Default for NetConfig {
+    fn default() -> Self {
+        NetConfig { max_hidden: crate::net::MAX_HIDDEN as u32, max_connections: crate::net::MAX_CONNECTIONS as u32 }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    pub game: GameConfig,
+    pub sense: SenseConfig,
+    pub net: NetConfig,
+}
+
+fn check(key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
+    if !(v.is_finite() && v >= lo && v <= hi) {
+        bail!("{key} = {v} is out of range: it must be in [{lo}, {hi}]");
+    }
+    Ok(())
+}
+
+impl Config {
+    /// Load a TOML config; the error names the file and the key.
+    pub fn load(path: &Path) -> Result<Config> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read config", path.display()))?;
+        let cfg: Config = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
+        cfg.validate().with_context(|| format!("{}: invalid config", path.display()))?;
+        Ok(cfg)
+    }
+
+    /// Every bound here keeps an integer intermediate of the step below 2^31 (docs/NUMERICS.md).
+    pub fn validate(&self) -> Result<()> {
+        let g = &self.game;
+        check("game.team_size", g.team_size as f64, 1.0, 8.0)?;
+        check("game.robot_radius", g.robot_radius, 0.1, 0.49)?;
+        check("game.goal_radius", g.goal_radius, 0.1, 0.49)?;
+        check("game.wheel_speed", g.wheel_speed, 0.001, 0.25)?;
+        check("game.axle_length", g.axle_length, 0.3, 2.0)?;
+        check("game.capture_radius", g.capture_radius, 0.0, 4.0)?;
+        if g.capture_radius <= g.robot_radius + g.goal_radius {
+            bail!(
+                "game.capture_radius = {} must exceed robot_radius + goal_radius = {} or no robot can ever capture",
+                g.capture_radius,
+                g.robot_radius + g.goal_radius
+            );
+        }
+        check("game.max_steps", g.max_steps as f64, 1.0, 100_000.0)?;
+        check("game.start_goal_clearance", g.start_goal_clearance, 0.0, 16.0)?;
+        check("game.stuck_window", g.stuck_window as f64, 1.0, 10_000.0)?;
+        check("game.stuck_distance", g.stuck_distance, 0.0, 16.0)?;
+        check("sense.range", self.sense.range, 1.0, 30.0)?;
+        check("sense.rays_per_sector", self.sense.rays_per_sector as f64, 1.0, 4.0)?;
+        check("net.max_hidden", self.net.max_hidden as f64, 0.0, crate::net::MAX_HIDDEN as f64)?;
+        check("net.max_connections", self.net.max_connections as f64, 1.0, crate::net::MAX_CONNECTIONS as f64)?;
+        Ok(())
+    }
+
+    /// The integer parameters of the step (identical on every backend).
+    pub fn step_params(&self) -> StepParams {
+        let g = &self.game;
+        let speed = to_pos(g.wheel_speed);
+        let n_rays = crate::sense::SECTORS as u32 * self.sense.rays_per_sector;
+        StepParams {
+            team_size: g.team_size,
+            max_steps: g.max_steps,
+            robot_radius: to_geo(g.robot_radius),
+            goal_radius: to_geo(g.goal_radius),
+            capture_radius: to_geo(g.capture_radius),
+            wheel_speed: speed,
+            // binary-angle units per Q16 unit of wheel-speed difference, Q16: 65536 / (2π L) · 65536 / 65536
+            rot_mul: (POS_ONE as f64 / (2.0 * std::f64::consts::PI * g.axle_length)).round() as i32,
+            stuck_window: g.stuck_window,
+            // compared with squared Q6 displacements
+            stuck_d2: ((g.stuck_distance * 64.0).round() as i32).pow(2),
+            range: to_geo(self.sense.range),
+            n_rays,
+            rays_per_sector: self.sense.rays_per_sector,
+        }
+    }
+}

@@ -1,0 +1,458 @@
+//! A batch of games as flat `#[repr(C)]` arrays (the layout the shaders bind), seeded starts, and the
+//! rules of one step that are not sensing or thinking: motion, collision refusal, capture, statistics.
+//!
+//! Data flow: [`GameSpec`]s (world, start seed, two controllers) → [`Batch`] (flat arrays) → a backend
+//! plays it → [`GameResult`]s.
+
+use crate::fixed::{self, tables, to_geo, GEO_SHIFT, POS_SHIFT};
+use crate::net::{Genome, PackedNets};
+use crate::rng::Rng;
+use crate::world::World;
+use anyhow::{bail, Result};
+use bytemuck::{Pod, Zeroable};
+use serde::Serialize;
+use std::sync::Arc;
+
+/// Integer parameters of the step, derived from [`crate::config::Config`]. Lengths are Q10 unless
+/// they say otherwise.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct StepParams {
+    pub team_size: u32,
+    pub max_steps: u32,
+    pub robot_radius: i32,
+    pub goal_radius: i32,
+    pub capture_radius: i32,
+    /// Q16 units per step at motor command 1.0.
+    pub wheel_speed: i32,
+    /// Binary-angle units per Q16 unit of wheel-speed difference, as a Q16 multiplier.
+    pub rot_mul: i32,
+    pub stuck_window: u32,
+    /// Squared displacement (Q6²) below which a window counts as stuck.
+    pub stuck_d2: i32,
+    pub range: i32,
+    pub n_rays: u32,
+    pub rays_per_sector: u32,
+}
+
+/// One robot. Positions are Q16, the heading a binary angle (65536 per turn).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable, Serialize)]
+pub struct Robot {
+    pub x: i32,
+    pub y: i32,
+    pub heading: i32,
+    pub start_x: i32,
+    pub start_y: i32,
+    /// Position at the start of the current stuck window.
+    pub anchor_x: i32,
+    pub anchor_y: i32,
+    /// Largest squared distance from the start reached so far, Q6² (1/4096 unit²).
+    pub max_d2: i32,
+    /// 1 once the robot has been stuck in some window.
+    pub stuck: u32,
+    pub _pad: u32,
+}
+
+/// Game outcome codes in [`Game::outcome`].
+pub const RUNNING: u32 = 0;
+pub const RED_WINS: u32 = 1;
+pub const GREEN_WINS: u32 = 2;
+pub const DRAW: u32 = 3;
+
+/// Controller codes: [`CTRL_IDLE`], [`CTRL_KB`], or `CTRL_NET + genome index` in the batch.
+pub const CTRL_IDLE: u32 = 0;
+pub const CTRL_KB: u32 = 1;
+pub const CTRL_NET: u32 = 2;
+
+/// One game's header. Team 0 is red, team 1 green; `goal[t]` belongs to team t.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct Game {
+    pub world: u32,
+    /// Steps played so far.
+    pub step: u32,
+    pub outcome: u32,
+    /// The step (1-based) at which the game was won; 0 for a draw or a running game.
+    pub capture_step: u32,
+    pub goal_x: [i32; 2],
+    pub goal_y: [i32; 2],
+    pub controller: [u32; 2],
+    /// 1 once a team's network produced a raw output outside [-1, 1].
+    pub saturated: [u32; 2],
+    /// Offset of this game's network activations in [`Batch::activations`].
+    pub act_offset: u32,
+    pub _pad: [u32; 3],
+}
+
+/// A world in the batch's packed cell array.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct WorldHeader {
+    pub width: u32,
+    pub height: u32,
+    pub cell_offset: u32,
+    pub _pad: u32,
+}
+
+/// What plays one side of a game.
+#[derive(Debug, Clone)]
+pub enum Controller {
+    Idle,
+    Kb,
+    Net(Arc<Genome>),
+}
+
+impl Controller {
+    pub fn label(&self) -> String {
+        match self {
+            Controller::Idle => "idle".into(),
+            Controller::Kb => "kb".into(),
+            Controller::Net(g) => format!("net({} hidden, {} connections)", g.hidden, g.connections.len()),
+        }
+    }
+}
+
+/// One game to play: a world (index into the batch's worlds), the seed of its start, and the controllers.
+#[derive(Debug, Clone)]
+pub struct GameSpec {
+    pub world: usize,
+    pub start_seed: u64,
+    pub red: Controller,
+    pub green: Controller,
+}
+
+/// Goal and robot poses at the start of a game (Q16 positions, binary-angle headings).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Start {
+    pub goals: [(i32, i32); 2],
+    /// Red robots first, then green.
+    pub robots: Vec<(i32, i32, i32)>,
+}
+
+/// Does a circle (centre and radius Q10) overlap a wall cell or the border?
+pub fn circle_hits_wall(cells: &[u32], w: &WorldHeader, cx: i32, cy: i32, r: i32) -> bool {
+    let (x0, x1) = ((cx - r) >> GEO_SHIFT, (cx + r) >> GEO_SHIFT);
+    let (y0, y1) = ((cy - r) >> GEO_SHIFT, (cy + r) >> GEO_SHIFT);
+    for gy in y0..=y1 {
+        for gx in x0..=x1 {
+            let wall = gx < 0 || gy < 0 || gx >= w.width as i32 || gy >= w.height as i32 || cells[(w.cell_offset + gy as u32 * w.width + gx as u32) as usize] != 0;
+            if wall {
+                // distance from the centre to the cell square; each component < r <= 512
+                let dx = cx - cx.clamp(gx << GEO_SHIFT, (gx + 1) << GEO_SHIFT);
+                let dy = cy - cy.clamp(gy << GEO_SHIFT, (gy + 1) << GEO_SHIFT);
+                if dx * dx + dy * dy < r * r {
+                    return true;
+                }
+            }
+        }
+    }
+    false
+}
+
+/// Are two points (Q10) closer than `dist` (Q10, <= 4096)? Far points are rejected before squaring.
+#[inline]
+pub fn closer_than(ax: i32, ay: i32, bx: i32, by: i32, dist: i32) -> bool {
+    let (dx, dy) = (ax - bx, ay - by);
+    dx.abs() < dist && dy.abs() < dist && dx * dx + dy * dy < dist * dist
+}
+
+/// Seeded start (SPEC §1): goals at least D apart, robots clear of walls, goals and each other, and not
+/// within the clearance of a goal; headings uniform. An impossible world is an error, not a hang.
+pub fn make_start(world: &World, cfg: &crate::config::GameConfig, seed: u64) -> Result<Start> {
+    let mut rng = Rng::new(seed, 0x5747_4152_54);
+    let cells: Vec<u32> = world.cells.iter().map(|&c| c as u32).collect();
+    let wh = WorldHeader { width: world.width as u32, height: world.height as u32, cell_offset: 0, _pad: 0 };
+    let (w16, h16) = (world.width as u64 * fixed::POS_ONE as u64, world.height as u64 * fixed::POS_ONE as u64);
+    const TRIES: usize = 20_000;
+    let clearance = 0.05;
+    let place = |rng: &mut Rng, radius: f64, ok: &dyn Fn(i32, i32) -> bool, what: &str| -> Result<(i32, i32)> {
+        let rq = to_geo(radius + clearance);
+        for _ in 0..TRIES {
+            let x = rng.below(w16) as i32;
+            let y = rng.below(h16) as i32;
+            if !circle_hits_wall(&cells, &wh, x >> 6, y >> 6, rq) && ok(x, y) {
+                return Ok((x, y));
+            }
+        }
+        bail!("world {}: cannot place {what} after {TRIES} tries (too little free space for this team size?)", world.name)
+    };
+    let d = to_geo(world.min_competence_distance());
+    let g0 = place(&mut rng, cfg.goal_radius, &|_, _| true, "the red goal")?;
+    let g1 = place(&mut rng, cfg.goal_radius, &|x, y| !closer_than(x >> 6, y >> 6, g0.0 >> 6, g0.1 >> 6, d), "the green goal at distance D from the red one")?;
+    let goal_clear = to_geo(cfg.start_goal_clearance.max(cfg.robot_radius + cfg.goal_radius + clearance));
+    let robot_clear = to_geo(2.0 * cfg.robot_radius + clearance);
+    let mut robots: Vec<(i32, i32, i32)> = Vec::new();
+    for i in 0..2 * cfg.team_size as usize {
+        let placed = robots.clone();
+        let (x, y) = place(
+            &mut rng,
+            cfg.robot_radius,
+            &|x, y| {
+                let (gx, gy) = (x >> 6, y >> 6);
+                !closer_than(gx, gy, g0.0 >> 6, g0.1 >> 6, goal_clear)
+                    && !closer_than(gx, gy, g1.0 >> 6, g1.1 >> 6, goal_clear)
+                    && placed.iter().all(|&(rx, ry, _)| !closer_than(gx, gy, rx >> 6, ry >> 6, robot_clear))
+            },
+            &format!("robot {i}"),
+        )?;
+        let heading = rng.below(fixed::ANGLE_ONE_TURN as u64) as i32;
+        robots.push((x, y, heading));
+    }
+    Ok(Start { goals: [g0, g1], robots })
+}
+
+/// Per-team statistics of a finished game.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct TeamStats {
+    /// "win", "loss" or "draw".
+    pub result: &'static str,
+    /// The largest distance from its start that the team's best robot reached, in units.
+    pub best_distance: f64,
+    /// Some robot of the team was stuck in some window.
+    pub stuck: bool,
+    /// The team's network produced an output outside [-1, 1].
+    pub saturated: bool,
+}
+
+/// The result of one game.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct GameResult {
+    /// "red", "green" or "draw".
+    pub outcome: &'static str,
+    pub capture_step: Option<u32>,
+    pub steps: u32,
+    pub red: TeamStats,
+    pub green: TeamStats,
+}
+
+/// A batch of games in flat arrays, ready for any backend. The backend plays it in place.
+#[derive(Debug, Clone)]
+pub struct Batch {
+    pub params: StepParams,
+    pub worlds: Vec<WorldHeader>,
+    /// All worlds' cells, 1 for a wall.
+    pub cells: Vec<u32>,
+    /// World names, for reports.
+    pub world_names: Vec<String>,
+    pub games: Vec<Game>,
+    /// `2 · team_size` robots per game: red then green.
+    pub robots: Vec<Robot>,
+    pub nets: PackedNets,
+    /// Persistent neuron values (hidden, then the two outputs) of every networked robot, Q12.
+    pub activations: Vec<i32>,
+    /// Ray direction offsets relative to the heading, binary angle, one per ray.
+    pub ray_offsets: Vec<i32>,
+}
+
+impl Batch {
+    /// Build a batch: seeded starts for every game, genomes packed into CSR arrays.
+    pub fn new(cfg: &crate::config::Config, worlds: &[World], specs: &[GameSpec]) -> Result<Batch> {
+        cfg.validate()?;
+        let params = cfg.step_params();
+        let mut headers = Vec::new();
+        let mut cells = Vec::new();
+        for w in worlds {
+            headers.push(WorldHeader { width: w.width as u32, height: w.height as u32, cell_offset: cells.len() as u32, _pad: 0 });
+            cells.extend(w.cells.iter().map(|&c| c as u32));
+        }
+        let mut nets = PackedNets::default();
+        let mut games = Vec::with_capacity(specs.len());
+        let k = params.team_size as usize;
+        let mut robots = Vec::with_capacity(specs.len() * 2 * k);
+        let mut act_len = 0usize;
+        // genomes shared between games are packed once
+        let mut packed: std::collections::HashMap<*const Genome, u32> = Default::default();
+        for (i, s) in specs.iter().enumerate() {
+            let world = worlds.get(s.world).ok_or_else(|| anyhow::anyhow!("game {i}: world index {} out of range", s.world))?;
+            let start = make_start(world, &cfg.game, s.start_seed)?;
+            let mut code = |c: &Controller| -> Result<u32> {
+                Ok(match c {
+                    Controller::Idle => CTRL_IDLE,
+                    Controller::Kb => CTRL_KB,
+                    Controller::Net(g) => {
+                        let key = Arc::as_ptr(g);
+                        if let Some(&idx) = packed.get(&key) {
+                            CTRL_NET + idx
+                        } else {
+                            g.validate(&cfg.net).map_err(|e| anyhow::anyhow!("game {i}: {e}"))?;
+                            let idx = nets.push(g);
+                            packed.insert(key, idx);
+                            CTRL_NET + idx
+                        }
+                    }
+                })
+            };
+            let controller = [code(&s.red)?, code(&s.green)?];
+            let act_offset = act_len as u32;
+            for c in controller {
+                if c >= CTRL_NET {
+                    act_len += k * nets.state_size(c - CTRL_NET);
+                }
+            }
+            games.push(Game {
+                world: s.world as u32,
+                step: 0,
+                outcome: RUNNING,
+                capture_step: 0,
+                goal_x: [start.goals[0].0, start.goals[1].0],
+                goal_y: [start.goals[0].1, start.goals[1].1],
+                controller,
+                saturated: [0; 2],
+                act_offset,
+                _pad: [0; 3],
+            });
+            for &(x, y, h) in &start.robots {
+                robots.push(Robot { x, y, heading: h, start_x: x, start_y: y, anchor_x: x, anchor_y: y, max_d2: 0, stuck: 0, _pad: 0 });
+            }
+        }
+        if act_len > u32::MAX as usize / 2 {
+            bail!("batch too large: {act_len} activation values");
+        }
+        let n = params.n_rays as i64;
+        // Rays evenly spread over 180°: ray i at (i + 1/2)·180°/n − 90° from the heading.
+        let ray_offsets = (0..n).map(|i| (((2 * i + 1) * 32768 / (2 * n)) - 16384) as i32).collect();
+        Ok(Batch {
+            params,
+            worlds: headers,
+            cells,
+            world_names: worlds.iter().map(|w| w.name.clone()).collect(),
+            games,
+            robots,
+            nets,
+            activations: vec![0; act_len],
+            ray_offsets,
+        })
+    }
+
+    pub fn robots_per_game(&self) -> usize {
+        2 * self.params.team_size as usize
+    }
+
+    /// Results of every game (after a backend has played the batch).
+    pub fn results(&self) -> Vec<GameResult> {
+        let k = self.params.team_size as usize;
+        self.games
+            .iter()
+            .enumerate()
+            .map(|(gi, g)| {
+                let robots = &self.robots[gi * 2 * k..(gi + 1) * 2 * k];
+                let team = |t: usize| {
+                    let rs = &robots[t * k..(t + 1) * k];
+                    let best = rs.iter().map(|r| r.max_d2).max().unwrap_or(0);
+                    TeamStats {
+                        result: match (g.outcome, t) {
+                            (RED_WINS, 0) | (GREEN_WINS, 1) => "win",
+                            (RED_WINS, 1) | (GREEN_WINS, 0) => "loss",
+                            _ => "draw",
+                        },
+                        best_distance: (best as f64).sqrt() / 64.0,
+                        stuck: rs.iter().any(|r| r.stuck != 0),
+                        saturated: g.saturated[t] != 0,
+                    }
+                };
+                GameResult {
+                    outcome: match g.outcome {
+                        RED_WINS => "red",
+                        GREEN_WINS => "green",
+                        _ => "draw",
+                    },
+                    capture_step: (g.capture_step > 0).then_some(g.capture_step),
+                    steps: g.step,
+                    red: team(0),
+                    green: team(1),
+                }
+            })
+            .collect()
+    }
+
+    /// FNV-1a over every game header, robot and activation: equal hashes mean equal final states.
+    pub fn state_hash(&self) -> u64 {
+        let mut h = fixed::FNV_OFFSET;
+        h = fixed::fnv1a(bytemuck::cast_slice(&self.games), h);
+        h = fixed::fnv1a(bytemuck::cast_slice(&self.robots), h);
+        fixed::fnv1a(bytemuck::cast_slice(&self.activations), h)
+    }
+
+    /// Robot-steps played: steps × robots, summed over games.
+    pub fn robot_steps(&self) -> u64 {
+        self.games.iter().map(|g| g.step as u64).sum::<u64>() * self.robots_per_game() as u64
+    }
+}
+
+/// Motor commands (Q12, clamped to [-4096, 4096]) to a proposed pose: translate along the old heading,
+/// then rotate. Bounds: |v| <= 16384 (speed <= 0.25), |v · cos| < 2^29; |vr - vl| · rot_mul < 2^31.
+#[inline]
+pub fn propose(p: &StepParams, r: &Robot, left: i32, right: i32) -> (i32, i32, i32) {
+    let t = tables();
+    let vl = (left * p.wheel_speed) >> fixed::VAL_SHIFT;
+    let vr = (right * p.wheel_speed) >> fixed::VAL_SHIFT;
+    let v = (vl + vr) >> 1;
+    let k = fixed::trig_index(r.heading);
+    let nx = r.x + ((v * t.cos[k]) >> fixed::DIR_SHIFT);
+    let ny = r.y + ((v * t.sin[k]) >> fixed::DIR_SHIFT);
+    let nh = (r.heading + (((vr - vl) * p.rot_mul) >> POS_SHIFT)) & fixed::ANGLE_MASK;
+    (nx, ny, nh)
+}
+
+/// Apply the proposed moves of one game's robots in parallel (SPEC §1): a move is refused if the robot
+/// would overlap a wall, a goal, or another robot at its old or its proposed place, so the result does
+/// not depend on the order robots are processed in; rotation always applies. Then capture, stuck
+/// windows, distance records and the step limit.
+pub fn resolve_step(p: &StepParams, world: &WorldHeader, cells: &[u32], game: &mut Game, robots: &mut [Robot], proposals: &[(i32, i32, i32)]) {
+    let n = robots.len();
+    let k = p.team_size as usize;
+    let r = p.robot_radius;
+    let two_r = 2 * r;
+    let goal_clear = r + p.goal_radius;
+    let mut accept = [false; 16];
+    for i in 0..n {
+        let (nx, ny) = (proposals[i].0 >> 6, proposals[i].1 >> 6);
+        let mut ok = !circle_hits_wall(cells, world, nx, ny, r);
+        for g in 0..2 {
+            ok &= !closer_than(nx, ny, game.goal_x[g] >> 6, game.goal_y[g] >> 6, goal_clear);
+        }
+        for j in 0..n {
+            if j != i {
+                ok &= !closer_than(nx, ny, robots[j].x >> 6, robots[j].y >> 6, two_r);
+                ok &= !closer_than(nx, ny, proposals[j].0 >> 6, proposals[j].1 >> 6, two_r);
+            }
+        }
+        accept[i] = ok;
+    }
+    let step = game.step + 1;
+    let mut captured = [false; 2];
+    for (i, rb) in robots.iter_mut().enumerate() {
+        if accept[i] {
+            rb.x = proposals[i].0;
+            rb.y = proposals[i].1;
+        }
+        rb.heading = proposals[i].2;
+        let team = i / k;
+        let opp = 1 - team;
+        captured[team] |= closer_than(rb.x >> 6, rb.y >> 6, game.goal_x[opp] >> 6, game.goal_y[opp] >> 6, p.capture_radius);
+        // distances in Q6: |d| < 2^14 for worlds up to 256 units, so d² sums stay below 2^30
+        let (dx, dy) = ((rb.x >> 10) - (rb.start_x >> 10), (rb.y >> 10) - (rb.start_y >> 10));
+        rb.max_d2 = rb.max_d2.max(dx * dx + dy * dy);
+        if step % p.stuck_window == 0 {
+            let (ax, ay) = ((rb.x >> 10) - (rb.anchor_x >> 10), (rb.y >> 10) - (rb.anchor_y >> 10));
+            if ax * ax + ay * ay < p.stuck_d2 {
+                rb.stuck = 1;
+            }
+            rb.anchor_x = rb.x;
+            rb.anchor_y = rb.y;
+        }
+    }
+    game.step = step;
+    game.outcome = match captured {
+        [true, true] => DRAW,
+        [true, false] => RED_WINS,
+        [false, true] => GREEN_WINS,
+        [false, false] if step >= p.max_steps => DRAW,
+        _ => RUNNING,
+    };
+    if captured[0] != captured[1] {
+        game.capture_step = step;
+    }
+}
+

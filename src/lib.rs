@@ -1,0 +1,17 @@
+//! ctf-evo: evolving neural Capture-the-Flag robot controllers with a bit-exact batched evaluator.
+//!
+//! The data flow: [`world`] → a [`game::Batch`] of games in flat arrays → a [`backend::Backend`] steps it
+//! ([`sense`], [`net`], [`control`], [`game`] rules, all integer fixed point as in [`fixed`]) → per-game
+//! results. [`report`] and `cli` sit at the edges.
+
+pub mod backend;
+pub mod bench;
+pub mod config;
+pub mod control;
+pub mod fixed;
+pub mod game;
+pub mod net;
+pub mod report;
+pub mod rng;
+pub mod sense;
+pub mod world;

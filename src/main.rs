@@ -1,0 +1,329 @@
+//! The `ctf` command line (SPEC §7). I/O and argument handling only; the work is in the library.
+
+use anyhow::{bail, Context, Result};
+use clap::{Args, Parser, Subcommand};
+use ctf_evo::backend::{self, cpu, Backend};
+use ctf_evo::config::Config;
+use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
+use ctf_evo::net::Genome;
+use ctf_evo::report::{self, Replay};
+use ctf_evo::rng::derive;
+use ctf_evo::world::{self, World};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+#[derive(Parser)]
+#[command(name = "ctf", version, about = "Evolve neural robot controllers for Capture the Flag")]
+struct Cli {
+    #[command(subcommand)]
+    cmd: Cmd,
+}
+
+#[derive(Subcommand)]
+enum Cmd {
+    /// World files: check them.
+    Worlds {
+        #[command(subcommand)]
+        cmd: WorldsCmd,
+    },
+    /// Play games between two controllers and count the outcomes.
+    Play(PlayArgs),
+    /// Draw a replay (maze, goals, robots' paths) as SVG or PNG.
+    Render {
+        /// A replay written by `ctf play --replay`.
+        replay: PathBuf,
+        /// Output picture, .svg or .png.
+        #[arg(short, long)]
+        output: PathBuf,
+    },
+    /// Measure throughput in robot-steps per second.
+    Bench(BenchArgs),
+}
+
+#[derive(Subcommand)]
+enum WorldsCmd {
+    /// Validate world files (the built-in worlds when none are given); prints `file:line:col: message` for bad ones.
+    Check { files: Vec<PathBuf> },
+}
+
+#[derive(Args, Clone)]
+struct Common {
+    /// A TOML config with game and network parameters (defaults for anything it leaves out).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Robots per team (1 to 8); overrides the config.
+    #[arg(long)]
+    team_size: Option<u32>,
+    /// Steps after which a game is a draw; overrides the config.
+    #[arg(long)]
+    max_steps: Option<u32>,
+    /// cpu, gpu or auto.
+    #[arg(long, default_value = "auto")]
+    backend: String,
+    /// CPU threads (default: all cores).
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+impl Common {
+    fn config(&self) -> Result<Config> {
+        let mut cfg = match &self.config {
+            Some(p) => Config::load(p)?,
+            None => Config::default(),
+        };
+        if let Some(k) = self.team_size {
+            cfg.game.team_size = k;
+        }
+        if let Some(m) = self.max_steps {
+            cfg.game.max_steps = m;
+        }
+        cfg.validate().context("invalid parameters")?;
+        Ok(cfg)
+    }
+
+    fn backend(&self) -> Result<Box<dyn Backend>> {
+        let b = backend::select(&self.backend, self.threads)?;
+        if self.backend == "auto" {
+            eprintln!("backend: {} (auto: no GPU backend in this build)", b.name());
+        }
+        Ok(b)
+    }
+}
+
+#[derive(Args)]
+struct PlayArgs {
+    /// World file, or a built-in world by name or number (01 … 07, eval).
+    #[arg(long, default_value = "07")]
+    world: String,
+    /// Red controller: kb, idle, random:SEED or a genome file.
+    #[arg(long, default_value = "kb")]
+    red: String,
+    /// Green controller: kb, idle, random:SEED or a genome file.
+    #[arg(long, default_value = "idle")]
+    green: String,
+    /// Seed of the starts: game i starts from a seed derived from (seed, i).
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long, default_value_t = 10)]
+    games: usize,
+    /// Write every robot's pose at every step of the first game as JSON.
+    #[arg(long)]
+    replay: Option<PathBuf>,
+    /// Print one JSON object instead of text.
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(Args)]
+struct BenchArgs {
+    #[arg(long, default_value_t = 1000)]
+    games: usize,
+    /// Connections per random network.
+    #[arg(long, default_value_t = 50)]
+    connections: usize,
+    /// Timed repetitions; the median is reported.
+    #[arg(long, default_value_t = 3)]
+    repeats: usize,
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    #[arg(long)]
+    json: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+fn parse_controller(s: &str, cfg: &Config) -> Result<Controller> {
+    Ok(match s {
+        "kb" => Controller::Kb,
+        "idle" => Controller::Idle,
+        _ => {
+            if let Some(seed) = s.strip_prefix("random:") {
+                let seed: u64 = seed.parse().with_context(|| format!("controller {s:?}: the seed must be a whole number"))?;
+                Controller::Net(Arc::new(Genome::random_default(seed)))
+            } else if Path::new(s).exists() {
+                Controller::Net(Arc::new(Genome::load(Path::new(s), &cfg.net)?))
+            } else {
+                bail!("unknown controller {s:?}: expected kb, idle, random:SEED or a genome file")
+            }
+        }
+    })
+}
+
+/// Play a batch to the end in chunks of steps, with a progress bar over the step limit.
+fn play_with_progress(b: &dyn Backend, batch: &mut Batch, show: bool) -> Result<()> {
+    let max = batch.params.max_steps as u64;
+    let bar = if show { indicatif::ProgressBar::new(max) } else { indicatif::ProgressBar::hidden() };
+    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} step {pos}/{len} {msg} [{elapsed}]").expect("valid template"));
+    loop {
+        b.play_steps(batch, 50)?;
+        let running = batch.games.iter().filter(|g| g.outcome == RUNNING).count();
+        bar.set_position(batch.games.iter().map(|g| g.step as u64).max().unwrap_or(0));
+        bar.set_message(format!("{running} games running"));
+        if running == 0 {
+            break;
+        }
+    }
+    bar.finish_and_clear();
+    Ok(())
+}
+
+fn record_replay(cfg: &Config, w: &World, spec: &GameSpec, labels: (&str, &str), path: &Path) -> Result<()> {
+    let mut batch = Batch::new(cfg, std::slice::from_ref(w), std::slice::from_ref(spec))?;
+    let mut replay = Replay::begin(&batch, 0, w, cfg, labels.0, labels.1);
+    let (sh, mut parts) = cpu::split_games(&mut batch);
+    let (g, r, a) = &mut parts[0];
+    while g.outcome == RUNNING {
+        cpu::step_game(&sh, g, r, a, None);
+        replay.frames.push(report::frame(r));
+    }
+    drop(parts);
+    let res = &batch.results()[0];
+    replay.outcome = res.outcome.to_string();
+    replay.capture_step = res.capture_step;
+    report::write_atomic(path, serde_json::to_string(&replay)?.as_bytes())
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}
+
+fn cmd_play(a: PlayArgs) -> Result<()> {
+    let cfg = a.common.config()?;
+    if a.games == 0 {
+        bail!("--games must be at least 1");
+    }
+    let w = world::resolve(&a.world)?;
+    let red = parse_controller(&a.red, &cfg)?;
+    let green = parse_controller(&a.green, &cfg)?;
+    let backend = a.common.backend()?;
+    let specs: Vec<GameSpec> =
+        (0..a.games as u64).map(|i| GameSpec { world: 0, start_seed: derive(a.seed, i), red: red.clone(), green: green.clone() }).collect();
+    let mut batch = Batch::new(&cfg, std::slice::from_ref(&w), &specs)?;
+    let t0 = Instant::now();
+    play_with_progress(backend.as_ref(), &mut batch, !a.json)?;
+    let secs = t0.elapsed().as_secs_f64();
+    let results = batch.results();
+    let count = |o: &str| results.iter().filter(|r| r.outcome == o).count();
+    let (rw, gw, dr) = (count("red"), count("green"), count("draw"));
+    let mut caps: Vec<f64> = results.iter().filter_map(|r| r.capture_step.map(|s| s as f64)).collect();
+    let med = if caps.is_empty() { None } else { Some(median(&mut caps)) };
+    let hash = format!("{:016x}", batch.state_hash());
+    if let Some(p) = &a.replay {
+        record_replay(&cfg, &w, &specs[0], (&a.red, &a.green), p)?;
+    }
+    if a.json {
+        let out = serde_json::json!({
+            "games": a.games, "red_wins": rw, "green_wins": gw, "draws": dr,
+            "median_capture_step": med, "state_hash": hash, "backend": backend.name(),
+            "world": w.name, "red": a.red, "green": a.green, "seed": a.seed,
+            "robot_steps": batch.robot_steps(), "seconds": secs,
+            "results": results, "config": cfg,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("world {}: {} games, red {} vs green {}, backend {}", w.name, a.games, a.red, a.green, backend.name());
+        println!("red wins {rw}, green wins {gw}, draws {dr}");
+        if let Some(m) = med {
+            println!("median capture step {m}");
+        }
+        println!("state_hash {hash}  ({:.2} s)", secs);
+        if let Some(p) = &a.replay {
+            println!("replay of game 0 written to {}", p.display());
+        }
+    }
+    Ok(())
+}
+
+fn cmd_bench(a: BenchArgs) -> Result<()> {
+    let cfg = a.common.config()?;
+    if a.games == 0 || a.repeats == 0 {
+        bail!("--games and --repeats must be at least 1");
+    }
+    let backend = a.common.backend()?;
+    let mut rates = Vec::new();
+    let mut game_rates = Vec::new();
+    let mut robot_steps = 0;
+    let mut hash = String::new();
+    for _ in 0..a.repeats {
+        let mut batch = ctf_evo::bench::workload(&cfg, a.games, a.connections, a.seed)?;
+        let t0 = Instant::now();
+        backend.play(&mut batch)?;
+        let s = t0.elapsed().as_secs_f64();
+        robot_steps = batch.robot_steps();
+        rates.push(robot_steps as f64 / s);
+        game_rates.push(a.games as f64 / s);
+        hash = format!("{:016x}", batch.state_hash());
+    }
+    let (rs, gs) = (median(&mut rates), median(&mut game_rates));
+    if a.json {
+        let out = serde_json::json!({
+            "backend": backend.name(), "games": a.games, "team_size": cfg.game.team_size, "connections": a.connections,
+            "robot_steps": robot_steps, "repeats": a.repeats, "robot_steps_per_s": rs, "games_per_s": gs,
+            "all_robot_steps_per_s": rates, "state_hash": hash, "config": cfg,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("backend {}: {} games of {} v {}, random networks of {} connections", backend.name(), a.games, cfg.game.team_size, cfg.game.team_size, a.connections);
+        println!("{:.3} M robot-steps/s, {:.1} games/s (median of {}; {} robot-steps per run)", rs / 1e6, gs, a.repeats, robot_steps);
+    }
+    Ok(())
+}
+
+fn cmd_worlds_check(files: Vec<PathBuf>) -> Result<bool> {
+    let mut all_ok = true;
+    let report = |r: std::result::Result<World, world::WorldError>, label: &str| match r {
+        Ok(w) => {
+            println!("ok {label}: {}×{}, {} free cells", w.width, w.height, w.free_cells().count());
+            true
+        }
+        Err(e) => {
+            println!("{e}");
+            false
+        }
+    };
+    if files.is_empty() {
+        for (name, text) in world::EMBEDDED {
+            let label = format!("worlds/{name}.txt");
+            all_ok &= report(World::parse(text.as_bytes(), &label, name), &label);
+        }
+    }
+    for f in files {
+        all_ok &= report(World::load(&f), &f.display().to_string());
+    }
+    Ok(all_ok)
+}
+
+fn run() -> Result<bool> {
+    let cli = Cli::parse();
+    match cli.cmd {
+        Cmd::Worlds { cmd: WorldsCmd::Check { files } } => return cmd_worlds_check(files),
+        Cmd::Play(a) => cmd_play(a)?,
+        Cmd::Render { replay, output } => {
+            let r = Replay::load(&replay)?;
+            report::write_picture(&output, &r.to_svg())?;
+            println!("{} written", output.display());
+        }
+        Cmd::Bench(a) => cmd_bench(a)?,
+    }
+    Ok(true)
+}
+
+fn main() {
+    match run() {
+        Ok(true) => {}
+        Ok(false) => std::process::exit(1),
+        Err(e) => {
+            eprintln!("ctf: error: {e:#}");
+            std::process::exit(1);
+        }
+    }
+}

@@ -1,0 +1,253 @@
+//! Genomes of arbitrarily connected networks (SPEC §3), their JSON files, packing into CSR arrays, and
+//! the integer evaluation that every backend performs.
+//!
+//! Nodes are numbered `0..151` inputs (`0..150` readings, [`BIAS`] = 150 the bias input, always 1.0),
+//! then `151..151+H` hidden neurons, then the left and right motor outputs. Connections go from any node
+//! to a hidden or output neuron; recurrent and self loops are allowed.
+
+use crate::config::NetConfig;
+use crate::fixed::{squash, VAL_ONE, VAL_SHIFT};
+use crate::rng::Rng;
+use bytemuck::{Pod, Zeroable};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+pub const N_READINGS: usize = 150;
+pub const BIAS: usize = 150;
+pub const N_INPUTS: usize = 151;
+pub const N_OUTPUTS: usize = 2;
+pub const MAX_HIDDEN: usize = 256;
+/// With weights at most 8 (32768 in Q12), each shifted product is at most 2^15 in magnitude, and 2048 of
+/// them sum to at most 2^26: no i32 overflow (docs/NUMERICS.md).
+pub const MAX_CONNECTIONS: usize = 2048;
+pub const MAX_WEIGHT: f64 = 8.0;
+pub const MAX_WEIGHT_Q: i32 = 8 * VAL_ONE;
+
+/// One connection; the weight is Q12.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Connection {
+    pub from: u32,
+    pub to: u32,
+    pub weight: i32,
+}
+
+/// A network genome. Weights are held in Q12, so what is saved is exactly what is evaluated.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Genome {
+    pub hidden: usize,
+    pub connections: Vec<Connection>,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ConnectionFile {
+    from: u32,
+    to: u32,
+    weight: f64,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct GenomeFile {
+    format: String,
+    version: u32,
+    inputs: usize,
+    hidden: usize,
+    outputs: usize,
+    connections: Vec<ConnectionFile>,
+}
+
+const FORMAT: &str = "ctf-evo genome";
+
+impl Genome {
+    pub fn nodes(&self) -> usize {
+        N_INPUTS + self.hidden + N_OUTPUTS
+    }
+
+    /// Check the genome against the caps and its own structure.
+    pub fn validate(&self, caps: &NetConfig) -> Result<(), String> {
+        if self.hidden > caps.max_hidden as usize {
+            return Err(format!("{} hidden neurons, at most {} allowed", self.hidden, caps.max_hidden));
+        }
+        if self.connections.len() > caps.max_connections as usize {
+            return Err(format!("{} connections, at most {} allowed", self.connections.len(), caps.max_connections));
+        }
+        let nodes = self.nodes() as u32;
+        let mut seen = std::collections::HashSet::new();
+        for (i, c) in self.connections.iter().enumerate() {
+            if c.from >= nodes {
+                return Err(format!("connection {i}: unknown source node {} (the genome has {nodes} nodes)", c.from));
+            }
+            if c.to < N_INPUTS as u32 || c.to >= nodes {
+                return Err(format!("connection {i}: target node {} is not a hidden or output neuron ({}..{nodes})", c.to, N_INPUTS));
+            }
+            if c.weight.abs() > MAX_WEIGHT_Q {
+                return Err(format!("connection {i}: weight {} is outside [-{MAX_WEIGHT}, {MAX_WEIGHT}]", c.weight as f64 / VAL_ONE as f64));
+            }
+            if !seen.insert((c.from, c.to)) {
+                return Err(format!("connection {i}: duplicate connection {} -> {}", c.from, c.to));
+            }
+        }
+        Ok(())
+    }
+
+    pub fn to_json(&self) -> String {
+        let f = GenomeFile {
+            format: FORMAT.into(),
+            version: 1,
+            inputs: N_INPUTS,
+            hidden: self.hidden,
+            outputs: N_OUTPUTS,
+            connections: self.connections.iter().map(|c| ConnectionFile { from: c.from, to: c.to, weight: c.weight as f64 / VAL_ONE as f64 }).collect(),
+        };
+        serde_json::to_string_pretty(&f).expect("genome serialises")
+    }
+
+    /// Parse a genome; weights are rounded to the Q12 grid (saved genomes are on it already).
+    pub fn from_json(text: &str, caps: &NetConfig) -> Result<Genome, String> {
+        let f: GenomeFile = serde_json::from_str(text).map_err(|e| format!("not a genome file: {e}"))?;
+        if f.format != FORMAT {
+            return Err(format!("format is {:?}, expected {FORMAT:?}", f.format));
+        }
+        if f.version != 1 {
+            return Err(format!("version {} is not supported (expected 1)", f.version));
+        }
+        if f.inputs != N_INPUTS {
+            return Err(format!("{} inputs, but the sensors give {N_INPUTS} (150 readings and a bias)", f.inputs));
+        }
+        if f.outputs != N_OUTPUTS {
+            return Err(format!("{} outputs, but a robot has {N_OUTPUTS} motors", f.outputs));
+        }
+        let mut connections = Vec::with_capacity(f.connections.len());
+        for (i, c) in f.connections.iter().enumerate() {
+            if !c.weight.is_finite() || c.weight.abs() > MAX_WEIGHT {
+                return Err(format!("connection {i}: weight {} is outside [-{MAX_WEIGHT}, {MAX_WEIGHT}]", c.weight));
+            }
+            connections.push(Connection { from: c.from, to: c.to, weight: (c.weight * VAL_ONE as f64).round() as i32 });
+        }
+        let g = Genome { hidden: f.hidden, connections };
+        g.validate(caps)?;
+        Ok(g)
+    }
+
+    pub fn load(path: &Path, caps: &NetConfig) -> anyhow::Result<Genome> {
+        let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("{}: cannot read genome: {e}", path.display()))?;
+        Genome::from_json(&text, caps).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    }
+
+    /// Write atomically (temp file + rename).
+    pub fn save(&self, path: &Path) -> anyhow::Result<()> {
+        crate::report::write_atomic(path, self.to_json().as_bytes())
+    }
+
+    /// A random network (SPEC §3): `hidden` neurons, a bias connection into each output so the robot
+    /// moves, then random connections (any source, hidden or output target) up to `connections` in all,
+    /// weights uniform in [-2, 2].
+    pub fn random(rng: &mut Rng, hidden: usize, connections: usize) -> Genome {
+        let mut g = Genome { hidden, connections: Vec::new() };
+        let nodes = g.nodes() as u64;
+        let mut seen = std::collections::HashSet::new();
+        let weight = |rng: &mut Rng| (rng.range(-2.0, 2.0) * VAL_ONE as f64).round() as i32;
+        for o in 0..N_OUTPUTS as u32 {
+            let to = (N_INPUTS + hidden) as u32 + o;
+            seen.insert((BIAS as u32, to));
+            g.connections.push(Connection { from: BIAS as u32, to, weight: weight(rng) });
+        }
+        let targets = (hidden + N_OUTPUTS) as u64;
+        let want = connections.min((nodes * targets) as usize);
+        while g.connections.len() < want {
+            let from = rng.below(nodes) as u32;
+            let to = N_INPUTS as u32 + rng.below(targets) as u32;
+            if seen.insert((from, to)) {
+                g.connections.push(Connection { from, to, weight: weight(rng) });
+            }
+        }
+        g
+    }
+
+    /// The default random genome of `random:SEED` and of initial populations: 0 to 4 hidden neurons,
+    /// about 20 connections.
+    pub fn random_default(seed: u64) -> Genome {
+        let mut rng = Rng::new(seed, 0x4745_4e4f_4d45);
+        let hidden = rng.below(5) as usize;
+        let n = 16 + rng.below(9) as usize;
+        Genome::random(&mut rng, hidden, n)
+    }
+}
+
+/// Per-genome header in the packed arrays.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct NetHeader {
+    /// First of this genome's neurons in [`PackedNets::neurons`].
+    pub neuron_offset: u32,
+    pub hidden: u32,
+    _pad: [u32; 2],
+}
+
+/// A packed connection: source node and Q12 weight.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct PackedConn {
+    pub src: u32,
+    pub weight: i32,
+}
+
+/// Many genomes in CSR form: per genome its neurons (hidden then outputs, in evaluation order), per
+/// neuron the range of its incoming connections.
+#[derive(Debug, Clone, Default)]
+pub struct PackedNets {
+    pub headers: Vec<NetHeader>,
+    /// `[first, end)` into `conns`, one per neuron.
+    pub neurons: Vec<[u32; 2]>,
+    pub conns: Vec<PackedConn>,
+}
+
+impl PackedNets {
+    /// Append a genome; returns its index.
+    pub fn push(&mut self, g: &Genome) -> u32 {
+        let idx = self.headers.len() as u32;
+        self.headers.push(NetHeader { neuron_offset: self.neurons.len() as u32, hidden: g.hidden as u32, _pad: [0; 2] });
+        let mut by_target: Vec<&Connection> = g.connections.iter().collect();
+        by_target.sort_by_key(|c| c.to); // stable: connections of one neuron keep their order
+        let mut it = by_target.into_iter().peekable();
+        for n in 0..(g.hidden + N_OUTPUTS) as u32 {
+            let first = self.conns.len() as u32;
+            while let Some(c) = it.next_if(|c| c.to == N_INPUTS as u32 + n) {
+                self.conns.push(PackedConn { src: c.from, weight: c.weight });
+            }
+            self.neurons.push([first, self.conns.len() as u32]);
+        }
+        idx
+    }
+
+    /// Persistent values per robot for genome `idx`: hidden neurons and outputs.
+    pub fn state_size(&self, idx: u32) -> usize {
+        self.headers[idx as usize].hidden as usize + N_OUTPUTS
+    }
+}
+
+/// Evaluate one network step (SPEC §3). `vals[..151]` holds this step's inputs, `vals[151..]` the
+/// previous values of the neurons; neurons are updated in place in index order, so a source computed
+/// earlier in this step gives its new value and any other its previous one. Each product is shifted to
+/// Q12 before summing (see [`MAX_CONNECTIONS`]). Returns the motor commands (Q12, clamped to [-1, 1])
+/// and whether a raw output left [-1, 1].
+pub fn eval(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table: &[i32]) -> (i32, i32, bool) {
+    let h = nets.headers[idx as usize];
+    let hidden = h.hidden as usize;
+    let mut saturated = false;
+    for n in 0..hidden + N_OUTPUTS {
+        let [a, b] = nets.neurons[h.neuron_offset as usize + n];
+        let mut sum = 0i32;
+        for c in &nets.conns[a as usize..b as usize] {
+            sum += (c.weight * vals[c.src as usize]) >> VAL_SHIFT;
+        }
+        vals[N_INPUTS + n] = if n < hidden {
+            squash(sum, squash_table)
+        } else {
+            saturated |= sum.abs() > VAL_ONE;
+            sum.clamp(-VAL_ONE, VAL_ONE)
+        };
+    }
+    (vals[N_INPUTS + hidden], vals[N_INPUTS + hidden + 1], saturated)
+}
