@@ -10,9 +10,9 @@ use crate::fixed::VAL_ONE;
 use crate::sense::{OPPONENT, OPPONENT_GOAL, SECTORS, TEAMMATE, WALL};
 
 /// Proximity (Q12) ahead above which the controller turns on the spot: 0.75 is 3 units at range 12.
-pub const KB_BLOCKED: i32 = 3 * VAL_ONE / 4;
+pub const KB_BLOCKED: i32 = VAL_ONE * 11 / 12;
 /// The central sectors that count as "ahead" (±18° of the heading).
-const AHEAD: std::ops::Range<usize> = 12..18;
+const AHEAD: std::ops::Range<usize> = 8..22;
 
 /// Sector offset from the heading, in units of half a sector: -29 (far negative side) ..= 29.
 #[inline]

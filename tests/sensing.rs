@@ -1,0 +1,172 @@
+//! Sensing accuracy (SPEC §2): the integer range finder against an exact f64 ray caster written here,
+//! on random poses in every world, for every class. The f64 caster uses the same integer ray directions
+//! (normalised), as the integer code must: rounding a direction to the table moves a ray sideways.
+
+use ctf_evo::backend::{cpu::CpuBackend, Backend};
+use ctf_evo::config::Config;
+use ctf_evo::fixed::{pos_to_f64, tables, trig_index};
+use ctf_evo::game::{Batch, Controller, GameSpec};
+use ctf_evo::sense::{self, CLASSES, OPPONENT, OPPONENT_GOAL, OWN_GOAL, SECTORS, TEAMMATE, WALL};
+use ctf_evo::world::{self, World};
+
+/// Exact distance to the first wall cell (or border) along a unit ray, by slab tests on every wall.
+fn exact_wall(w: &World, ox: f64, oy: f64, dx: f64, dy: f64) -> f64 {
+    let mut best = f64::INFINITY;
+    let mut slab = |x0: f64, y0: f64, x1: f64, y1: f64| {
+        let (mut tmin, mut tmax) = (f64::NEG_INFINITY, f64::INFINITY);
+        for (o, d, lo, hi) in [(ox, dx, x0, x1), (oy, dy, y0, y1)] {
+            if d.abs() < 1e-15 {
+                if o < lo || o > hi {
+                    return;
+                }
+            } else {
+                let (a, b) = ((lo - o) / d, (hi - o) / d);
+                tmin = tmin.max(a.min(b));
+                tmax = tmax.min(a.max(b));
+            }
+        }
+        if tmax >= tmin.max(0.0) {
+            best = best.min(tmin.max(0.0));
+        }
+    };
+    for y in 0..w.height {
+        for x in 0..w.width {
+            if w.cells[y * w.width + x] != 0 {
+                slab(x as f64, y as f64, x as f64 + 1.0, y as f64 + 1.0);
+            }
+        }
+    }
+    let (fw, fh) = (w.width as f64, w.height as f64);
+    slab(-10.0, -10.0, 0.0, fh + 10.0);
+    slab(fw, -10.0, fw + 10.0, fh + 10.0);
+    slab(-10.0, -10.0, fw + 10.0, 0.0);
+    slab(-10.0, fh, fw + 10.0, fh + 10.0);
+    best
+}
+
+/// Exact distance to a circle along a unit ray, with the squared miss distance margin r² - perp².
+fn exact_circle(ox: f64, oy: f64, dx: f64, dy: f64, cx: f64, cy: f64, r: f64) -> Option<(f64, f64)> {
+    let (wx, wy) = (cx - ox, cy - oy);
+    let b = wx * dx + wy * dy;
+    let perp = wx * dy - wy * dx;
+    let margin = r - perp.abs();
+    if b <= 0.0 {
+        return None;
+    }
+    if margin < 0.0 {
+        return Some((f64::INFINITY, margin));
+    }
+    Some((b - (r * r - perp * perp).sqrt(), margin))
+}
+
+#[test]
+fn integer_sensing_matches_exact_f64_caster() {
+    let cfg = Config::default();
+    let p = cfg.step_params();
+    let range = cfg.sense.range;
+    let tol = 1.0 / 32.0;
+    let t = tables();
+    let mut worlds: Vec<World> = world::training_worlds();
+    worlds.push(world::evaluation_world());
+    let (mut compared, mut skipped, mut seen_per_class) = (0usize, 0usize, [0usize; CLASSES]);
+    let mut max_err = 0.0f64;
+    for (wi, w) in worlds.iter().enumerate() {
+        let specs: Vec<GameSpec> = (0..40).map(|i| GameSpec { world: 0, start_seed: 1000 * wi as u64 + i, red: Controller::Kb, green: Controller::Kb }).collect();
+        let mut batch = Batch::new(&cfg, std::slice::from_ref(w), &specs).unwrap();
+        let backend = CpuBackend::new(Some(1)).unwrap();
+        for round in 0..3 {
+            if round > 0 {
+                backend.play_steps(&mut batch, 120).unwrap(); // poses near walls and robots, not only starts
+            }
+            let per = batch.robots_per_game();
+            for (gi, g) in batch.games.iter().enumerate() {
+                let robots = &batch.robots[gi * per..(gi + 1) * per];
+                for me in 0..per {
+                    let mut readings = vec![0i32; 150];
+                    sense::sense(&p, &batch.worlds[0], &batch.cells, g, robots, me, &batch.ray_offsets, &mut readings);
+                    let team = me / p.team_size as usize;
+                    let (ox, oy) = (pos_to_f64(robots[me].x), pos_to_f64(robots[me].y));
+                    // exact nearest distance per (class, sector), and whether any ray was a near-tie
+                    let mut best = vec![f64::INFINITY; CLASSES * SECTORS];
+                    let mut ambiguous = vec![false; CLASSES * SECTORS];
+                    for (i, &off) in batch.ray_offsets.iter().enumerate() {
+                        let k = trig_index(robots[me].heading + off);
+                        let (ix, iy) = (t.cos[k] as f64, t.sin[k] as f64);
+                        let n = (ix * ix + iy * iy).sqrt();
+                        let (dx, dy) = (ix / n, iy / n);
+                        let s = i / p.rays_per_sector as usize;
+                        let tw = exact_wall(w, ox, oy, dx, dy);
+                        let twr = if tw < range { tw } else { f64::INFINITY };
+                        // a ray grazing a wall corner: shifting it sideways by 0.002 units changes the answer
+                        let (nx, ny) = (-dy * 0.002, dx * 0.002);
+                        let grazing = (exact_wall(w, ox + nx, oy + ny, dx, dy) - exact_wall(w, ox - nx, oy - ny, dx, dy)).abs() > tol;
+                        if grazing || (tw - range).abs() < tol {
+                            ambiguous[WALL * SECTORS + s] = true;
+                        }
+                        best[WALL * SECTORS + s] = best[WALL * SECTORS + s].min(twr);
+                        let mut circles: Vec<(f64, f64, f64, usize)> = Vec::new();
+                        for (j, o) in robots.iter().enumerate() {
+                            if j != me {
+                                let class = if j / p.team_size as usize == team { TEAMMATE } else { OPPONENT };
+                                circles.push((pos_to_f64(o.x), pos_to_f64(o.y), cfg.game.robot_radius, class));
+                            }
+                        }
+                        circles.push((pos_to_f64(g.goal_x[team]), pos_to_f64(g.goal_y[team]), cfg.game.goal_radius, OWN_GOAL));
+                        circles.push((pos_to_f64(g.goal_x[1 - team]), pos_to_f64(g.goal_y[1 - team]), cfg.game.goal_radius, OPPONENT_GOAL));
+                        for (cx, cy, r, class) in circles {
+                            if let Some((tc, margin)) = exact_circle(ox, oy, dx, dy, cx, cy, r) {
+                                let slot = class * SECTORS + s;
+                                // grazing rays, circles at the range limit or just behind a wall: either answer is right
+                                if margin.abs() < 0.004 || (tc.is_finite() && ((tc - tw).abs() < tol || (tc - range).abs() < tol)) {
+                                    ambiguous[slot] = true;
+                                }
+                                if tc < tw && tc < range {
+                                    best[slot] = best[slot].min(tc);
+                                }
+                            }
+                        }
+                    }
+                    for slot in 0..CLASSES * SECTORS {
+                        if ambiguous[slot] {
+                            skipped += 1;
+                            continue;
+                        }
+                        compared += 1;
+                        let got = readings[slot];
+                        let exact = best[slot];
+                        assert_eq!(got > 0, exact.is_finite(), "world {} game {gi} robot {me} class {} sector {}: integer reading {got}, exact distance {exact}", w.name, sense::CLASS_NAMES[slot / SECTORS], slot % SECTORS);
+                        if exact.is_finite() {
+                            seen_per_class[slot / SECTORS] += 1;
+                            let t_int = range - got as f64 / 4096.0 * range;
+                            let err = (t_int - exact).abs();
+                            max_err = max_err.max(err);
+                            assert!(err <= tol, "world {} game {gi} robot {me} class {} sector {}: distance {t_int} vs exact {exact}", w.name, sense::CLASS_NAMES[slot / SECTORS], slot % SECTORS);
+                        }
+                    }
+                }
+            }
+        }
+    }
+    eprintln!("compared {compared} readings, {skipped} near-ties skipped, max error {max_err:.5} units, hits per class {seen_per_class:?}");
+    assert!(skipped * 200 < compared, "too many ambiguous readings: {skipped} of {compared}");
+    for (c, &n) in seen_per_class.iter().enumerate() {
+        assert!(n > 100, "class {} was seen only {n} times: the test does not exercise it", sense::CLASS_NAMES[c]);
+    }
+}
+
+#[test]
+fn march_is_exact_on_axis_rays() {
+    // A 10×6 world with a wall column at x = 7: from (2.5, 3.5) facing +x the wall is 4.5 away.
+    let text = "..........\n..........\n..........\n.......#..\n..........\n..........\n";
+    let w = World::parse(text.as_bytes(), "t", "t").unwrap();
+    let cells: Vec<u32> = w.cells.iter().map(|&c| c as u32).collect();
+    let h = ctf_evo::game::WorldHeader { width: 10, height: 6, cell_offset: 0, _pad: 0 };
+    let range = 12 * 1024;
+    assert_eq!(sense::march(&cells, &h, 2 * 1024 + 512, 3 * 1024 + 512, 16384, 0, range), 4 * 1024 + 512);
+    // facing -x: the border at x = 0 is 2.5 away
+    assert_eq!(sense::march(&cells, &h, 2 * 1024 + 512, 3 * 1024 + 512, -16384, 0, range), 2 * 1024 + 512);
+    // facing +y: border at y = 6, 2.5 away
+    assert_eq!(sense::march(&cells, &h, 2 * 1024 + 512, 3 * 1024 + 512, 0, 16384, range), 2 * 1024 + 512);
+    // beyond range: nothing
+    assert_eq!(sense::march(&cells, &h, 2 * 1024 + 512, 3 * 1024 + 512, 16384, 0, 4 * 1024), 4 * 1024);
+}
