@@ -1,0 +1,121 @@
+//! The command-line contract (SPEC §7): `play --json` fields, reproducible hashes, replays and their
+//! pictures, `bench --json`, and clear errors with a non-zero exit for bad input.
+
+use serde_json::Value;
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+fn ctf(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
+}
+
+fn json(args: &[&str]) -> Value {
+    let out = ctf(args);
+    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ctf-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
+
+#[test]
+fn play_json_carries_the_contract_fields_and_is_reproducible() {
+    let args = ["play", "--world", "04", "--red", "kb", "--green", "random:7", "--games", "30", "--seed", "5", "--json", "--backend", "cpu"];
+    let a = json(&args);
+    for key in ["games", "red_wins", "green_wins", "draws", "state_hash", "backend", "config", "results"] {
+        assert!(a.get(key).is_some(), "missing {key}: {a}");
+    }
+    let n = |k: &str| a[k].as_u64().unwrap();
+    assert_eq!(n("games"), 30);
+    assert_eq!(n("red_wins") + n("green_wins") + n("draws"), 30);
+    assert_eq!(a["results"].as_array().unwrap().len(), 30);
+    assert!(n("red_wins") > n("green_wins"), "kb should beat a random network: {a}");
+    let h = a["state_hash"].as_str().unwrap();
+    assert_eq!(h.len(), 16);
+    // same run on one thread and on the default pool: same hash
+    let mut one: Vec<&str> = args.to_vec();
+    one.extend(["--threads", "1"]);
+    assert_eq!(json(&one)["state_hash"], a["state_hash"]);
+    // another seed: other games
+    let mut other: Vec<&str> = args.to_vec();
+    other[10] = "6";
+    assert_ne!(json(&other)["state_hash"], a["state_hash"]);
+    // team size from the flag reaches the game
+    let mut k1: Vec<&str> = args.to_vec();
+    k1.extend(["--team-size", "1"]);
+    let b = json(&k1);
+    assert_eq!(b["config"]["game"]["team_size"], 1);
+    assert_ne!(b["state_hash"], a["state_hash"]);
+}
+
+#[test]
+fn replay_renders_to_svg_and_png() {
+    let replay = tmp("game.json");
+    let out = ctf(&["play", "--world", "02", "--games", "1", "--seed", "2", "--backend", "cpu", "--replay", replay.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: Value = serde_json::from_str(&std::fs::read_to_string(&replay).unwrap()).unwrap();
+    let frames = r["frames"].as_array().unwrap();
+    assert_eq!(frames[0].as_array().unwrap().len(), 6);
+    // frame 0 is the start, then one frame per step played
+    let steps = frames.len() - 1;
+    assert!(steps >= 1 && steps <= 1000);
+    let svg = tmp("game.svg");
+    let png = tmp("game.png");
+    assert!(ctf(&["render", replay.to_str().unwrap(), "-o", svg.to_str().unwrap()]).status.success());
+    assert!(ctf(&["render", replay.to_str().unwrap(), "-o", png.to_str().unwrap()]).status.success());
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert_eq!(s.matches("<polyline").count(), 6, "one path per robot");
+    assert!(s.contains("#c62828") && s.contains("#2e7d32"), "team colours");
+    let p = std::fs::read(&png).unwrap();
+    assert_eq!(&p[..8], b"\x89PNG\r\n\x1a\n");
+    assert!(p.len() > 2000);
+    // a broken replay is refused with the file named
+    std::fs::write(&replay, "{\"format\": 3}").unwrap();
+    let out = ctf(&["render", replay.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).contains("game.json"));
+    let out = ctf(&["render", replay.to_str().unwrap(), "-o", tmp("x.gif").to_str().unwrap()]);
+    assert!(!out.status.success());
+}
+
+#[test]
+fn bench_json_reports_throughput() {
+    let b = json(&["bench", "--backend", "cpu", "--games", "12", "--max-steps", "60", "--repeats", "1", "--json"]);
+    assert!(b["robot_steps_per_s"].as_f64().unwrap() > 0.0);
+    assert!(b["games_per_s"].as_f64().unwrap() > 0.0);
+    assert_eq!(b["robot_steps"].as_u64().unwrap() % 6, 0);
+    assert!(b["robot_steps"].as_u64().unwrap() <= 12 * 60 * 6);
+}
+
+#[test]
+fn bad_input_is_a_clear_error() {
+    let cfg = tmp("bad.toml");
+    std::fs::write(&cfg, "[game]\nteam_size = 3\nwheel_sped = 0.1\n").unwrap();
+    let cfg2 = tmp("range.toml");
+    std::fs::write(&cfg2, "[game]\nteam_size = 12\n").unwrap();
+    let cases: Vec<(Vec<&str>, &str)> = vec![
+        (vec!["play", "--world", "nope"], "unknown world \"nope\""),
+        (vec!["play", "--red", "banana"], "unknown controller \"banana\""),
+        (vec!["play", "--red", "random:x"], "seed must be a whole number"),
+        (vec!["play", "--games", "0"], "--games must be at least 1"),
+        (vec!["play", "--team-size", "9"], "game.team_size = 9 is out of range"),
+        (vec!["play", "--config", cfg.to_str().unwrap()], "wheel_sped"),
+        (vec!["play", "--config", cfg2.to_str().unwrap()], "game.team_size = 12"),
+        (vec!["play", "--backend", "quantum"], "unknown backend"),
+        (vec!["play", "--threads", "0", "--backend", "cpu"], "--threads must be at least 1"),
+        (vec!["render", "/nonexistent/replay.json", "-o", "x.svg"], "/nonexistent/replay.json"),
+    ];
+    for (args, want) in cases {
+        let out = ctf(&args);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success(), "{args:?} succeeded");
+        assert!(err.contains(want), "{args:?}: {err}\n(wanted {want:?})");
+        assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    }
+    // the config error names the file too
+    let err = String::from_utf8_lossy(&ctf(&["play", "--config", cfg.to_str().unwrap()]).stderr).to_string();
+    assert!(err.contains("bad.toml"), "{err}");
+}
