@@ -149,8 +149,10 @@ impl Config {
             // compared with squared Q6 displacements
             stuck_d2: ((g.stuck_distance * 64.0).round() as i32).pow(2),
             range: to_geo(self.sense.range),
+            inv_range: ((1i64 << 28) as f64 / to_geo(self.sense.range) as f64).round() as i32,
             n_rays,
             rays_per_sector: self.sense.rays_per_sector,
+            _pad: [0; 3],
         }
     }
 }

@@ -31,8 +31,11 @@ pub struct StepParams {
     /// Squared displacement (Q6²) below which a window counts as stuck.
     pub stuck_d2: i32,
     pub range: i32,
+    /// round(2^28 / range): readings are `((range - t) · inv_range) >> 16`, Q12.
+    pub inv_range: i32,
     pub n_rays: u32,
     pub rays_per_sector: u32,
+    pub _pad: [u32; 3],
 }
 
 /// One robot. Positions are Q16, the heading a binary angle (65536 per turn).
@@ -85,14 +88,37 @@ pub struct Game {
     pub _pad: [u32; 3],
 }
 
-/// A world in the batch's packed cell array.
+/// A world in the batch's packed cell array. The cells are stored with a border of wall cells one cell
+/// wide, so a ray or a circle test never needs a bounds check: cell (x, y) for x in -1..=width and y in
+/// -1..=height is at `cell_offset + (y + 1) · stride + (x + 1)`, with `stride = width + 2`.
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
 pub struct WorldHeader {
     pub width: u32,
     pub height: u32,
     pub cell_offset: u32,
-    pub _pad: u32,
+    pub stride: u32,
+}
+
+impl WorldHeader {
+    /// Index of cell (x, y), -1 <= x <= width, -1 <= y <= height.
+    #[inline]
+    pub fn index(&self, x: i32, y: i32) -> usize {
+        (self.cell_offset as i32 + (y + 1) * self.stride as i32 + x + 1) as usize
+    }
+}
+
+/// Append a world's cells, with their wall border, to a packed cell array.
+pub fn pack_world(w: &World, cells: &mut Vec<u32>) -> WorldHeader {
+    let h = WorldHeader { width: w.width as u32, height: w.height as u32, cell_offset: cells.len() as u32, stride: w.width as u32 + 2 };
+    cells.extend(std::iter::repeat_n(1, w.width + 2));
+    for row in w.cells.chunks(w.width) {
+        cells.push(1);
+        cells.extend(row.iter().map(|&c| c as u32));
+        cells.push(1);
+    }
+    cells.extend(std::iter::repeat_n(1, w.width + 2));
+    h
 }
 
 /// What plays one side of a game.
@@ -130,14 +156,15 @@ pub struct Start {
     pub robots: Vec<(i32, i32, i32)>,
 }
 
-/// Does a circle (centre and radius Q10) overlap a wall cell or the border?
+/// Does a circle (centre and radius Q10) overlap a wall cell or the border? The centre must lie within
+/// half a unit of the world (always true of a robot and of a move it proposes), so that the cells
+/// looked at lie in the packed border.
 pub fn circle_hits_wall(cells: &[u32], w: &WorldHeader, cx: i32, cy: i32, r: i32) -> bool {
     let (x0, x1) = ((cx - r) >> GEO_SHIFT, (cx + r) >> GEO_SHIFT);
     let (y0, y1) = ((cy - r) >> GEO_SHIFT, (cy + r) >> GEO_SHIFT);
     for gy in y0..=y1 {
         for gx in x0..=x1 {
-            let wall = gx < 0 || gy < 0 || gx >= w.width as i32 || gy >= w.height as i32 || cells[(w.cell_offset + gy as u32 * w.width + gx as u32) as usize] != 0;
-            if wall {
+            if cells[w.index(gx, gy)] != 0 {
                 // distance from the centre to the cell square; each component < r <= 512
                 let dx = cx - cx.clamp(gx << GEO_SHIFT, (gx + 1) << GEO_SHIFT);
                 let dy = cy - cy.clamp(gy << GEO_SHIFT, (gy + 1) << GEO_SHIFT);
@@ -161,8 +188,8 @@ pub fn closer_than(ax: i32, ay: i32, bx: i32, by: i32, dist: i32) -> bool {
 /// within the clearance of a goal; headings uniform. An impossible world is an error, not a hang.
 pub fn make_start(world: &World, cfg: &crate::config::GameConfig, seed: u64) -> Result<Start> {
     let mut rng = Rng::new(seed, 0x5747_4152_54);
-    let cells: Vec<u32> = world.cells.iter().map(|&c| c as u32).collect();
-    let wh = WorldHeader { width: world.width as u32, height: world.height as u32, cell_offset: 0, _pad: 0 };
+    let mut cells = Vec::new();
+    let wh = pack_world(world, &mut cells);
     let (w16, h16) = (world.width as u64 * fixed::POS_ONE as u64, world.height as u64 * fixed::POS_ONE as u64);
     const TRIES: usize = 20_000;
     let clearance = 0.05;
@@ -231,7 +258,7 @@ pub struct GameResult {
 pub struct Batch {
     pub params: StepParams,
     pub worlds: Vec<WorldHeader>,
-    /// All worlds' cells, 1 for a wall.
+    /// All worlds' cells with their wall borders, 1 for a wall (see [`WorldHeader`]).
     pub cells: Vec<u32>,
     /// World names, for reports.
     pub world_names: Vec<String>,
@@ -253,8 +280,7 @@ impl Batch {
         let mut headers = Vec::new();
         let mut cells = Vec::new();
         for w in worlds {
-            headers.push(WorldHeader { width: w.width as u32, height: w.height as u32, cell_offset: cells.len() as u32, _pad: 0 });
-            cells.extend(w.cells.iter().map(|&c| c as u32));
+            headers.push(pack_world(w, &mut cells));
         }
         let mut nets = PackedNets::default();
         let mut games = Vec::with_capacity(specs.len());

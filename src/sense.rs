@@ -3,7 +3,7 @@
 //!
 //! Formats: ray origins and distances Q10, directions Q14 (from the shared table), readings Q12.
 
-use crate::fixed::{isqrt, tables, trig_index, DIR_SHIFT, GEO_ONE, GEO_SHIFT, VAL_ONE};
+use crate::fixed::{isqrt, tables, trig_index, DIR_SHIFT, GEO_ONE, GEO_SHIFT};
 use crate::game::{Game, Robot, StepParams, WorldHeader};
 
 pub const SECTORS: usize = 30;
@@ -15,40 +15,39 @@ pub const OWN_GOAL: usize = 3;
 pub const OPPONENT_GOAL: usize = 4;
 pub const CLASS_NAMES: [&str; CLASSES] = ["wall", "teammate", "opponent", "own goal", "opponent goal"];
 
-#[inline]
-fn is_wall(cells: &[u32], w: &WorldHeader, x: i32, y: i32) -> bool {
-    x < 0 || y < 0 || x >= w.width as i32 || y >= w.height as i32 || cells[(w.cell_offset + y as u32 * w.width + x as u32) as usize] != 0
-}
-
 /// Distance (Q10) from `(px, py)` along direction `(dx, dy)` (Q14) to the first wall, or `range` if
 /// none is nearer. An exact grid walk without division in the loop: the next boundary crossed is the
 /// axis with the smaller `s / |d|`, compared as `sx·|dy| <= sy·|dx|` (ties go to x). Bounds: `s` <=
-/// range + 1024 <= 31·1024, so `s · 16384 < 2^30`.
+/// range + 1024 <= 31·1024, so `s · 16384 < 2^30`. The walk moves an index through the packed cells; the
+/// wall border stops every ray inside the array.
+#[inline]
 pub fn march(cells: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 {
-    let (mut cx, mut cy) = (px >> GEO_SHIFT, py >> GEO_SHIFT);
+    let (cx, cy) = (px >> GEO_SHIFT, py >> GEO_SHIFT);
     let (ax, ay) = (dx.abs(), dy.abs());
-    let (step_x, step_y) = (dx.signum(), dy.signum());
+    let (step_x, step_y) = (dx.signum() as isize, dy.signum() as isize * w.stride as isize);
+    let mut at = w.index(cx, cy) as isize;
     let mut sx = if dx > 0 { ((cx + 1) << GEO_SHIFT) - px } else { px - (cx << GEO_SHIFT) };
     let mut sy = if dy > 0 { ((cy + 1) << GEO_SHIFT) - py } else { py - (cy << GEO_SHIFT) };
-    let one = 1 << DIR_SHIFT;
+    // a crossing at s along an axis lies beyond the range when s / |d| >= range, i.e. s·2^14 >= range·|d|
+    let (lim_x, lim_y) = (range * ax, range * ay);
     loop {
         let take_x = ax != 0 && (ay == 0 || sx * ay <= sy * ax);
         if take_x {
-            if sx * one >= range * ax {
+            if (sx << DIR_SHIFT) >= lim_x {
                 return range;
             }
-            cx += step_x;
-            if is_wall(cells, w, cx, cy) {
-                return sx * one / ax;
+            at += step_x;
+            if cells[at as usize] != 0 {
+                return (sx << DIR_SHIFT) / ax;
             }
             sx += GEO_ONE;
         } else {
-            if sy * one >= range * ay {
+            if (sy << DIR_SHIFT) >= lim_y {
                 return range;
             }
-            cy += step_y;
-            if is_wall(cells, w, cx, cy) {
-                return sy * one / ay;
+            at += step_y;
+            if cells[at as usize] != 0 {
+                return (sy << DIR_SHIFT) / ay;
             }
             sy += GEO_ONE;
         }
@@ -80,10 +79,46 @@ struct Seen {
     class: u32,
 }
 
+/// Approximate `atan2(y, x)` in binary-angle units (65536 per turn), error below 0.3°. Used only to
+/// choose where to start looking for the rays that meet a circle, never for a result.
+pub fn approx_atan2(y: i32, x: i32) -> i32 {
+    if x == 0 && y == 0 {
+        return 0;
+    }
+    let (ax, ay) = (x.abs(), y.abs());
+    let (mn, mx) = (ax.min(ay), ax.max(ay));
+    let z = (mn << 12) / mx; // Q12 in [0, 4096]; mn < 2^15 here
+    // atan(z) ≈ (π/4)·z + 0.273·z·(1 - z) radians, in binary units
+    let a = ((8192 * z) >> 12) + ((2848 * ((z * (4096 - z)) >> 12)) >> 12);
+    let a = if ay > ax { 16384 - a } else { a };
+    let a = if x < 0 { 32768 - a } else { a };
+    if y < 0 {
+        -a
+    } else {
+        a
+    }
+}
+
+/// The fan of rays of one robot: per ray its direction and the distance to the first wall.
+struct Fan {
+    dirs: [(i32, i32); MAX_RAYS],
+    wall: [i32; MAX_RAYS],
+    n: usize,
+}
+
+pub const MAX_RAYS: usize = SECTORS * 4;
+
 /// Fill `out[..150]` with robot `me`'s readings, `out[class * 30 + sector]` = (R - t)/R in Q12 for the
 /// nearest hit of that class over the sector's rays, 0 if none. Walls occlude robots and goals; robots
-/// do not occlude each other. Circles out of range or behind the robot are culled before the rays.
+/// do not occlude each other. Circles out of range or behind the robot are culled first; for the rest
+/// only the rays near the circle's bearing are tested (see [`sense_circle`]). `cull: false` tests every
+/// ray against every circle, which gives the same readings (tested) and is what a GPU may do.
 pub fn sense(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32]) {
+    sense_with(p, w, cells, game, robots, me, ray_offsets, out, true)
+}
+
+#[allow(clippy::too_many_arguments)]
+pub fn sense_with(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32], cull: bool) {
     let t = tables();
     let k = p.team_size as usize;
     let team = me / k;
@@ -116,23 +151,63 @@ pub fn sense(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots
     consider(game.goal_x[1 - team] >> 6, game.goal_y[1 - team] >> 6, p.goal_radius, OPPONENT_GOAL);
 
     let mut best = [p.range; CLASSES * SECTORS];
+    let rps = p.rays_per_sector as usize;
+    let mut fan = Fan { dirs: [(0, 0); MAX_RAYS], wall: [0; MAX_RAYS], n: ray_offsets.len() };
     for (i, &off) in ray_offsets.iter().enumerate() {
         let dk = trig_index(rb.heading + off);
         let (dx, dy) = (t.cos[dk], t.sin[dk]);
-        let sector = i / p.rays_per_sector as usize;
         let tw = march(cells, w, px, py, dx, dy, p.range);
-        let slot = &mut best[WALL * SECTORS + sector];
+        fan.dirs[i] = (dx, dy);
+        fan.wall[i] = tw;
+        let slot = &mut best[WALL * SECTORS + i / rps];
         *slot = (*slot).min(tw);
-        for s in &seen[..n] {
-            if let Some(tc) = circle_hit(s.wx, s.wy, s.r, dx, dy) {
-                if tc < tw {
-                    let slot = &mut best[s.class as usize * SECTORS + sector];
-                    *slot = (*slot).min(tc);
+    }
+    for s in &seen[..n] {
+        let mut record = |i: usize, tc: i32| {
+            if tc < fan.wall[i] {
+                let slot = &mut best[s.class as usize * SECTORS + i / rps];
+                *slot = (*slot).min(tc);
+            }
+        };
+        let hit = |i: usize| circle_hit(s.wx, s.wy, s.r, fan.dirs[i].0, fan.dirs[i].1);
+        if !cull {
+            for i in 0..fan.n {
+                if let Some(tc) = hit(i) {
+                    record(i, tc);
                 }
+            }
+            continue;
+        }
+        // The rays that meet a circle form one run of consecutive rays around its bearing (the ray angles
+        // grow with the index, far more than table rounding moves them). Find one ray of the run near the
+        // estimated bearing, then extend the run both ways until a ray misses.
+        let bearing = approx_atan2(s.wy, s.wx) - rb.heading;
+        let rel = ((bearing + 32768) & 0xffff) - 32768; // relative to the heading, in -32768..32768
+        let c = (((rel + 16384) as i64 * fan.n as i64) >> 15).clamp(0, fan.n as i64 - 1) as usize;
+        let first = (c.saturating_sub(2)..=(c + 2).min(fan.n - 1)).find_map(|i| hit(i).map(|tc| (i, tc)));
+        if let Some((j, tj)) = first {
+            record(j, tj);
+            let mut i = j;
+            while i > 0 {
+                match hit(i - 1) {
+                    Some(tc) => record(i - 1, tc),
+                    None => break,
+                }
+                i -= 1;
+            }
+            let mut i = j;
+            while i + 1 < fan.n {
+                match hit(i + 1) {
+                    Some(tc) => record(i + 1, tc),
+                    None => break,
+                }
+                i += 1;
             }
         }
     }
+    // (R - t)/R in Q12 as a multiply by the reciprocal: (R - t) <= 30·1024 and inv_range <= 2^18, so the
+    // product stays below 2^29
     for (o, &b) in out.iter_mut().zip(best.iter()) {
-        *o = if b < p.range { (p.range - b) * VAL_ONE / p.range } else { 0 };
+        *o = if b < p.range { ((p.range - b) * p.inv_range) >> 16 } else { 0 };
     }
 }

@@ -159,8 +159,8 @@ fn march_is_exact_on_axis_rays() {
     // A 10×6 world with a wall column at x = 7: from (2.5, 3.5) facing +x the wall is 4.5 away.
     let text = "..........\n..........\n..........\n.......#..\n..........\n..........\n";
     let w = World::parse(text.as_bytes(), "t", "t").unwrap();
-    let cells: Vec<u32> = w.cells.iter().map(|&c| c as u32).collect();
-    let h = ctf_evo::game::WorldHeader { width: 10, height: 6, cell_offset: 0, _pad: 0 };
+    let mut cells = Vec::new();
+    let h = ctf_evo::game::pack_world(&w, &mut cells);
     let range = 12 * 1024;
     assert_eq!(sense::march(&cells, &h, 2 * 1024 + 512, 3 * 1024 + 512, 16384, 0, range), 4 * 1024 + 512);
     // facing -x: the border at x = 0 is 2.5 away
@@ -169,4 +169,48 @@ fn march_is_exact_on_axis_rays() {
     assert_eq!(sense::march(&cells, &h, 2 * 1024 + 512, 3 * 1024 + 512, 0, 16384, range), 2 * 1024 + 512);
     // beyond range: nothing
     assert_eq!(sense::march(&cells, &h, 2 * 1024 + 512, 3 * 1024 + 512, 16384, 0, 4 * 1024), 4 * 1024);
+}
+
+#[test]
+fn culling_circle_tests_changes_no_reading() {
+    // `sense` tests only the rays near each circle's bearing; `sense_with(.., false)` tests every ray.
+    let cfg = Config::default();
+    let mut worlds: Vec<World> = world::training_worlds();
+    worlds.push(world::evaluation_world());
+    let mut hits = 0usize;
+    for team_size in [1u32, 3, 8] {
+        let mut cfg = cfg.clone();
+        cfg.game.team_size = team_size;
+        let p = cfg.step_params();
+        let specs: Vec<GameSpec> = (0..80).map(|i| GameSpec { world: i % worlds.len(), start_seed: 77 + i as u64, red: Controller::Kb, green: Controller::Kb }).collect();
+        let mut batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let be = CpuBackend::new(None).unwrap();
+        for _ in 0..6 {
+            let per = batch.robots_per_game();
+            for (gi, g) in batch.games.iter().enumerate() {
+                let robots = &batch.robots[gi * per..(gi + 1) * per];
+                for me in 0..per {
+                    let (mut a, mut b) = (vec![0; 150], vec![0; 150]);
+                    let wh = &batch.worlds[g.world as usize];
+                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut a, true);
+                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut b, false);
+                    assert_eq!(a, b, "team size {team_size} game {gi} robot {me}");
+                    hits += a[SECTORS..].iter().filter(|&&v| v > 0).count();
+                }
+            }
+            be.play_steps(&mut batch, 60).unwrap();
+        }
+    }
+    assert!(hits > 10_000, "only {hits} circle readings: the test does not exercise culling");
+}
+
+#[test]
+fn approx_atan2_is_within_a_third_of_a_degree() {
+    for i in 0..3600 {
+        let a = i as f64 / 10.0f64;
+        let (x, y) = ((a.to_radians().cos() * 9000.0).round() as i32, (a.to_radians().sin() * 9000.0).round() as i32);
+        let got = sense::approx_atan2(y, x) as f64 * 360.0 / 65536.0;
+        let diff = ((got - a + 540.0) % 360.0) - 180.0;
+        assert!(diff.abs() < 0.33, "atan2 at {a}°: {got}");
+    }
 }
