@@ -119,3 +119,13 @@ fn bad_input_is_a_clear_error() {
     let err = String::from_utf8_lossy(&ctf(&["play", "--config", cfg.to_str().unwrap()]).stderr).to_string();
     assert!(err.contains("bad.toml"), "{err}");
 }
+
+/// The game is part of the contract: old seeds must replay the same games in later versions. This pins
+/// one run. If a change to the rules, sensing, tables or setup is intended, update the hash here and say
+/// so in the commit and in docs/NUMERICS.md ("Compatibility").
+#[test]
+fn pinned_run_is_unchanged() {
+    let a = json(&["play", "--world", "06", "--red", "kb", "--green", "random:3", "--games", "20", "--seed", "11", "--json", "--backend", "cpu"]);
+    assert_eq!((a["red_wins"].as_u64(), a["green_wins"].as_u64(), a["draws"].as_u64()), (Some(12), Some(3), Some(5)));
+    assert_eq!(a["state_hash"], "3e4802e2ca7372ce");
+}
