@@ -80,12 +80,92 @@ impl Default for NetConfig {
     }
 }
 
+/// Mutation probabilities (SPEC §3), applied once per offspring in this order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct MutationConfig {
+    /// Probability that each weight is perturbed.
+    pub weight_rate: f64,
+    /// Standard deviation of a weight perturbation.
+    pub weight_sigma: f64,
+    pub add_connection: f64,
+    pub remove_connection: f64,
+    /// Add a neuron by splitting a connection.
+    pub add_neuron: f64,
+    pub remove_neuron: f64,
+}
+
+impl Default for MutationConfig {
+    fn default() -> Self {
+        MutationConfig { weight_rate: 0.1, weight_sigma: 0.3, add_connection: 0.3, remove_connection: 0.2, add_neuron: 0.1, remove_neuron: 0.05 }
+    }
+}
+
+/// The bimodal fitness (the paper's equations 1–3 and Table 1).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FitnessConfig {
+    /// α·D: α = alpha_d / D, so a team that never leaves its start scores -alpha_d per game (1 by default).
+    pub alpha_d: f64,
+    /// s: penalty when a robot of the team got stuck.
+    pub stuck_penalty: f64,
+    /// m: penalty when the team's network saturated a motor command.
+    pub saturation_penalty: f64,
+    pub win_win: f64,
+    pub win_draw: f64,
+    pub win_lose: f64,
+}
+
+impl Default for FitnessConfig {
+    fn default() -> Self {
+        FitnessConfig { alpha_d: 1.0, stuck_penalty: 0.5, saturation_penalty: 0.5, win_win: 3.0, win_draw: 1.0, win_lose: 0.5 }
+    }
+}
+
+/// The evolutionary run (SPEC §4).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EvolveConfig {
+    /// Population size (even, at least 4).
+    pub population: u32,
+    pub generations: u32,
+    /// "incremental" (worlds 01 → 07, then again) or "all-in-one" (world 07 throughout).
+    pub mode: String,
+    pub seed: u64,
+    /// Incremental: graduate to the next world when the games with a winner reach this fraction.
+    pub graduation_fraction: f64,
+    /// Write a checkpoint every this many generations (and at the end, and on Ctrl-C).
+    pub checkpoint_every: u32,
+    /// Initial random networks: 0 to this many hidden neurons.
+    pub initial_hidden_max: u32,
+    /// Initial random networks: about this many connections (± 4).
+    pub initial_connections: u32,
+}
+
+impl Default for EvolveConfig {
+    fn default() -> Self {
+        EvolveConfig {
+            population: 40,
+            generations: 300,
+            mode: "incremental".into(),
+            seed: 1,
+            graduation_fraction: 0.5,
+            checkpoint_every: 10,
+            initial_hidden_max: 4,
+            initial_connections: 20,
+        }
+    }
+}
+
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
     pub game: GameConfig,
     pub sense: SenseConfig,
     pub net: NetConfig,
+    pub mutation: MutationConfig,
+    pub fitness: FitnessConfig,
+    pub evolve: EvolveConfig,
 }
 
 fn check(key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
@@ -128,6 +208,37 @@ impl Config {
         check("sense.rays_per_sector", self.sense.rays_per_sector as f64, 1.0, 4.0)?;
         check("net.max_hidden", self.net.max_hidden as f64, 0.0, crate::net::MAX_HIDDEN as f64)?;
         check("net.max_connections", self.net.max_connections as f64, 1.0, crate::net::MAX_CONNECTIONS as f64)?;
+        let m = &self.mutation;
+        for (k, v) in [
+            ("mutation.weight_rate", m.weight_rate),
+            ("mutation.add_connection", m.add_connection),
+            ("mutation.remove_connection", m.remove_connection),
+            ("mutation.add_neuron", m.add_neuron),
+            ("mutation.remove_neuron", m.remove_neuron),
+        ] {
+            check(k, v, 0.0, 1.0)?;
+        }
+        check("mutation.weight_sigma", m.weight_sigma, 0.0, 8.0)?;
+        let f = &self.fitness;
+        for (k, v) in [("fitness.alpha_d", f.alpha_d), ("fitness.stuck_penalty", f.stuck_penalty), ("fitness.saturation_penalty", f.saturation_penalty)] {
+            check(k, v, 0.0, 100.0)?;
+        }
+        for (k, v) in [("fitness.win_win", f.win_win), ("fitness.win_draw", f.win_draw), ("fitness.win_lose", f.win_lose)] {
+            check(k, v, 0.0, 1000.0)?;
+        }
+        let e = &self.evolve;
+        if e.population < 4 || e.population % 2 != 0 {
+            bail!("evolve.population = {} must be even and at least 4 (individuals play in pairs, half survive)", e.population);
+        }
+        check("evolve.population", e.population as f64, 4.0, 1_000_000.0)?;
+        check("evolve.generations", e.generations as f64, 1.0, 10_000_000.0)?;
+        if e.mode != "incremental" && e.mode != "all-in-one" {
+            bail!("evolve.mode = {:?} is unknown: expected \"incremental\" or \"all-in-one\"", e.mode);
+        }
+        check("evolve.graduation_fraction", e.graduation_fraction, 0.0, 1.0)?;
+        check("evolve.checkpoint_every", e.checkpoint_every as f64, 1.0, 1_000_000.0)?;
+        check("evolve.initial_hidden_max", e.initial_hidden_max as f64, 0.0, self.net.max_hidden as f64)?;
+        check("evolve.initial_connections", e.initial_connections as f64, 2.0, self.net.max_connections as f64)?;
         Ok(())
     }
 

@@ -39,6 +39,63 @@ enum Cmd {
     },
     /// Measure throughput in robot-steps per second.
     Bench(BenchArgs),
+    /// Evolve a population with the bimodal competitive fitness.
+    Evolve(EvolveArgs),
+    /// Play controllers against an opponent on a fixed set of starts, with 95% intervals.
+    Tournament(TournamentArgs),
+}
+
+#[derive(Args)]
+struct EvolveArgs {
+    /// incremental (worlds 01 → 07, cycling) or all-in-one (world 07 only); default from the config.
+    #[arg(long)]
+    mode: Option<String>,
+    /// Population size (even, at least 4).
+    #[arg(long)]
+    pop: Option<u32>,
+    #[arg(long)]
+    generations: Option<u32>,
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Run directory (default runs/<mode>-<seed>).
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// Continue the run in --out from its checkpoint.
+    #[arg(long)]
+    resume: bool,
+    /// Checkpoint every N generations.
+    #[arg(long)]
+    checkpoint_every: Option<u32>,
+    /// No progress bar.
+    #[arg(long)]
+    quiet: bool,
+    #[command(flatten)]
+    common: Common,
+}
+
+#[derive(Args)]
+struct TournamentArgs {
+    /// Controllers to evaluate: kb, idle, random:SEED or genome files (e.g. runs/incremental-1/best.json).
+    #[arg(long, num_args = 1.., required = true)]
+    controller: Vec<String>,
+    /// The opponent.
+    #[arg(long, default_value = "kb")]
+    vs: String,
+    #[arg(long, default_value_t = 240)]
+    games: usize,
+    /// The tournament world (default: the evaluation world).
+    #[arg(long, default_value = "eval")]
+    world: String,
+    /// Seed of the fixed set of starts.
+    #[arg(long, default_value_t = 240)]
+    seed: u64,
+    #[arg(long)]
+    json: bool,
+    /// Write the Figure 6 chart, .svg or .png.
+    #[arg(long)]
+    plot: Option<PathBuf>,
+    #[command(flatten)]
+    common: Common,
 }
 
 #[derive(Subcommand)]
@@ -278,6 +335,84 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
     Ok(())
 }
 
+static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
+    let mut cfg = a.common.config()?;
+    if let Some(m) = a.mode {
+        cfg.evolve.mode = m;
+    }
+    if let Some(p) = a.pop {
+        cfg.evolve.population = p;
+    }
+    if let Some(g) = a.generations {
+        cfg.evolve.generations = g;
+    }
+    if let Some(s) = a.seed {
+        cfg.evolve.seed = s;
+    }
+    if let Some(c) = a.checkpoint_every {
+        cfg.evolve.checkpoint_every = c;
+    }
+    cfg.validate().context("invalid parameters")?;
+    let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode, cfg.evolve.seed)));
+    let backend = a.common.backend()?;
+    ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    let opts = ctf_evo::evolve::run::RunOptions { out: out.clone(), resume: a.resume, progress: !a.quiet, interrupt: &INTERRUPT };
+    let s = ctf_evo::evolve::run::run(&cfg, &opts, backend.as_ref())?;
+    let rate = s.robot_steps as f64 / s.seconds.max(1e-9);
+    println!(
+        "{} generation {} of {} in {:.1} s ({:.2} M robot-steps/s); best fitness {}; first win-win {}; {} graduations",
+        out.display(),
+        s.generations,
+        cfg.evolve.generations,
+        s.seconds,
+        rate / 1e6,
+        s.best_fitness.map_or("-".into(), |f| format!("{f}")),
+        s.first_win_win.map_or("none".into(), |g| format!("at generation {g}")),
+        s.graduations
+    );
+    if s.interrupted {
+        eprintln!("interrupted: checkpoint written; continue with `ctf evolve --resume --out {}` (and the same options)", out.display());
+        std::process::exit(130);
+    }
+    Ok(true)
+}
+
+fn cmd_tournament(a: TournamentArgs) -> Result<()> {
+    let cfg = a.common.config()?;
+    if a.games == 0 {
+        bail!("--games must be at least 1");
+    }
+    let w = world::resolve(&a.world)?;
+    let opponent = parse_controller(&a.vs, &cfg)?;
+    let controllers = a.controller.iter().map(|c| Ok((c.clone(), parse_controller(c, &cfg)?))).collect::<Result<Vec<_>>>()?;
+    let backend = a.common.backend()?;
+    let records = ctf_evo::eval::tournament(&cfg, &w, &controllers, &opponent, a.games, a.seed, backend.as_ref())?;
+    if let Some(p) = &a.plot {
+        let title = format!("{} games against {} in {}", a.games, a.vs, w.name);
+        report::write_picture(p, &ctf_evo::plot::tournament_svg(&title, &a.vs, &records))?;
+    }
+    if a.json {
+        let out = serde_json::json!({
+            "world": w.name, "games": a.games, "seed": a.seed, "opponent": a.vs, "backend": backend.name(),
+            "records": records, "config": cfg,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("{} games per controller against {} in {} (seed {}), backend {}", a.games, a.vs, w.name, a.seed, backend.name());
+        println!("{:<36} {:>18} {:>18} {:>18}", "controller", "wins [95% CI]", "losses [95% CI]", "draws [95% CI]");
+        let cell = |k: u32, ci: (f64, f64)| format!("{k:>3} [{:>3.0}%–{:>3.0}%]", ci.0 * 100.0, ci.1 * 100.0);
+        for r in &records {
+            println!("{:<36} {:>18} {:>18} {:>18}", r.label, cell(r.wins, r.wins_ci), cell(r.losses, r.losses_ci), cell(r.draws, r.draws_ci));
+        }
+        if let Some(p) = &a.plot {
+            println!("chart written to {}", p.display());
+        }
+    }
+    Ok(())
+}
+
 fn cmd_worlds_check(files: Vec<PathBuf>) -> Result<bool> {
     let mut all_ok = true;
     let report = |r: std::result::Result<World, world::WorldError>, label: &str| match r {
@@ -313,6 +448,8 @@ fn run() -> Result<bool> {
             println!("{} written", output.display());
         }
         Cmd::Bench(a) => cmd_bench(a)?,
+        Cmd::Evolve(a) => return cmd_evolve(a),
+        Cmd::Tournament(a) => cmd_tournament(a)?,
     }
     Ok(true)
 }

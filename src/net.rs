@@ -92,6 +92,11 @@ impl Genome {
     }
 
     pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(&self.to_value()).expect("genome serialises")
+    }
+
+    /// The genome file's content as a JSON value (genomes inside checkpoints use the same form).
+    pub fn to_value(&self) -> serde_json::Value {
         let f = GenomeFile {
             format: FORMAT.into(),
             version: 1,
@@ -100,12 +105,21 @@ impl Genome {
             outputs: N_OUTPUTS,
             connections: self.connections.iter().map(|c| ConnectionFile { from: c.from, to: c.to, weight: c.weight as f64 / VAL_ONE as f64 }).collect(),
         };
-        serde_json::to_string_pretty(&f).expect("genome serialises")
+        serde_json::to_value(&f).expect("genome serialises")
+    }
+
+    pub fn from_value(v: serde_json::Value, caps: &NetConfig) -> Result<Genome, String> {
+        let f: GenomeFile = serde_json::from_value(v).map_err(|e| format!("not a genome: {e}"))?;
+        Genome::from_file(f, caps)
     }
 
     /// Parse a genome; weights are rounded to the Q12 grid (saved genomes are on it already).
     pub fn from_json(text: &str, caps: &NetConfig) -> Result<Genome, String> {
         let f: GenomeFile = serde_json::from_str(text).map_err(|e| format!("not a genome file: {e}"))?;
+        Genome::from_file(f, caps)
+    }
+
+    fn from_file(f: GenomeFile, caps: &NetConfig) -> Result<Genome, String> {
         if f.format != FORMAT {
             return Err(format!("format is {:?}, expected {FORMAT:?}", f.format));
         }
@@ -165,13 +179,18 @@ impl Genome {
         g
     }
 
-    /// The default random genome of `random:SEED` and of initial populations: 0 to 4 hidden neurons,
-    /// about 20 connections.
+    /// A random genome of an initial population (SPEC §3): 0 to `hidden_max` hidden neurons and
+    /// `connections` ± 4 connections.
+    pub fn random_initial(rng: &mut Rng, hidden_max: usize, connections: usize) -> Genome {
+        let hidden = rng.below(hidden_max as u64 + 1) as usize;
+        let n = connections.saturating_sub(4) + rng.below(9) as usize;
+        Genome::random(rng, hidden, n)
+    }
+
+    /// The random genome of `random:SEED`: as an initial population's, with the default sizes (0 to 4
+    /// hidden neurons, about 20 connections).
     pub fn random_default(seed: u64) -> Genome {
-        let mut rng = Rng::new(seed, 0x4745_4e4f_4d45);
-        let hidden = rng.below(5) as usize;
-        let n = 16 + rng.below(9) as usize;
-        Genome::random(&mut rng, hidden, n)
+        Genome::random_initial(&mut Rng::new(seed, 0x4745_4e4f_4d45), 4, 20)
     }
 }
 

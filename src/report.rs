@@ -147,10 +147,17 @@ impl Replay {
     }
 }
 
+/// The one font of every picture, shipped in the repository (DejaVu Sans, see assets/), so that text
+/// renders the same on a machine with no fonts installed.
+pub const FONT: &[u8] = include_bytes!("../assets/DejaVuSans.ttf");
+pub const FONT_FAMILY: &str = "DejaVu Sans";
+
 /// Rasterise an SVG document to PNG bytes.
 pub fn svg_to_png(svg: &str) -> Result<Vec<u8>> {
     use resvg::{tiny_skia, usvg};
-    let tree = usvg::Tree::from_str(svg, &usvg::Options::default()).context("internal SVG does not parse")?;
+    let mut opt = usvg::Options { font_family: FONT_FAMILY.into(), ..usvg::Options::default() };
+    std::sync::Arc::make_mut(&mut opt.fontdb).load_font_data(FONT.to_vec());
+    let tree = usvg::Tree::from_str(svg, &opt).context("internal SVG does not parse")?;
     let size = tree.size().to_int_size();
     let mut pixmap = tiny_skia::Pixmap::new(size.width(), size.height()).context("picture too large")?;
     resvg::render(&tree, tiny_skia::Transform::identity(), &mut pixmap.as_mut());

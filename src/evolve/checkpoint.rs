@@ -1,0 +1,108 @@
+//! Checkpoints: the whole state of a run between generations, as one JSON file written atomically.
+//! A resumed run continues exactly as an uninterrupted one (tested). A corrupt checkpoint, or one written
+//! with another config, is refused with the reason, and nothing is changed.
+
+use super::{Best, Evolution, Mode};
+use crate::config::Config;
+use crate::net::Genome;
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+use std::sync::Arc;
+
+const FORMAT: &str = "ctf-evo checkpoint";
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct BestFile {
+    generation: u32,
+    world: usize,
+    fitness: f64,
+    genome: serde_json::Value,
+}
+
+#[derive(Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CheckpointFile {
+    format: String,
+    version: u32,
+    config: Config,
+    generation: u32,
+    world: usize,
+    graduations: u32,
+    first_win_win: Option<u32>,
+    best: Option<BestFile>,
+    population: Vec<serde_json::Value>,
+}
+
+pub fn save(e: &Evolution, path: &Path) -> Result<()> {
+    let f = CheckpointFile {
+        format: FORMAT.into(),
+        version: 1,
+        config: e.cfg.clone(),
+        generation: e.generation,
+        world: e.world,
+        graduations: e.graduations,
+        first_win_win: e.first_win_win,
+        best: e.best.as_ref().map(|b| BestFile { generation: b.generation, world: b.world, fitness: b.fitness, genome: b.genome.to_value() }),
+        population: e.population.iter().map(|g| g.to_value()).collect(),
+    };
+    crate::report::write_atomic(path, serde_json::to_string(&f)?.as_bytes())
+}
+
+/// The settings that may differ between a checkpoint and the run that resumes it: where to stop and
+/// how often to checkpoint. Everything else changes the trajectory and must match.
+fn comparable(c: &Config) -> Config {
+    let mut c = c.clone();
+    c.evolve.generations = 0;
+    c.evolve.checkpoint_every = 0;
+    c
+}
+
+/// The keys whose values differ between two configs, as "key = a (checkpoint) vs b (now)".
+fn differences(a: &Config, b: &Config) -> Vec<String> {
+    fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+        match v {
+            serde_json::Value::Object(m) => m.iter().for_each(|(k, v)| flat(&if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, v, out)),
+            _ => out.push((prefix.to_string(), v.to_string())),
+        }
+    }
+    let (mut fa, mut fb) = (Vec::new(), Vec::new());
+    flat("", &serde_json::to_value(a).unwrap_or_default(), &mut fa);
+    flat("", &serde_json::to_value(b).unwrap_or_default(), &mut fb);
+    fa.iter().zip(fb.iter()).filter(|(x, y)| x.1 != y.1).map(|(x, y)| format!("{} = {} in the checkpoint, {} now", x.0, x.1, y.1)).collect()
+}
+
+/// Load a checkpoint and check it against the config of the run that resumes it.
+pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Result<Evolution> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read checkpoint", path.display()))?;
+    let f: CheckpointFile = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {e}", path.display()))?;
+    if f.format != FORMAT || f.version != 1 {
+        bail!("{}: not a ctf-evo checkpoint version 1 (format {:?}, version {})", path.display(), f.format, f.version);
+    }
+    let diffs = differences(&comparable(&f.config), &comparable(cfg));
+    if !diffs.is_empty() {
+        bail!("{}: the checkpoint was written with another config, so resuming would not continue that run:\n  {}", path.display(), diffs.join("\n  "));
+    }
+    let n = cfg.evolve.population as usize;
+    if f.population.len() != n || f.world >= worlds.len() {
+        bail!("{}: corrupt checkpoint: {} individuals (expected {n}), world {}", path.display(), f.population.len(), f.world);
+    }
+    let genome = |v: serde_json::Value, what: &str| Genome::from_value(v, &cfg.net).map(Arc::new).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {what}: {e}", path.display()));
+    let population = f.population.into_iter().enumerate().map(|(i, v)| genome(v, &format!("individual {i}"))).collect::<Result<Vec<_>>>()?;
+    let best = match f.best {
+        Some(b) => Some(Best { generation: b.generation, world: b.world, fitness: b.fitness, genome: genome(b.genome, "best")? }),
+        None => None,
+    };
+    Ok(Evolution {
+        cfg: cfg.clone(),
+        mode: Mode::parse(&cfg.evolve.mode)?,
+        worlds,
+        generation: f.generation,
+        world: f.world,
+        population,
+        best,
+        first_win_win: f.first_win_win,
+        graduations: f.graduations,
+    })
+}

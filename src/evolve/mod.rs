@@ -1,0 +1,246 @@
+//! Evolution (SPEC §4, the paper's §3): each generation the population is paired at random, each pair
+//! plays a reciprocal pair of games (same start, colours swapped) — all games of a generation in one
+//! batch through the [`Backend`] — then the bimodal fitness ranks it, the fittest half survives and each
+//! survivor's mutated offspring replaces one of the least-fit half.
+//!
+//! Every random choice of generation g comes from streams seeded by (seed, g), so a run resumed from a
+//! checkpoint after generation g continues exactly as an uninterrupted one.
+
+pub mod checkpoint;
+pub mod fitness;
+pub mod mutate;
+pub mod run;
+
+use crate::backend::Backend;
+use crate::config::Config;
+use crate::game::{Batch, Controller, GameSpec};
+use crate::net::Genome;
+use crate::rng::{derive, Rng};
+use crate::world::World;
+use anyhow::Result;
+use fitness::GameRecord;
+use rayon::prelude::*;
+use std::sync::Arc;
+use std::time::Instant;
+
+const STREAM_INIT: u64 = 0x494e4954;
+const STREAM_PAIR: u64 = 0x50414952;
+const STREAM_RANK: u64 = 0x52414e4b;
+const STREAM_MUTATE: u64 = 0x4d555441;
+
+/// The world schedule: incremental (01 → 07, then 01 again) or all-in-one (07 only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Mode {
+    Incremental,
+    AllInOne,
+}
+
+impl Mode {
+    pub fn parse(s: &str) -> Result<Mode> {
+        match s {
+            "incremental" => Ok(Mode::Incremental),
+            "all-in-one" => Ok(Mode::AllInOne),
+            _ => anyhow::bail!("unknown mode {s:?}: expected incremental or all-in-one"),
+        }
+    }
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Incremental => "incremental",
+            Mode::AllInOne => "all-in-one",
+        }
+    }
+}
+
+/// The fittest individual seen so far.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Best {
+    pub generation: u32,
+    pub world: usize,
+    pub fitness: f64,
+    pub genome: Arc<Genome>,
+}
+
+/// One generation's record (a row of `generations.csv`).
+#[derive(Debug, Clone, PartialEq)]
+pub struct GenerationStats {
+    /// 1-based generation number.
+    pub generation: u32,
+    pub world: String,
+    pub best: f64,
+    pub mean: f64,
+    pub worst: f64,
+    /// Games with a winner.
+    pub wins: u32,
+    pub draws: u32,
+    pub games: u32,
+    pub seconds: f64,
+    pub robot_steps: u64,
+    /// The population graduated to the next world after this generation.
+    pub graduated: bool,
+}
+
+/// The state of a run between generations: everything a checkpoint holds.
+#[derive(Debug, Clone)]
+pub struct Evolution {
+    pub cfg: Config,
+    pub mode: Mode,
+    /// The seven training worlds.
+    pub worlds: Vec<World>,
+    /// Generations completed.
+    pub generation: u32,
+    /// Index into `worlds` of the next generation's world.
+    pub world: usize,
+    pub population: Vec<Arc<Genome>>,
+    pub best: Option<Best>,
+    /// The first generation in which an individual won both its games.
+    pub first_win_win: Option<u32>,
+    pub graduations: u32,
+}
+
+impl Evolution {
+    /// A fresh run: a random initial population from `cfg.evolve.seed`.
+    pub fn new(cfg: &Config, worlds: Vec<World>) -> Result<Evolution> {
+        cfg.validate()?;
+        anyhow::ensure!(worlds.len() == 7, "evolution needs the seven training worlds, got {}", worlds.len());
+        let mode = Mode::parse(&cfg.evolve.mode)?;
+        let e = &cfg.evolve;
+        let population = (0..e.population as u64)
+            .map(|i| {
+                let mut rng = Rng::new(derive(e.seed, i), STREAM_INIT);
+                Arc::new(Genome::random_initial(&mut rng, e.initial_hidden_max as usize, e.initial_connections as usize))
+            })
+            .collect();
+        Ok(Evolution {
+            cfg: cfg.clone(),
+            mode,
+            worlds,
+            generation: 0,
+            world: if mode == Mode::AllInOne { 6 } else { 0 },
+            population,
+            best: None,
+            first_win_win: None,
+            graduations: 0,
+        })
+    }
+
+    /// The games of the next generation: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal
+    /// pair on one start. Returns the specs and, per game, the two individuals (red, green).
+    pub fn pairing(&self) -> (Vec<GameSpec>, Vec<(usize, usize)>) {
+        let n = self.population.len();
+        let gen_seed = derive(self.cfg.evolve.seed, self.generation as u64);
+        let mut rng = Rng::new(gen_seed, STREAM_PAIR);
+        let mut order: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            let j = rng.below(i as u64 + 1) as usize;
+            order.swap(i, j);
+        }
+        let mut specs = Vec::with_capacity(n);
+        let mut who = Vec::with_capacity(n);
+        for p in 0..n / 2 {
+            let (a, b) = (order[2 * p], order[2 * p + 1]);
+            let start_seed = rng.next_u64();
+            let net = |i: usize| Controller::Net(self.population[i].clone());
+            specs.push(GameSpec { world: 0, start_seed, red: net(a), green: net(b) });
+            specs.push(GameSpec { world: 0, start_seed, red: net(b), green: net(a) });
+            who.push((a, b));
+            who.push((b, a));
+        }
+        (specs, who)
+    }
+
+    /// Play one generation, rank, select and reproduce. Returns the generation's record.
+    pub fn step(&mut self, backend: &dyn Backend) -> Result<GenerationStats> {
+        let t0 = Instant::now();
+        let world = &self.worlds[self.world];
+        let (specs, who) = self.pairing();
+        let mut batch = Batch::new(&self.cfg, std::slice::from_ref(world), &specs)?;
+        backend.play(&mut batch)?;
+        let results = batch.results();
+        let n = self.population.len();
+        let mut records: Vec<Vec<GameRecord>> = vec![Vec::with_capacity(2); n];
+        let (mut wins, mut draws) = (0u32, 0u32);
+        for (r, &(red, green)) in results.iter().zip(&who) {
+            records[red].push(GameRecord::from(&r.red));
+            records[green].push(GameRecord::from(&r.green));
+            if r.outcome == "draw" {
+                draws += 1;
+            } else {
+                wins += 1;
+            }
+        }
+        let d_min = world.min_competence_distance();
+        let fit: Vec<f64> = records.iter().map(|r| fitness::fitness(&r[0], &r[1], d_min, &self.cfg.fitness)).collect();
+        let ranked = rank(&fit, derive(self.cfg.evolve.seed, self.generation as u64));
+
+        let (best_f, worst_f) = (fit[ranked[0]], fit[ranked[n - 1]]);
+        let mean = fit.iter().sum::<f64>() / n as f64;
+        let generation = self.generation + 1;
+        if self.best.as_ref().is_none_or(|b| best_f >= b.fitness) {
+            self.best = Some(Best { generation, world: self.world, fitness: best_f, genome: self.population[ranked[0]].clone() });
+        }
+        if self.first_win_win.is_none() && records.iter().any(|r| r[0].won && r[1].won) {
+            self.first_win_win = Some(generation);
+        }
+
+        // the fittest half survives, in rank order; survivor i's offspring replaces a least-fit one
+        let half = n / 2;
+        let gen_seed = derive(self.cfg.evolve.seed, self.generation as u64);
+        let (m, caps) = (&self.cfg.mutation, &self.cfg.net);
+        let offspring: Vec<Arc<Genome>> = ranked[..half]
+            .par_iter()
+            .enumerate()
+            .map(|(i, &p)| Arc::new(mutate::mutate(&self.population[p], &mut Rng::new(derive(gen_seed, i as u64), STREAM_MUTATE), m, caps)))
+            .collect();
+        let mut next: Vec<Arc<Genome>> = ranked[..half].iter().map(|&i| self.population[i].clone()).collect();
+        next.extend(offspring);
+        self.population = next;
+
+        let world_name = world.name.clone();
+        let games = results.len() as u32;
+        let graduated = self.mode == Mode::Incremental && wins as f64 >= self.cfg.evolve.graduation_fraction * games as f64;
+        if graduated {
+            self.world = (self.world + 1) % self.worlds.len();
+            self.graduations += 1;
+        }
+        self.generation = generation;
+        Ok(GenerationStats {
+            generation,
+            world: world_name,
+            best: best_f,
+            mean,
+            worst: worst_f,
+            wins,
+            draws,
+            games,
+            seconds: t0.elapsed().as_secs_f64(),
+            robot_steps: batch.robot_steps(),
+            graduated,
+        })
+    }
+}
+
+/// Indices sorted by fitness, fittest first; ties broken by a seeded random key per individual.
+pub fn rank(fit: &[f64], gen_seed: u64) -> Vec<usize> {
+    let mut rng = Rng::new(gen_seed, STREAM_RANK);
+    let keys: Vec<u64> = fit.iter().map(|_| rng.next_u64()).collect();
+    let mut idx: Vec<usize> = (0..fit.len()).collect();
+    idx.sort_by(|&a, &b| fit[b].total_cmp(&fit[a]).then(keys[b].cmp(&keys[a])));
+    idx
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rank_orders_by_fitness_and_breaks_ties_by_seed() {
+        let fit = [0.5, 3.0, -1.0, 0.5, 0.5, 3.0];
+        let a = rank(&fit, 1);
+        assert_eq!(a.len(), 6);
+        let ranked: Vec<f64> = a.iter().map(|&i| fit[i]).collect();
+        assert_eq!(ranked, vec![3.0, 3.0, 0.5, 0.5, 0.5, -1.0]);
+        assert_eq!(a, rank(&fit, 1), "same seed, same order");
+        // ties are broken differently by different seeds (some seed among a few)
+        assert!((2..20).any(|s| rank(&fit, s) != a));
+    }
+}
