@@ -51,7 +51,7 @@ impl Panel {
         self.y0 + self.h - (y - self.ymin) / (self.ymax - self.ymin).max(1e-12) * self.h
     }
 
-    fn axes(&self, s: &mut String, title: &str, xlabel: &str, ylabel: &str, integer_y: bool) {
+    fn axes(&self, s: &mut String, title: &str, xlabel: &str, ylabel: &str, integer_y: bool, x_ticks: bool) {
         let _ = writeln!(s, r##"<rect x="{}" y="{}" width="{}" height="{}" fill="#ffffff" stroke="#444" stroke-width="1"/>"##, self.x0, self.y0, self.w, self.h);
         let _ = writeln!(s, r##"<text x="{}" y="{}" font-size="14" font-weight="bold" fill="#222">{title}</text>"##, self.x0, self.y0 - 8.0);
         let ys = if integer_y { tick_step(self.ymax - self.ymin, 5.0).max(1.0) } else { tick_step(self.ymax - self.ymin, 5.0) };
@@ -64,7 +64,7 @@ impl Panel {
         }
         let xs = tick_step(self.xmax - self.xmin, 8.0).max(1.0);
         let mut x = (self.xmin / xs).ceil() * xs;
-        while x <= self.xmax + 1e-9 {
+        while x_ticks && x <= self.xmax + 1e-9 {
             let px = self.px(x);
             let _ = writeln!(s, r##"<line x1="{px:.1}" y1="{}" x2="{px:.1}" y2="{}" stroke="#444" stroke-width="1"/>"##, self.y0 + self.h, self.y0 + self.h + 4.0);
             let _ = writeln!(s, r##"<text x="{px:.1}" y="{}" font-size="11" text-anchor="middle" fill="#333">{}</text>"##, self.y0 + self.h + 16.0, fmt_tick(x, xs));
@@ -109,7 +109,7 @@ pub fn training_svg(title: &str, rows: &[GenerationStats], world_names: &[String
     let fmin = rows.iter().map(|r| r.worst).fold(0.0f64, f64::min).floor();
     let fmax = rows.iter().map(|r| r.best).fold(0.5f64, f64::max).ceil();
     let p = Panel { x0, y0: 70.0, w: pw, h: ph, xmin: 0.0, xmax: gmax, ymin: fmin, ymax: fmax };
-    p.axes(&mut s, "Selection fitness", "generation", "fitness", false);
+    p.axes(&mut s, "Selection fitness", "generation", "fitness", false, true);
     let zero = p.py(0.0);
     let _ = writeln!(s, r##"<line x1="{x0}" y1="{zero:.1}" x2="{}" y2="{zero:.1}" stroke="#999" stroke-dasharray="3 3"/>"##, x0 + pw);
     p.line(&mut s, rows.iter().map(|r| (r.generation as f64, r.worst)), "#bdbdbd", 1.2);
@@ -119,7 +119,7 @@ pub fn training_svg(title: &str, rows: &[GenerationStats], world_names: &[String
     // wins per generation
     let games = rows.iter().map(|r| r.games).max().unwrap_or(1) as f64;
     let p = Panel { x0, y0: 70.0 + ph + 70.0, w: pw, h: ph, xmin: 0.0, xmax: gmax, ymin: 0.0, ymax: games };
-    p.axes(&mut s, "Population wins per generation (games with a winner)", "generation", "wins", true);
+    p.axes(&mut s, "Population wins per generation (games with a winner)", "generation", "wins", true, true);
     let bw = (pw / gmax).max(1.0);
     for r in rows {
         let (x, y) = (p.px(r.generation as f64) - bw, p.py(r.wins as f64));
@@ -128,7 +128,7 @@ pub fn training_svg(title: &str, rows: &[GenerationStats], world_names: &[String
     // current world
     let nw = world_names.len().max(1) as f64;
     let p = Panel { x0, y0: 70.0 + 2.0 * (ph + 70.0), w: pw, h: ph, xmin: 0.0, xmax: gmax, ymin: 0.5, ymax: nw + 0.5 };
-    p.axes(&mut s, "Training world", "generation", "world", true);
+    p.axes(&mut s, "Training world", "generation", "world", true, true);
     let idx = |name: &str| world_names.iter().position(|n| n == name).map_or(0.0, |i| i as f64 + 1.0);
     let mut pts = Vec::new();
     for r in rows {
@@ -152,7 +152,7 @@ pub fn tournament_svg(title: &str, opponent: &str, records: &[Record]) -> String
     let _ = writeln!(s, r##"<text x="{}" y="26" font-size="16" font-weight="bold" text-anchor="middle" fill="#111">{title}</text>"##, w / 2.0);
     let games = records.iter().map(|r| r.games).max().unwrap_or(1) as f64;
     let p = Panel { x0: 80.0, y0: 60.0, w: w - 110.0, h: h - 140.0, xmin: 0.0, xmax: n, ymin: 0.0, ymax: games };
-    p.axes(&mut s, "", "", "games", true);
+    p.axes(&mut s, "", "", "games", true, false);
     let styles = [("#263238", "#263238"), ("#90a4ae", "#90a4ae"), ("#ffffff", "#263238")];
     for (i, r) in records.iter().enumerate() {
         let gx = p.px(i as f64);

@@ -79,6 +79,17 @@ pub struct GenerationStats {
     pub graduated: bool,
 }
 
+/// A generation's games, scored: per individual its fitness and its two games' records.
+#[derive(Debug, Clone)]
+pub struct Evaluation {
+    pub fitness: Vec<f64>,
+    pub records: Vec<Vec<GameRecord>>,
+    pub wins: u32,
+    pub draws: u32,
+    pub games: u32,
+    pub robot_steps: u64,
+}
+
 /// The state of a run between generations: everything a checkpoint holds.
 #[derive(Debug, Clone)]
 pub struct Evolution {
@@ -148,9 +159,8 @@ impl Evolution {
         (specs, who)
     }
 
-    /// Play one generation, rank, select and reproduce. Returns the generation's record.
-    pub fn step(&mut self, backend: &dyn Backend) -> Result<GenerationStats> {
-        let t0 = Instant::now();
+    /// Play the next generation's games and score every individual (nothing changes yet).
+    pub fn evaluate(&self, backend: &dyn Backend) -> Result<Evaluation> {
         let world = &self.worlds[self.world];
         let (specs, who) = self.pairing();
         let mut batch = Batch::new(&self.cfg, std::slice::from_ref(world), &specs)?;
@@ -169,7 +179,15 @@ impl Evolution {
             }
         }
         let d_min = world.min_competence_distance();
-        let fit: Vec<f64> = records.iter().map(|r| fitness::fitness(&r[0], &r[1], d_min, &self.cfg.fitness)).collect();
+        let fitness = records.iter().map(|r| fitness::fitness(&r[0], &r[1], d_min, &self.cfg.fitness)).collect();
+        Ok(Evaluation { fitness, records, wins, draws, games: results.len() as u32, robot_steps: batch.robot_steps() })
+    }
+
+    /// Play one generation, rank, select and reproduce. Returns the generation's record.
+    pub fn step(&mut self, backend: &dyn Backend) -> Result<GenerationStats> {
+        let t0 = Instant::now();
+        let Evaluation { fitness: fit, records, wins, draws, games, robot_steps } = self.evaluate(backend)?;
+        let n = self.population.len();
         let ranked = rank(&fit, derive(self.cfg.evolve.seed, self.generation as u64));
 
         let (best_f, worst_f) = (fit[ranked[0]], fit[ranked[n - 1]]);
@@ -195,8 +213,7 @@ impl Evolution {
         next.extend(offspring);
         self.population = next;
 
-        let world_name = world.name.clone();
-        let games = results.len() as u32;
+        let world_name = self.worlds[self.world].name.clone();
         let graduated = self.mode == Mode::Incremental && wins as f64 >= self.cfg.evolve.graduation_fraction * games as f64;
         if graduated {
             self.world = (self.world + 1) % self.worlds.len();
@@ -213,7 +230,7 @@ impl Evolution {
             draws,
             games,
             seconds: t0.elapsed().as_secs_f64(),
-            robot_steps: batch.robot_steps(),
+            robot_steps,
             graduated,
         })
     }

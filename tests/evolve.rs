@@ -1,0 +1,263 @@
+//! Evolution end to end: pairing into reciprocal pairs, selection, determinism, checkpoints and resume
+//! (by generations and by Ctrl-C), refusal of corrupt or mismatched checkpoints, the run's files, the
+//! tournament, and bad input refused before any work.
+
+use ctf_evo::backend::cpu::CpuBackend;
+use ctf_evo::config::Config;
+use ctf_evo::evolve::Evolution;
+use ctf_evo::game::Controller;
+use ctf_evo::world;
+use serde_json::Value;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::Arc;
+
+fn ctf(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ctf-evolve-{}-{name}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    d
+}
+
+/// A small, quick evolution: population 8, games of 150 steps.
+const SMALL: &[&str] = &["--pop", "8", "--max-steps", "150", "--quiet", "--backend", "cpu"];
+
+fn evolve(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["evolve", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(SMALL);
+    args.extend_from_slice(extra);
+    ctf(&args)
+}
+
+fn ok(o: &Output) {
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+}
+
+/// generations.csv without the wall-clock `seconds` column.
+fn csv_without_seconds(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv")).unwrap().lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
+}
+
+fn small_cfg() -> Config {
+    let mut cfg = Config::default();
+    cfg.evolve.population = 10;
+    cfg.game.max_steps = 150;
+    cfg
+}
+
+#[test]
+fn pairs_are_reciprocal_and_cover_everyone_once() {
+    let e = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    let (specs, who) = e.pairing();
+    assert_eq!(specs.len(), 10);
+    let mut seen = [0; 10];
+    for p in 0..5 {
+        let (a, b) = (&specs[2 * p], &specs[2 * p + 1]);
+        assert_eq!(a.start_seed, b.start_seed, "a reciprocal pair shares its start");
+        assert_eq!(who[2 * p], (who[2 * p + 1].1, who[2 * p + 1].0), "colours swapped");
+        let (Controller::Net(ar), Controller::Net(ag), Controller::Net(br), Controller::Net(bg)) = (&a.red, &a.green, &b.red, &b.green) else { panic!("nets") };
+        assert!(Arc::ptr_eq(ar, bg) && Arc::ptr_eq(ag, br));
+        seen[who[2 * p].0] += 1;
+        seen[who[2 * p].1] += 1;
+    }
+    assert_eq!(seen, [1; 10], "each individual plays exactly one pair");
+}
+
+#[test]
+fn the_fittest_half_survives_and_breeds() {
+    let be = CpuBackend::new(None).unwrap();
+    let mut e = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    for _ in 0..3 {
+        let before = e.population.clone();
+        let ev = e.evaluate(&be).unwrap();
+        let stats = e.step(&be).unwrap();
+        let n = before.len();
+        // the survivors are individuals of the old population, fittest first
+        let idx: Vec<usize> = e.population[..n / 2].iter().map(|g| before.iter().position(|b| Arc::ptr_eq(b, g)).expect("survivor from the old population")).collect();
+        let fs: Vec<f64> = idx.iter().map(|&i| ev.fitness[i]).collect();
+        assert!(fs.windows(2).all(|w| w[0] >= w[1]), "survivors in rank order: {fs:?}");
+        let cutoff = fs[n / 2 - 1];
+        for (i, f) in ev.fitness.iter().enumerate() {
+            if !idx.contains(&i) {
+                assert!(*f <= cutoff, "individual {i} with fitness {f} was dropped above the cutoff {cutoff}");
+            }
+        }
+        assert_eq!(stats.best, fs[0]);
+        // offspring are new genomes (mutants)
+        for g in &e.population[n / 2..] {
+            assert!(!before.iter().any(|b| Arc::ptr_eq(b, g)));
+        }
+        assert_eq!(stats.wins + stats.draws, stats.games);
+    }
+}
+
+#[test]
+fn graduation_moves_the_incremental_schedule_only() {
+    let be = CpuBackend::new(None).unwrap();
+    let mut cfg = small_cfg();
+    cfg.evolve.graduation_fraction = 0.0; // every generation graduates
+    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let worlds: Vec<String> = (0..9).map(|_| e.step(&be).unwrap().world).collect();
+    assert_eq!(worlds[..7], ["01-arena", "02-wall", "03-walls", "04-rooms", "05-corridors", "06-halls", "07-maze"]);
+    assert_eq!(worlds[7], "01-arena", "cycles back to world 01");
+    cfg.evolve.mode = "all-in-one".into();
+    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    assert!((0..4).all(|_| e.step(&be).unwrap().world == "07-maze"));
+    assert_eq!(e.graduations, 0);
+    cfg.evolve.mode = "incremental".into();
+    cfg.evolve.graduation_fraction = 1.0; // only a generation in which every game has a winner graduates
+    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    for _ in 0..3 {
+        let s = e.step(&be).unwrap();
+        assert_eq!(s.graduated, s.wins == s.games);
+    }
+}
+
+#[test]
+fn resume_after_fewer_generations_equals_an_uninterrupted_run() {
+    let (a, b) = (tmp("full"), tmp("split"));
+    ok(&evolve(&a, &["--generations", "6", "--checkpoint-every", "2"]));
+    ok(&evolve(&b, &["--generations", "3", "--checkpoint-every", "2"]));
+    assert_eq!(std::fs::read_to_string(b.join("generations.csv")).unwrap().lines().count(), 4);
+    ok(&evolve(&b, &["--generations", "6", "--checkpoint-every", "2", "--resume"]));
+    assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
+    for f in ["checkpoint.json", "best.json", "config.toml"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
+    }
+    for f in ["training.png", "training.svg", "run.json"] {
+        assert!(a.join(f).exists(), "{f} missing");
+    }
+    // a 1-thread run gives the same generations
+    let c = tmp("one-thread");
+    ok(&evolve(&c, &["--generations", "6", "--checkpoint-every", "2", "--threads", "1"]));
+    assert_eq!(csv_without_seconds(&a), csv_without_seconds(&c));
+    // best.json is a genome that play and tournament take, config.toml a config that loads
+    let best = a.join("best.json");
+    ok(&ctf(&["play", "--red", best.to_str().unwrap(), "--games", "2", "--max-steps", "50", "--backend", "cpu"]));
+    ok(&ctf(&["play", "--config", a.join("config.toml").to_str().unwrap(), "--games", "1", "--backend", "cpu"]));
+    for d in [a, b, c] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
+#[test]
+fn ctrl_c_checkpoints_and_resume_continues_identically() {
+    let (a, b) = (tmp("int-full"), tmp("int-split"));
+    ok(&evolve(&a, &["--generations", "300", "--checkpoint-every", "100"]));
+    let mut args = vec!["evolve".to_string(), "--out".into(), b.to_str().unwrap().into(), "--generations".into(), "300".into(), "--checkpoint-every".into(), "100".into()];
+    args.extend(SMALL.iter().map(|s| s.to_string()));
+    let child = Command::new(env!("CARGO_BIN_EXE_ctf")).args(&args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let csv = b.join("generations.csv");
+    let t0 = std::time::Instant::now();
+    while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 3 && t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(5));
+    }
+    Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    let out = child.wait_with_output().unwrap();
+    let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
+    // interrupted: it said so, exited 130, and left a checkpoint at the last generation it finished
+    assert!(rows < 300, "the run finished before the interrupt reached it");
+    assert_eq!(out.status.code(), Some(130), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
+    let ck: Value = serde_json::from_str(&std::fs::read_to_string(b.join("checkpoint.json")).unwrap()).unwrap();
+    assert_eq!(ck["generation"].as_u64().unwrap() as usize, rows);
+    ok(&evolve(&b, &["--generations", "300", "--checkpoint-every", "100", "--resume"]));
+    assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
+    assert_eq!(std::fs::read(a.join("checkpoint.json")).unwrap(), std::fs::read(b.join("checkpoint.json")).unwrap());
+    std::fs::remove_dir_all(a).ok();
+    std::fs::remove_dir_all(b).ok();
+}
+
+#[test]
+fn corrupt_or_mismatched_checkpoints_are_refused_and_nothing_is_touched() {
+    let d = tmp("guard");
+    ok(&evolve(&d, &["--generations", "2"]));
+    let snapshot = |d: &Path| -> Vec<(String, Vec<u8>)> {
+        ["generations.csv", "best.json", "checkpoint.json", "config.toml", "training.png"].iter().map(|f| (f.to_string(), std::fs::read(d.join(f)).unwrap())).collect()
+    };
+    // another seed: the checkpoint belongs to a different run
+    let before = snapshot(&d);
+    let o = evolve(&d, &["--generations", "4", "--resume", "--seed", "9"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("evolve.seed = 1 in the checkpoint, 9 now"), "{err}");
+    assert_eq!(snapshot(&d), before);
+    // starting again over an existing run is refused
+    let o = evolve(&d, &["--generations", "4"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("--resume"));
+    assert_eq!(snapshot(&d), before);
+    // a corrupt checkpoint
+    let ck = d.join("checkpoint.json");
+    let good = std::fs::read(&ck).unwrap();
+    std::fs::write(&ck, &good[..good.len() / 2]).unwrap();
+    let before = snapshot(&d);
+    let o = evolve(&d, &["--generations", "4", "--resume"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("checkpoint.json") && err.contains("corrupt"), "{err}");
+    assert_eq!(snapshot(&d), before);
+    // no checkpoint at all
+    let o = evolve(&tmp("nothing-here"), &["--resume"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("no checkpoint"));
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
+fn bad_evolution_parameters_are_refused_before_any_work() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["--pop", "7"], "evolve.population = 7 must be even"),
+        (&["--pop", "2"], "at least 4"),
+        (&["--generations", "0"], "evolve.generations = 0"),
+        (&["--mode", "sideways"], "evolve.mode = \"sideways\" is unknown"),
+    ];
+    for (extra, want) in cases {
+        let d = tmp("bad");
+        let mut args = vec!["evolve", "--out", d.to_str().unwrap(), "--quiet"];
+        args.extend_from_slice(extra);
+        let o = ctf(&args);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success(), "{extra:?}");
+        assert!(err.contains(want), "{extra:?}: {err}");
+        assert!(!d.exists(), "{extra:?}: work started (the run directory exists)");
+    }
+}
+
+#[test]
+fn tournament_reports_records_with_intervals_and_plots() {
+    let plot = tmp("plot").with_extension("png");
+    let o = ctf(&["tournament", "--controller", "idle", "random:4", "--games", "24", "--max-steps", "300", "--json", "--plot", plot.to_str().unwrap(), "--backend", "cpu"]);
+    ok(&o);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    let recs = v["records"].as_array().unwrap();
+    assert_eq!(recs.len(), 2);
+    for r in recs {
+        let (w, l, d) = (r["wins"].as_u64().unwrap(), r["losses"].as_u64().unwrap(), r["draws"].as_u64().unwrap());
+        assert_eq!(w + l + d, 24);
+        for (k, ci) in [(w, &r["wins_ci"]), (l, &r["losses_ci"]), (d, &r["draws_ci"])] {
+            let (lo, hi) = (ci[0].as_f64().unwrap(), ci[1].as_f64().unwrap());
+            let rate = k as f64 / 24.0;
+            assert!(lo <= rate && rate <= hi && lo >= 0.0 && hi <= 1.0);
+        }
+    }
+    assert_eq!(recs[0]["wins"], 0, "idle never wins");
+    assert!(recs[0]["losses"].as_u64().unwrap() > 0, "kb captures against idle");
+    assert_eq!(&std::fs::read(&plot).unwrap()[..4], b"\x89PNG");
+    // same starts for every controller: the same controller twice gives the same record
+    let o = ctf(&["tournament", "--controller", "random:4", "random:4", "--games", "24", "--max-steps", "300", "--json", "--backend", "cpu"]);
+    let v: Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(v["records"][0]["wins"], v["records"][1]["wins"]);
+    assert_eq!(v["records"][0]["wins"], recs[1]["wins"]);
+    // bad input
+    let o = ctf(&["tournament", "--controller", "/nonexistent/best.json"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("unknown controller"));
+    let o = ctf(&["tournament", "--controller", "kb", "--world", "nowhere"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("unknown world"));
+    let bad = tmp("bad-genome").with_extension("json");
+    std::fs::write(&bad, "{\"format\": \"ctf-evo genome\"").unwrap();
+    let o = ctf(&["tournament", "--controller", bad.to_str().unwrap()]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("not a genome file"));
+    std::fs::remove_file(bad).ok();
+}
