@@ -140,6 +140,12 @@ pub struct EvolveConfig {
     pub initial_hidden_max: u32,
     /// Initial random networks: about this many connections (± 4).
     pub initial_connections: u32,
+    /// How many layouts of world 7 (07-maze, 07-maze-b, …) the last stage trains on; each reciprocal
+    /// pair draws one. 1 is the paper's single world.
+    pub maze_layouts: u32,
+    /// Reciprocal pairs each pair of individuals plays per generation, each on its own start. 1 is the
+    /// paper's tournament; more integrate fitness over more games (its proposed further work).
+    pub pairs_per_generation: u32,
 }
 
 impl Default for EvolveConfig {
@@ -153,6 +159,8 @@ impl Default for EvolveConfig {
             checkpoint_every: 10,
             initial_hidden_max: 4,
             initial_connections: 20,
+            maze_layouts: 1,
+            pairs_per_generation: 1,
         }
     }
 }
@@ -239,6 +247,8 @@ impl Config {
         check("evolve.checkpoint_every", e.checkpoint_every as f64, 1.0, 1_000_000.0)?;
         check("evolve.initial_hidden_max", e.initial_hidden_max as f64, 0.0, self.net.max_hidden as f64)?;
         check("evolve.initial_connections", e.initial_connections as f64, 2.0, self.net.max_connections as f64)?;
+        check("evolve.pairs_per_generation", e.pairs_per_generation as f64, 1.0, 100.0)?;
+        check("evolve.maze_layouts", e.maze_layouts as f64, 1.0, crate::world::maze_layouts().len() as f64)?;
         Ok(())
     }
 

@@ -176,8 +176,17 @@ pub const EMBEDDED: &[(&str, &str)] = &[
     ("05-corridors", include_str!("../worlds/05-corridors.txt")),
     ("06-halls", include_str!("../worlds/06-halls.txt")),
     ("07-maze", include_str!("../worlds/07-maze.txt")),
+    ("07-maze-b", include_str!("../worlds/07-maze-b.txt")),
+    ("07-maze-c", include_str!("../worlds/07-maze-c.txt")),
+    ("07-maze-d", include_str!("../worlds/07-maze-d.txt")),
+    ("07-maze-e", include_str!("../worlds/07-maze-e.txt")),
     ("eval-maze", include_str!("../worlds/eval-maze.txt")),
 ];
+
+fn embedded(name: &str) -> World {
+    let (n, t) = EMBEDDED.iter().find(|(n, _)| *n == name).expect("an embedded world");
+    World::parse(t.as_bytes(), &format!("worlds/{n}.txt"), n).expect("embedded world is valid")
+}
 
 /// Resolve a world argument: a path to a file, or the name (or number prefix, "07") of a built-in world.
 pub fn resolve(arg: &str) -> anyhow::Result<World> {
@@ -185,7 +194,13 @@ pub fn resolve(arg: &str) -> anyhow::Result<World> {
     if p.exists() {
         return Ok(World::load(&p)?);
     }
-    let found: Vec<_> = EMBEDDED.iter().filter(|(n, _)| *n == arg || n.split('-').next() == Some(arg) || n.split_once('-').map(|x| x.1) == Some(arg)).collect();
+    let exact: Vec<_> = EMBEDDED.iter().filter(|(n, _)| *n == arg).collect();
+    let found: Vec<_> = if exact.is_empty() {
+        // "07" or "maze": the first world of that number or name (07-maze, not its other layouts)
+        EMBEDDED.iter().filter(|(n, _)| n.split('-').next() == Some(arg) || n.split_once('-').map(|x| x.1) == Some(arg)).take(1).collect()
+    } else {
+        exact
+    };
     match found.as_slice() {
         [(name, text)] => Ok(World::parse(text.as_bytes(), &format!("worlds/{name}.txt"), name)?),
         _ => anyhow::bail!(
@@ -195,12 +210,17 @@ pub fn resolve(arg: &str) -> anyhow::Result<World> {
     }
 }
 
-/// The seven training worlds in order, then the evaluation world.
+/// The seven training worlds in order, 01-arena … 07-maze.
 pub fn training_worlds() -> Vec<World> {
-    EMBEDDED[..7].iter().map(|(n, t)| World::parse(t.as_bytes(), &format!("worlds/{n}.txt"), n).expect("embedded world is valid")).collect()
+    ["01-arena", "02-wall", "03-walls", "04-rooms", "05-corridors", "06-halls", "07-maze"].iter().map(|n| embedded(n)).collect()
 }
 
+/// The layouts of world 7 a run may train on (`evolve.maze_layouts`): 07-maze, then 07-maze-b … -e.
+pub fn maze_layouts() -> Vec<World> {
+    ["07-maze", "07-maze-b", "07-maze-c", "07-maze-d", "07-maze-e"].iter().map(|n| embedded(n)).collect()
+}
+
+/// The evaluation world of tournaments: a maze like world 7 that no run trains on.
 pub fn evaluation_world() -> World {
-    let (n, t) = EMBEDDED[7];
-    World::parse(t.as_bytes(), &format!("worlds/{n}.txt"), n).expect("embedded world is valid")
+    embedded("eval-maze")
 }

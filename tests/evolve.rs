@@ -261,3 +261,35 @@ fn tournament_reports_records_with_intervals_and_plots() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("not a genome file"));
     std::fs::remove_file(bad).ok();
 }
+
+#[test]
+fn several_pairs_per_generation_and_several_maze_layouts() {
+    let mut cfg = small_cfg();
+    cfg.evolve.pairs_per_generation = 3;
+    cfg.evolve.maze_layouts = 5;
+    cfg.evolve.mode = "all-in-one".into();
+    let e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    assert_eq!(e.stage_worlds().len(), 5, "the last stage draws from five layouts");
+    let (specs, who) = e.pairing();
+    assert_eq!(specs.len(), 10 * 3, "each pair plays three reciprocal pairs");
+    let mut layouts = std::collections::HashSet::new();
+    for k in 0..specs.len() / 2 {
+        let (a, b) = (&specs[2 * k], &specs[2 * k + 1]);
+        assert_eq!((a.start_seed, a.world), (b.start_seed, b.world), "a reciprocal pair shares start and layout");
+        assert_eq!(who[2 * k], (who[2 * k + 1].1, who[2 * k + 1].0));
+        layouts.insert(a.world);
+    }
+    let seeds: std::collections::HashSet<u64> = specs.iter().map(|s| s.start_seed).collect();
+    assert_eq!(seeds.len(), 15, "every reciprocal pair has its own start");
+    assert!(layouts.len() > 1);
+    let be = CpuBackend::new(None).unwrap();
+    let ev = e.evaluate(&be).unwrap();
+    assert!(ev.records.iter().all(|r| r.len() == 6));
+    assert_eq!(ev.games, 30);
+    // in an early stage there is one world, and one layout per game
+    let mut cfg = small_cfg();
+    cfg.evolve.maze_layouts = 5;
+    let e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    assert_eq!(e.stage_worlds().len(), 1);
+    assert!(e.pairing().0.iter().all(|s| s.world == 0));
+}

@@ -95,6 +95,7 @@ pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Resu
         None => None,
     };
     Ok(Evolution {
+        layouts: crate::world::maze_layouts()[..cfg.evolve.maze_layouts as usize].to_vec(),
         cfg: cfg.clone(),
         mode: Mode::parse(&cfg.evolve.mode)?,
         worlds,

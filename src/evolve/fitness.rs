@@ -51,6 +51,17 @@ pub fn fitness(a: &GameRecord, b: &GameRecord, d_min: f64, f: &FitnessConfig) ->
     mode2_pair(a, b, f).unwrap_or_else(|| mode1_game(a, d_min, f) + mode1_game(b, d_min, f))
 }
 
+/// F over several reciprocal pairs (`evolve.pairs_per_generation`; the paper plays one): if the
+/// individual won any game, the sum of Table 1's points over its pairs; otherwise the sum of mode 1
+/// over all its games. `games` holds the pairs' games in order (2k records).
+pub fn fitness_pairs(games: &[GameRecord], d_min: f64, f: &FitnessConfig) -> f64 {
+    if games.iter().any(|g| g.won) {
+        games.chunks(2).map(|p| mode2_pair(&p[0], &p[1], f).unwrap_or(0.0)).sum()
+    } else {
+        games.iter().map(|g| mode1_game(g, d_min, f)).sum()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -99,6 +110,22 @@ mod tests {
         assert!((fitness(&a, &b, D, &f) - (-0.5 - 0.5 - 0.25 - 0.5)).abs() < 1e-12);
         // moving farther is better
         assert!(mode1_game(&rec("draw", 5.0, false, false), D, &f) > mode1_game(&rec("draw", 4.0, false, false), D, &f));
+    }
+
+    #[test]
+    fn several_pairs_sum_table_1_or_mode_1() {
+        let f = FitnessConfig::default();
+        let w = rec("win", 1.0, true, true);
+        let l = rec("loss", 1.0, false, false);
+        let d = rec("draw", 6.0, false, false);
+        // one pair: the same as `fitness`
+        assert_eq!(fitness_pairs(&[w, d], D, &f), fitness(&w, &d, D, &f));
+        assert_eq!(fitness_pairs(&[d, l], D, &f), fitness(&d, &l, D, &f));
+        // win-win + win-lose + no win = 3 + 0.5 + 0
+        assert_eq!(fitness_pairs(&[w, w, l, w, d, d], D, &f), 3.5);
+        // no win anywhere: mode 1 over all six games
+        let m1: f64 = [d, l, d, d, l, l].iter().map(|g| mode1_game(g, D, &f)).sum();
+        assert_eq!(fitness_pairs(&[d, l, d, d, l, l], D, &f), m1);
     }
 
     #[test]

@@ -97,6 +97,8 @@ pub struct Evolution {
     pub mode: Mode,
     /// The seven training worlds.
     pub worlds: Vec<World>,
+    /// The layouts of the last stage (world 7): `evolve.maze_layouts` of them.
+    pub layouts: Vec<World>,
     /// Generations completed.
     pub generation: u32,
     /// Index into `worlds` of the next generation's world.
@@ -124,6 +126,7 @@ impl Evolution {
         Ok(Evolution {
             cfg: cfg.clone(),
             mode,
+            layouts: crate::world::maze_layouts()[..e.maze_layouts as usize].to_vec(),
             worlds,
             generation: 0,
             world: if mode == Mode::AllInOne { 6 } else { 0 },
@@ -134,9 +137,21 @@ impl Evolution {
         })
     }
 
+    /// The worlds the next generation plays in: the current stage's world, or in the last stage every
+    /// layout of world 7 in use.
+    pub fn stage_worlds(&self) -> &[World] {
+        if self.world == self.worlds.len() - 1 && self.layouts.len() > 1 {
+            &self.layouts
+        } else {
+            std::slice::from_ref(&self.worlds[self.world])
+        }
+    }
+
     /// The games of the next generation: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal
-    /// pair on one start. Returns the specs and, per game, the two individuals (red, green).
+    /// pair on one start (and one layout, where the stage has several). Returns the specs (world
+    /// indices into [`Evolution::stage_worlds`]) and, per game, the two individuals (red, green).
     pub fn pairing(&self) -> (Vec<GameSpec>, Vec<(usize, usize)>) {
+        let layouts = self.stage_worlds().len() as u64;
         let n = self.population.len();
         let gen_seed = derive(self.cfg.evolve.seed, self.generation as u64);
         let mut rng = Rng::new(gen_seed, STREAM_PAIR);
@@ -149,25 +164,28 @@ impl Evolution {
         let mut who = Vec::with_capacity(n);
         for p in 0..n / 2 {
             let (a, b) = (order[2 * p], order[2 * p + 1]);
-            let start_seed = rng.next_u64();
-            let net = |i: usize| Controller::Net(self.population[i].clone());
-            specs.push(GameSpec { world: 0, start_seed, red: net(a), green: net(b) });
-            specs.push(GameSpec { world: 0, start_seed, red: net(b), green: net(a) });
-            who.push((a, b));
-            who.push((b, a));
+            for _ in 0..self.cfg.evolve.pairs_per_generation {
+                let start_seed = rng.next_u64();
+                let world = if layouts > 1 { rng.below(layouts) as usize } else { 0 };
+                let net = |i: usize| Controller::Net(self.population[i].clone());
+                specs.push(GameSpec { world, start_seed, red: net(a), green: net(b) });
+                specs.push(GameSpec { world, start_seed, red: net(b), green: net(a) });
+                who.push((a, b));
+                who.push((b, a));
+            }
         }
         (specs, who)
     }
 
     /// Play the next generation's games and score every individual (nothing changes yet).
     pub fn evaluate(&self, backend: &dyn Backend) -> Result<Evaluation> {
-        let world = &self.worlds[self.world];
+        let worlds = self.stage_worlds();
         let (specs, who) = self.pairing();
-        let mut batch = Batch::new(&self.cfg, std::slice::from_ref(world), &specs)?;
+        let mut batch = Batch::new(&self.cfg, worlds, &specs)?;
         backend.play(&mut batch)?;
         let results = batch.results();
         let n = self.population.len();
-        let mut records: Vec<Vec<GameRecord>> = vec![Vec::with_capacity(2); n];
+        let mut records: Vec<Vec<GameRecord>> = vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
         let (mut wins, mut draws) = (0u32, 0u32);
         for (r, &(red, green)) in results.iter().zip(&who) {
             records[red].push(GameRecord::from(&r.red));
@@ -178,8 +196,13 @@ impl Evolution {
                 wins += 1;
             }
         }
-        let d_min = world.min_competence_distance();
-        let fitness = records.iter().map(|r| fitness::fitness(&r[0], &r[1], d_min, &self.cfg.fitness)).collect();
+        // all games of an individual are against one opponent; D is the same in every layout of a stage
+        let mut d_min = vec![0.0; n];
+        for (s, &(red, green)) in specs.iter().zip(&who) {
+            d_min[red] = worlds[s.world].min_competence_distance();
+            d_min[green] = d_min[red];
+        }
+        let fitness = records.iter().zip(&d_min).map(|(r, &d)| fitness::fitness_pairs(r, d, &self.cfg.fitness)).collect();
         Ok(Evaluation { fitness, records, wins, draws, games: results.len() as u32, robot_steps: batch.robot_steps() })
     }
 
@@ -196,7 +219,7 @@ impl Evolution {
         if self.best.as_ref().is_none_or(|b| best_f >= b.fitness) {
             self.best = Some(Best { generation, world: self.world, fitness: best_f, genome: self.population[ranked[0]].clone() });
         }
-        if self.first_win_win.is_none() && records.iter().any(|r| r[0].won && r[1].won) {
+        if self.first_win_win.is_none() && records.iter().any(|r| r.chunks(2).any(|p| p[0].won && p[1].won)) {
             self.first_win_win = Some(generation);
         }
 

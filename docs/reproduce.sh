@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# The paper's experiment with this program (README, "Reproducing the paper"): four populations with the
+# defaults — two incremental, two all-in-one, seeds 1 and 2 — then each population's best against the
+# knowledge-based controller on the same 240 starts in the evaluation world.
+# Usage: docs/reproduce.sh [OUT]   (default runs/reproduction; about 5 minutes on 2 cores)
+set -euo pipefail
+out=${1:-runs/reproduction}
+ctf=${CTF:-target/release/ctf}
+[ -x "$ctf" ] || cargo build --release
+for mode in incremental all-in-one; do
+  for seed in 1 2; do
+    if [ -f "$out/$mode-$seed/checkpoint.json" ]; then resume=--resume; else resume=; fi
+    "$ctf" evolve --mode "$mode" --seed "$seed" --out "$out/$mode-$seed" $resume
+  done
+done
+"$ctf" tournament \
+  --controller "$out/incremental-1/best.json" "$out/incremental-2/best.json" "$out/all-in-one-1/best.json" "$out/all-in-one-2/best.json" \
+  --plot "$out/tournament.png" --json > "$out/tournament.json"
+"$ctf" tournament \
+  --controller "$out/incremental-1/best.json" "$out/incremental-2/best.json" "$out/all-in-one-1/best.json" "$out/all-in-one-2/best.json"
