@@ -170,13 +170,26 @@ pub fn tournament_svg(title: &str, opponent: &str, records: &[Record]) -> String
                 let _ = writeln!(s, r##"<line x1="{:.1}" y1="{yy:.1}" x2="{:.1}" y2="{yy:.1}" stroke="#d32f2f" stroke-width="1.5"/>"##, cx - 6.0, cx + 6.0);
             }
         }
-        let label: String = r.label.chars().take(22).collect();
+        let label: String = short_label(&r.label).chars().take(22).collect();
         let _ = writeln!(s, r##"<text x="{:.1}" y="{}" font-size="11" text-anchor="middle" fill="#222">{}</text>"##, gx + group / 2.0, p.y0 + p.h + 18.0, xml_escape(&label));
     }
     legend(&mut s, 80.0, h - 30.0, &[("controller wins", "#263238"), (&format!("{opponent} wins"), "#90a4ae"), ("draws", "#ffffff")]);
     let _ = writeln!(s, r##"<text x="{}" y="{}" font-size="11" fill="#d32f2f">| 95% Wilson interval</text>"##, w - 190.0, h - 30.0);
     s.push_str("</svg>\n");
     s
+}
+
+/// A chart label for a controller: a run's `…/NAME/best.json` is NAME, another genome file its stem.
+pub fn short_label(label: &str) -> String {
+    let p = std::path::Path::new(label);
+    if p.extension().is_some_and(|e| e == "json") {
+        let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
+        match p.parent().and_then(|d| d.file_name()) {
+            Some(dir) if stem == "best" => return dir.to_string_lossy().into_owned(),
+            _ => return stem,
+        }
+    }
+    label.to_string()
 }
 
 pub fn xml_escape(s: &str) -> String {
@@ -186,6 +199,13 @@ pub fn xml_escape(s: &str) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn labels_are_short() {
+        assert_eq!(short_label("runs/reproduction/all-in-one-2/best.json"), "all-in-one-2");
+        assert_eq!(short_label("genomes/champion.json"), "champion");
+        assert_eq!(short_label("random:3"), "random:3");
+    }
 
     #[test]
     fn ticks_are_nice() {
