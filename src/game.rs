@@ -38,6 +38,8 @@ pub struct StepParams {
     pub _pad: [u32; 3],
 }
 
+const _: () = assert!(std::mem::size_of::<StepParams>() == 64 && std::mem::size_of::<Game>() == 64 && std::mem::size_of::<Robot>() == 40);
+
 /// One robot. Positions are Q16, the heading a binary angle (65536 per turn).
 #[repr(C)]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable, Serialize)]

@@ -140,11 +140,7 @@ impl Common {
     }
 
     fn backend(&self) -> Result<Box<dyn Backend>> {
-        let b = backend::select(&self.backend, self.threads)?;
-        if self.backend == "auto" {
-            eprintln!("backend: {} (auto: no GPU backend in this build)", b.name());
-        }
-        Ok(b)
+        backend::select(&self.backend, self.threads)
     }
 }
 

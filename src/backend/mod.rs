@@ -2,6 +2,7 @@
 //! the conformance tests in `tests/` hold each one to that.
 
 pub mod cpu;
+pub mod gpu;
 
 use crate::game::Batch;
 use anyhow::Result;
@@ -17,11 +18,23 @@ pub trait Backend: Send + Sync {
     }
 }
 
-/// The backend named on the command line.
+/// The backend named on the command line: `cpu`; `gpu` (any adapter, software ones such as lavapipe
+/// included); `auto` (a hardware GPU if there is one, else the CPU). Says which on stderr.
 pub fn select(name: &str, threads: Option<usize>) -> Result<Box<dyn Backend>> {
-    match name {
-        "cpu" | "auto" => Ok(Box::new(cpu::CpuBackend::new(threads)?)),
-        "gpu" => anyhow::bail!("--backend gpu: this build has no GPU backend yet; use --backend cpu"),
+    let b: Box<dyn Backend> = match name {
+        "cpu" => Box::new(cpu::CpuBackend::new(threads)?),
+        "gpu" => Box::new(gpu::GpuBackend::new(true).map_err(|e| anyhow::anyhow!("--backend gpu: {e:#}"))?),
+        "auto" => match gpu::GpuBackend::new(false) {
+            Ok(g) => Box::new(g),
+            Err(e) => {
+                eprintln!("backend auto: {e:#}; using the CPU");
+                Box::new(cpu::CpuBackend::new(threads)?)
+            }
+        },
         other => anyhow::bail!("unknown backend {other:?}: expected cpu, gpu or auto"),
+    };
+    if name != "cpu" {
+        eprintln!("backend: {}", b.name());
     }
+    Ok(b)
 }

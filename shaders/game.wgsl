@@ -1,0 +1,103 @@
+// Mirrors src/game.rs: proposed moves, collision refusal, capture, stuck windows, distance records.
+
+fn circle_hits_wall(w: WorldHeader, cx: i32, cy: i32, r: i32) -> bool {
+    let x0 = (cx - r) >> 10u;
+    let x1 = (cx + r) >> 10u;
+    let y0 = (cy - r) >> 10u;
+    let y1 = (cy + r) >> 10u;
+    for (var gy = y0; gy <= y1; gy = gy + 1) {
+        for (var gx = x0; gx <= x1; gx = gx + 1) {
+            if (cells[cell_index(w, gx, gy)] != 0u) {
+                let dx = cx - clamp(cx, gx << 10u, (gx + 1) << 10u);
+                let dy = cy - clamp(cy, gy << 10u, (gy + 1) << 10u);
+                if (dx * dx + dy * dy < r * r) {
+                    return true;
+                }
+            }
+        }
+    }
+    return false;
+}
+
+fn closer_than(ax: i32, ay: i32, bx: i32, by: i32, dist: i32) -> bool {
+    let dx = ax - bx;
+    let dy = ay - by;
+    return abs(dx) < dist && abs(dy) < dist && dx * dx + dy * dy < dist * dist;
+}
+
+fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
+    let vl = (left * params.wheel_speed) >> 12u;
+    let vr = (right * params.wheel_speed) >> 12u;
+    let v = (vl + vr) >> 1u;
+    let k = trig_index(r.heading);
+    let nx = r.x + ((v * tables[k]) >> 14u);
+    let ny = r.y + ((v * tables[SIN_AT + k]) >> 14u);
+    let nh = (r.heading + (((vr - vl) * params.rot_mul) >> 16u)) & 65535;
+    return vec3<i32>(nx, ny, nh);
+}
+
+fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) {
+    let k = params.team_size;
+    let n = 2u * k;
+    let r = params.robot_radius;
+    let two_r = 2 * r;
+    let goal_clear = r + params.goal_radius;
+    let w = worlds[(*g).world];
+    var accept: array<bool, 16>;
+    for (var i = 0u; i < n; i = i + 1u) {
+        let nx = (*pr)[i].x >> 6u;
+        let ny = (*pr)[i].y >> 6u;
+        var ok = !circle_hits_wall(w, nx, ny, r);
+        for (var t = 0u; t < 2u; t = t + 1u) {
+            ok = ok && !closer_than(nx, ny, (*g).goal_x[t] >> 6u, (*g).goal_y[t] >> 6u, goal_clear);
+        }
+        for (var j = 0u; j < n; j = j + 1u) {
+            if (j != i) {
+                ok = ok && !closer_than(nx, ny, robots[rbase + j].x >> 6u, robots[rbase + j].y >> 6u, two_r);
+                ok = ok && !closer_than(nx, ny, (*pr)[j].x >> 6u, (*pr)[j].y >> 6u, two_r);
+            }
+        }
+        accept[i] = ok;
+    }
+    let step = (*g).step + 1u;
+    var captured = array<bool, 2>(false, false);
+    for (var i = 0u; i < n; i = i + 1u) {
+        var rb = robots[rbase + i];
+        if (accept[i]) {
+            rb.x = (*pr)[i].x;
+            rb.y = (*pr)[i].y;
+        }
+        rb.heading = (*pr)[i].z;
+        let team = i / k;
+        let opp = 1u - team;
+        if (closer_than(rb.x >> 6u, rb.y >> 6u, (*g).goal_x[opp] >> 6u, (*g).goal_y[opp] >> 6u, params.capture_radius)) {
+            captured[team] = true;
+        }
+        let dx = (rb.x >> 10u) - (rb.start_x >> 10u);
+        let dy = (rb.y >> 10u) - (rb.start_y >> 10u);
+        rb.max_d2 = max(rb.max_d2, dx * dx + dy * dy);
+        if (step % params.stuck_window == 0u) {
+            let ax = (rb.x >> 10u) - (rb.anchor_x >> 10u);
+            let ay = (rb.y >> 10u) - (rb.anchor_y >> 10u);
+            if (ax * ax + ay * ay < params.stuck_d2) {
+                rb.stuck = 1u;
+            }
+            rb.anchor_x = rb.x;
+            rb.anchor_y = rb.y;
+        }
+        robots[rbase + i] = rb;
+    }
+    (*g).step = step;
+    if (captured[0] && captured[1]) {
+        (*g).outcome = 3u;
+    } else if (captured[0]) {
+        (*g).outcome = 1u;
+    } else if (captured[1]) {
+        (*g).outcome = 2u;
+    } else if (step >= params.max_steps) {
+        (*g).outcome = 3u;
+    }
+    if (captured[0] != captured[1]) {
+        (*g).capture_step = step;
+    }
+}

@@ -1,0 +1,100 @@
+// The batch layout and bindings shared by every shader file. The structs are the `#[repr(C)]` types of
+// src/game.rs and src/net.rs, field for field; src/backend/gpu.rs binds the same arrays the CPU backend
+// steps. Every quantity is an integer in the formats of docs/NUMERICS.md.
+
+struct Params {
+    team_size: u32,
+    max_steps: u32,
+    robot_radius: i32,
+    goal_radius: i32,
+    capture_radius: i32,
+    wheel_speed: i32,
+    rot_mul: i32,
+    stuck_window: u32,
+    stuck_d2: i32,
+    range: i32,
+    inv_range: i32,
+    n_rays: u32,
+    rays_per_sector: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+struct Robot {
+    x: i32,
+    y: i32,
+    heading: i32,
+    start_x: i32,
+    start_y: i32,
+    anchor_x: i32,
+    anchor_y: i32,
+    max_d2: i32,
+    stuck: u32,
+    pad: u32,
+}
+
+struct Game {
+    world: u32,
+    step: u32,
+    outcome: u32,
+    capture_step: u32,
+    goal_x: array<i32, 2>,
+    goal_y: array<i32, 2>,
+    controller: array<u32, 2>,
+    saturated: array<u32, 2>,
+    act_offset: u32,
+    pad0: u32,
+    pad1: u32,
+    pad2: u32,
+}
+
+struct WorldHeader {
+    width: u32,
+    height: u32,
+    cell_offset: u32,
+    stride: u32,
+}
+
+struct NetHeader {
+    neuron_offset: u32,
+    hidden: u32,
+    pad0: u32,
+    pad1: u32,
+}
+
+struct Conn {
+    src: u32,
+    weight: i32,
+}
+
+// The size of the batch and of the dispatch grids (invocations per row of workgroups).
+struct Dispatch {
+    n_games: u32,
+    n_robots: u32,
+    games_per_row: u32,
+    robots_per_row: u32,
+}
+
+@group(0) @binding(0) var<storage, read> params: Params;
+@group(0) @binding(1) var<storage, read> worlds: array<WorldHeader>;
+@group(0) @binding(2) var<storage, read> cells: array<u32>;
+@group(0) @binding(3) var<storage, read_write> games: array<Game>;
+@group(0) @binding(4) var<storage, read_write> robots: array<Robot>;
+@group(0) @binding(5) var<storage, read> nets: array<NetHeader>;
+@group(0) @binding(6) var<storage, read> neurons: array<vec2<u32>>;
+@group(0) @binding(7) var<storage, read> conns: array<Conn>;
+@group(0) @binding(8) var<storage, read_write> acts: array<i32>;
+@group(0) @binding(9) var<storage, read> ray_offsets: array<i32>;
+// cos[4096] (Q14), sin[4096] (Q14), squash[4097] (Q12): src/fixed.rs's tables, uploaded.
+@group(0) @binding(10) var<storage, read> tables: array<i32>;
+@group(0) @binding(11) var<uniform> disp: Dispatch;
+// Per robot, this step's proposed pose (x, y, heading) and whether its network saturated.
+@group(0) @binding(12) var<storage, read_write> props: array<vec4<i32>>;
+
+const SIN_AT: u32 = 4096u;
+const SQUASH_AT: u32 = 8192u;
+const N_INPUTS: u32 = 151u;
+// 151 inputs + 256 hidden + 2 outputs
+const N_VALS: u32 = 409u;
+const SECTORS: u32 = 30u;

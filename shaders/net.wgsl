@@ -1,0 +1,25 @@
+// Mirrors src/net.rs `eval`: neurons (hidden, then the two outputs) updated in place in index order,
+// each product shifted to Q12 before summing. Returns (left, right, saturated).
+
+fn eval_net(idx: u32, vals: ptr<function, array<i32, 409>>) -> vec3<i32> {
+    let h = nets[idx];
+    let hidden = h.hidden;
+    var sat = 0;
+    for (var n = 0u; n < hidden + 2u; n = n + 1u) {
+        let range = neurons[h.neuron_offset + n];
+        var sum = 0;
+        for (var c = range.x; c < range.y; c = c + 1u) {
+            let cn = conns[c];
+            sum = sum + ((cn.weight * (*vals)[cn.src]) >> 12u);
+        }
+        if (n < hidden) {
+            (*vals)[N_INPUTS + n] = squash(sum);
+        } else {
+            if (abs(sum) > 4096) {
+                sat = 1;
+            }
+            (*vals)[N_INPUTS + n] = clamp(sum, -4096, 4096);
+        }
+    }
+    return vec3<i32>((*vals)[N_INPUTS + hidden], (*vals)[N_INPUTS + hidden + 1u], sat);
+}

@@ -1,0 +1,141 @@
+// Mirrors src/sense.rs (`sense_with(.., cull: false)`: every ray tested against every circle, which
+// gives the same readings as the CPU's culled search, tested in tests/sensing.rs).
+
+fn cell_index(w: WorldHeader, x: i32, y: i32) -> i32 {
+    return i32(w.cell_offset) + (y + 1) * i32(w.stride) + x + 1;
+}
+
+fn march(w: WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 {
+    let cx = px >> 10u;
+    let cy = py >> 10u;
+    let ax = abs(dx);
+    let ay = abs(dy);
+    let step_x = select(select(0, -1, dx < 0), 1, dx > 0);
+    let step_y = select(select(0, -1, dy < 0), 1, dy > 0) * i32(w.stride);
+    var at = cell_index(w, cx, cy);
+    var sx = select(px - (cx << 10u), ((cx + 1) << 10u) - px, dx > 0);
+    var sy = select(py - (cy << 10u), ((cy + 1) << 10u) - py, dy > 0);
+    let lim_x = range * ax;
+    let lim_y = range * ay;
+    loop {
+        let take_x = ax != 0 && (ay == 0 || sx * ay <= sy * ax);
+        if (take_x) {
+            if ((sx << 14u) >= lim_x) {
+                return range;
+            }
+            at = at + step_x;
+            if (cells[at] != 0u) {
+                return (sx << 14u) / ax;
+            }
+            sx = sx + 1024;
+        } else {
+            if ((sy << 14u) >= lim_y) {
+                return range;
+            }
+            at = at + step_y;
+            if (cells[at] != 0u) {
+                return (sy << 14u) / ay;
+            }
+            sy = sy + 1024;
+        }
+    }
+    return range; // not reached: the wall border stops every ray
+}
+
+// Distance to the circle ahead along the ray, or -1.
+fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> i32 {
+    let b = (wx * dx + wy * dy) >> 14u;
+    if (b <= 0) {
+        return -1;
+    }
+    let cr = (wx * dy - wy * dx) >> 14u;
+    if (abs(cr) >= r) {
+        return -1;
+    }
+    return max(b - isqrt(r * r - cr * cr), 0);
+}
+
+// Fill vals[0..150] with robot `me`'s readings (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
+// 4 opponent goal; reading index class * 30 + sector).
+fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
+    let k = params.team_size;
+    let n = 2u * k;
+    let team = me / k;
+    let range = params.range;
+    let w = worlds[g.world];
+    let rb = robots[rbase + me];
+    let px = rb.x >> 6u;
+    let py = rb.y >> 6u;
+    let hk = trig_index(rb.heading);
+    let hc = tables[hk];
+    let hs = tables[SIN_AT + hk];
+
+    var cwx: array<i32, 18>;
+    var cwy: array<i32, 18>;
+    var cr: array<i32, 18>;
+    var cclass: array<u32, 18>;
+    var ns = 0u;
+    for (var j = 0u; j < n + 2u; j = j + 1u) {
+        var cx: i32;
+        var cy: i32;
+        var r: i32;
+        var cls: u32;
+        if (j < n) {
+            if (j == me) {
+                continue;
+            }
+            cx = robots[rbase + j].x >> 6u;
+            cy = robots[rbase + j].y >> 6u;
+            r = params.robot_radius;
+            cls = select(2u, 1u, j / k == team);
+        } else if (j == n) {
+            cx = g.goal_x[team] >> 6u;
+            cy = g.goal_y[team] >> 6u;
+            r = params.goal_radius;
+            cls = 3u;
+        } else {
+            cx = g.goal_x[1u - team] >> 6u;
+            cy = g.goal_y[1u - team] >> 6u;
+            r = params.goal_radius;
+            cls = 4u;
+        }
+        let wx = cx - px;
+        let wy = cy - py;
+        let reach = range + r;
+        if (abs(wx) >= reach || abs(wy) >= reach || wx * wx + wy * wy >= reach * reach) {
+            continue;
+        }
+        if (((wx * hc + wy * hs) >> 14u) <= -r) {
+            continue;
+        }
+        cwx[ns] = wx;
+        cwy[ns] = wy;
+        cr[ns] = r;
+        cclass[ns] = cls;
+        ns = ns + 1u;
+    }
+
+    // vals[0..150] first holds the nearest distance per (class, sector), then the reading
+    for (var s = 0u; s < 150u; s = s + 1u) {
+        (*vals)[s] = range;
+    }
+    for (var i = 0u; i < params.n_rays; i = i + 1u) {
+        let dk = trig_index(rb.heading + ray_offsets[i]);
+        let dx = tables[dk];
+        let dy = tables[SIN_AT + dk];
+        let sector = i / params.rays_per_sector;
+        let tw = march(w, px, py, dx, dy, range);
+        (*vals)[sector] = min((*vals)[sector], tw);
+        for (var c = 0u; c < ns; c = c + 1u) {
+            let tc = circle_hit(cwx[c], cwy[c], cr[c], dx, dy);
+            if (tc >= 0 && tc < tw) {
+                let slot = cclass[c] * SECTORS + sector;
+                (*vals)[slot] = min((*vals)[slot], tc);
+            }
+        }
+    }
+    for (var s = 0u; s < 150u; s = s + 1u) {
+        let b = (*vals)[s];
+        (*vals)[s] = select(0, ((range - b) * params.inv_range) >> 16u, b < range);
+    }
+}

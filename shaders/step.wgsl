@@ -1,0 +1,80 @@
+// A step in two passes (mirrors src/backend/cpu.rs `step_game`): `think`, one invocation per robot,
+// senses and runs the robot's controller and proposes a move; `resolve`, one invocation per game, applies
+// the moves in parallel and the rules. Games that have ended are left alone.
+//
+// One step per dispatch pair, and one robot per invocation, also keep every invocation far below
+// llvmpipe's limit of 65,535 loop iterations per shader invocation (beyond it llvmpipe silently ends
+// loops early): a whole 8 v 8 step of capped networks in one invocation crossed it.
+
+@compute @workgroup_size(64)
+fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let r = gid.x + gid.y * disp.robots_per_row;
+    if (r >= disp.n_robots) {
+        return;
+    }
+    let k = params.team_size;
+    let n = 2u * k;
+    let gi = r / n;
+    let i = r % n;
+    let g = games[gi];
+    if (g.outcome != 0u) {
+        return;
+    }
+    let rbase = gi * n;
+    let team = i / k;
+    let ctrl = g.controller[team];
+    var m = vec2<i32>(0, 0);
+    var sat = 0;
+    if (ctrl != 0u) {
+        var vals: array<i32, 409>;
+        sense(g, rbase, i, &vals);
+        vals[150] = 4096;
+        if (ctrl == 1u) {
+            m = kb(&vals);
+        } else {
+            let idx = ctrl - 2u;
+            let s = nets[idx].hidden + 2u;
+            // this robot's slice of the game's activations: red's robots first, then green's
+            var at = g.act_offset + (i % k) * s;
+            if (team == 1u && g.controller[0] >= 2u) {
+                at = at + k * (nets[g.controller[0] - 2u].hidden + 2u);
+            }
+            for (var j = 0u; j < s; j = j + 1u) {
+                vals[N_INPUTS + j] = acts[at + j];
+            }
+            let out = eval_net(idx, &vals);
+            for (var j = 0u; j < s; j = j + 1u) {
+                acts[at + j] = vals[N_INPUTS + j];
+            }
+            sat = out.z;
+            m = out.xy;
+        }
+    }
+    let p = propose(robots[rbase + i], m.x, m.y);
+    props[r] = vec4<i32>(p, sat);
+}
+
+@compute @workgroup_size(64)
+fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let gi = gid.x + gid.y * disp.games_per_row;
+    if (gi >= disp.n_games) {
+        return;
+    }
+    var g = games[gi];
+    if (g.outcome != 0u) {
+        return;
+    }
+    let k = params.team_size;
+    let n = 2u * k;
+    let rbase = gi * n;
+    var pr: array<vec3<i32>, 16>;
+    for (var i = 0u; i < n; i = i + 1u) {
+        let q = props[rbase + i];
+        pr[i] = q.xyz;
+        if (q.w != 0) {
+            g.saturated[i / k] = 1u;
+        }
+    }
+    resolve_step(&g, rbase, &pr);
+    games[gi] = g;
+}

@@ -1,0 +1,250 @@
+//! The GPU backend: the WGSL shaders in `shaders/` step the very arrays of a [`Batch`] on any wgpu
+//! adapter with the integer formats and tables of the CPU reference, so the results are identical bit
+//! for bit (tests/gpu.rs holds it to the CPU, step by step and game by game). Each step is two
+//! dispatches, `think` (one invocation per robot: sense, controller, proposed move) and `resolve` (one per
+//! game: the rules); the state stays on the device for all the steps of a call and is read back once.
+
+use super::Backend;
+use crate::fixed::tables;
+use crate::game::{Batch, RUNNING};
+use anyhow::{bail, Context, Result};
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+/// The shader: the files of `shaders/` in dependency order (WGSL has no includes).
+pub const SHADER_FILES: [(&str, &str); 7] = [
+    ("layout.wgsl", include_str!("../../shaders/layout.wgsl")),
+    ("fixed.wgsl", include_str!("../../shaders/fixed.wgsl")),
+    ("sense.wgsl", include_str!("../../shaders/sense.wgsl")),
+    ("net.wgsl", include_str!("../../shaders/net.wgsl")),
+    ("control.wgsl", include_str!("../../shaders/control.wgsl")),
+    ("game.wgsl", include_str!("../../shaders/game.wgsl")),
+    ("step.wgsl", include_str!("../../shaders/step.wgsl")),
+];
+
+/// Steps per queue submission.
+const STEPS_PER_SUBMIT: u32 = 50;
+const WORKGROUP: u32 = 64;
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+struct Dispatch {
+    n_games: u32,
+    n_robots: u32,
+    games_per_row: u32,
+    robots_per_row: u32,
+}
+
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    think: wgpu::ComputePipeline,
+    resolve: wgpu::ComputePipeline,
+    layout: wgpu::BindGroupLayout,
+    info: wgpu::AdapterInfo,
+    limits: wgpu::Limits,
+    tables: wgpu::Buffer,
+}
+
+/// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (3 games, 4 robots, 8 activations
+/// written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves.
+fn layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
+    (0..13u32)
+        .map(|b| wgpu::BindGroupLayoutEntry {
+            binding: b,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: if b == 11 {
+                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }
+            } else {
+                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12) }, has_dynamic_offset: false, min_binding_size: None }
+            },
+            count: None,
+        })
+        .collect()
+}
+
+/// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
+fn grid(n: u32, max_per_dim: u32) -> (u32, u32, u32) {
+    let groups = n.div_ceil(WORKGROUP).max(1);
+    let x = groups.min(max_per_dim);
+    (x, groups.div_ceil(x), x * WORKGROUP)
+}
+
+fn rank(t: wgpu::DeviceType) -> u32 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+impl GpuBackend {
+    /// Open the best adapter: a hardware GPU if there is one; a software one (lavapipe, llvmpipe)
+    /// only when `allow_software`. `WGPU_BACKEND` (vulkan, gl, …) narrows the search.
+    pub fn new(allow_software: bool) -> Result<GpuBackend> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        adapters.retain(|a| allow_software || a.get_info().device_type != wgpu::DeviceType::Cpu);
+        adapters.sort_by_key(|a| rank(a.get_info().device_type));
+        let adapter = adapters.into_iter().next().with_context(|| {
+            if allow_software {
+                "no GPU adapter found (install a Vulkan driver; on a machine without a GPU, Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1)".to_string()
+            } else {
+                "no hardware GPU adapter found".to_string()
+            }
+        })?;
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("ctf-evo"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .with_context(|| format!("cannot open the GPU {} ({:?})", info.name, info.backend))?;
+        if limits.max_storage_buffers_per_shader_stage < 12 {
+            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 12", info.name, limits.max_storage_buffers_per_shader_stage);
+        }
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let source: String = SHADER_FILES.iter().map(|(_, s)| *s).collect::<Vec<_>>().join("\n");
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("step"), source: wgpu::ShaderSource::Wgsl(source.into()) });
+        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("batch"), entries: &layout_entries() });
+        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("step"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+        let make = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&pl),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let (think, resolve) = (make("think"), make("resolve"));
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            bail!("the step shader does not build on {}: {e}", info.name);
+        }
+        let t = tables();
+        let mut all: Vec<i32> = Vec::with_capacity(t.cos.len() + t.sin.len() + t.squash.len());
+        all.extend(&t.cos);
+        all.extend(&t.sin);
+        all.extend(&t.squash);
+        let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::STORAGE });
+        Ok(GpuBackend { device, queue, think, resolve, layout, info, limits, tables })
+    }
+
+    /// Adapter name and graphics backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
+    pub fn adapter(&self) -> String {
+        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+    }
+
+    fn storage(&self, label: &str, bytes: &[u8], read_back: bool) -> wgpu::Buffer {
+        // an empty array still needs a buffer to bind: 16 zero bytes
+        let pad = [0u8; 16];
+        let contents = if bytes.is_empty() { &pad[..] } else { bytes };
+        let mut usage = wgpu::BufferUsages::STORAGE;
+        if read_back {
+            usage |= wgpu::BufferUsages::COPY_SRC;
+        }
+        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+    }
+
+    fn read(&self, src: &wgpu::Buffer, len: u64) -> Result<Vec<u8>> {
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback"), size: len, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        enc.copy_buffer_to_buffer(src, 0, &staging, 0, len);
+        self.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow::anyhow!("GPU failed while finishing the batch: {e}"))?;
+        rx.recv().context("GPU readback was dropped")?.map_err(|e| anyhow::anyhow!("GPU readback failed: {e}"))?;
+        let view = staging.slice(..).get_mapped_range().map_err(|e| anyhow::anyhow!("GPU readback failed: {e:?}"))?;
+        Ok(view.to_vec())
+    }
+}
+
+impl Backend for GpuBackend {
+    fn name(&self) -> String {
+        format!("gpu: {}", self.adapter())
+    }
+
+    fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
+        let n = batch.games.len() as u32;
+        let remaining = batch.games.iter().filter(|g| g.outcome == RUNNING).map(|g| batch.params.max_steps.saturating_sub(g.step)).max().unwrap_or(0);
+        let total = steps.min(remaining);
+        if n == 0 || total == 0 {
+            return Ok(());
+        }
+        let max_binding = self.limits.max_storage_buffer_binding_size as u64;
+        let arrays: [(&str, &[u8]); 10] = [
+            ("params", bytemuck::bytes_of(&batch.params)),
+            ("worlds", bytemuck::cast_slice(&batch.worlds)),
+            ("cells", bytemuck::cast_slice(&batch.cells)),
+            ("games", bytemuck::cast_slice(&batch.games)),
+            ("robots", bytemuck::cast_slice(&batch.robots)),
+            ("nets", bytemuck::cast_slice(&batch.nets.headers)),
+            ("neurons", bytemuck::cast_slice(&batch.nets.neurons)),
+            ("conns", bytemuck::cast_slice(&batch.nets.conns)),
+            ("activations", bytemuck::cast_slice(&batch.activations)),
+            ("ray_offsets", bytemuck::cast_slice(&batch.ray_offsets)),
+        ];
+        for (name, bytes) in &arrays {
+            if bytes.len() as u64 > max_binding {
+                bail!("batch too large for {}: its {name} array is {} bytes, the device binds at most {max_binding}; play fewer games per batch", self.info.name, bytes.len());
+            }
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let bufs: Vec<wgpu::Buffer> = arrays.iter().enumerate().map(|(i, (name, bytes))| self.storage(name, bytes, matches!(i, 3 | 4 | 8))).collect();
+        let wg_max = self.limits.max_compute_workgroups_per_dimension;
+        let n_robots = batch.robots.len() as u32;
+        let (gx, gy, games_per_row) = grid(n, wg_max);
+        let (rx, ry, robots_per_row) = grid(n_robots, wg_max);
+        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row };
+        let ubuf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("dispatch"), contents: bytemuck::bytes_of(&d), usage: wgpu::BufferUsages::UNIFORM });
+        let props = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("props"), size: (n_robots as u64 * 16).max(16), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        let mut entries: Vec<wgpu::BindGroupEntry> = bufs.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() }).collect();
+        entries.push(wgpu::BindGroupEntry { binding: 10, resource: self.tables.as_entire_binding() });
+        entries.push(wgpu::BindGroupEntry { binding: 11, resource: ubuf.as_entire_binding() });
+        entries.push(wgpu::BindGroupEntry { binding: 12, resource: props.as_entire_binding() });
+        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("batch"), layout: &self.layout, entries: &entries });
+        let mut done = 0;
+        while done < total {
+            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("steps") });
+            {
+                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
+                pass.set_bind_group(0, &bg, &[]);
+                for _ in 0..STEPS_PER_SUBMIT.min(total - done) {
+                    pass.set_pipeline(&self.think);
+                    pass.dispatch_workgroups(rx, ry, 1);
+                    pass.set_pipeline(&self.resolve);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                    done += 1;
+                }
+            }
+            self.queue.submit([enc.finish()]);
+        }
+        let games = self.read(&bufs[3], arrays[3].1.len().max(16) as u64)?;
+        let robots = self.read(&bufs[4], arrays[4].1.len().max(16) as u64)?;
+        let acts = self.read(&bufs[8], arrays[8].1.len().max(16) as u64)?;
+        if let Some(e) = pollster::block_on(oom.pop()) {
+            bail!("GPU out of memory on {}: {e}; no result was kept", self.info.name);
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            bail!("GPU error on {}: {e}; no result was kept", self.info.name);
+        }
+        let gl = std::mem::size_of_val(batch.games.as_slice());
+        batch.games.copy_from_slice(bytemuck::cast_slice(&games[..gl]));
+        let rl = std::mem::size_of_val(batch.robots.as_slice());
+        batch.robots.copy_from_slice(bytemuck::cast_slice(&robots[..rl]));
+        let al = std::mem::size_of_val(batch.activations.as_slice());
+        batch.activations.copy_from_slice(bytemuck::cast_slice(&acts[..al]));
+        Ok(())
+    }
+}

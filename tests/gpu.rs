@@ -1,0 +1,170 @@
+//! The GPU backend against the CPU reference (SPEC §5): the same batches, identical results bit for bit,
+//! after every step and at the end. Without an adapter these tests skip loudly; with
+//! `CTF_REQUIRE_GPU=1` (as in CI, which installs lavapipe) they fail instead.
+
+use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
+use ctf_evo::config::Config;
+use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
+use ctf_evo::net::Genome;
+use ctf_evo::rng::Rng;
+use ctf_evo::world;
+use std::sync::Arc;
+
+fn gpu() -> Option<GpuBackend> {
+    match GpuBackend::new(true) {
+        Ok(g) => {
+            eprintln!("GPU tests on {}", g.adapter());
+            Some(g)
+        }
+        Err(e) => {
+            if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e:#}");
+            }
+            eprintln!("\n*** SKIPPING GPU TEST: no GPU adapter ({e:#}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n");
+            None
+        }
+    }
+}
+
+fn all_worlds() -> Vec<world::World> {
+    let mut w = world::training_worlds();
+    w.push(world::evaluation_world());
+    w
+}
+
+/// `n` games with team size `k`, controllers mixed from tiny to capped random networks, kb and idle.
+fn mixed(k: u32, n: usize, max_steps: u32, seed: u64) -> Batch {
+    let worlds = all_worlds();
+    let mut cfg = Config::default();
+    cfg.game.team_size = k;
+    cfg.game.max_steps = max_steps;
+    let mut rng = Rng::new(seed, 11);
+    let specs: Vec<GameSpec> = (0..n)
+        .map(|i| {
+            let mut pick = |j: usize| match (i * 2 + j) % 6 {
+                0 => Controller::Kb,
+                1 => Controller::Idle,
+                2 => Controller::Net(Arc::new(Genome::random(&mut rng, 0, 2))),
+                3 => Controller::Net(Arc::new(Genome::random_default(rng.next_u64()))),
+                4 => {
+                    let (hidden, conns) = (1 + rng.below(12) as usize, 30 + rng.below(200) as usize);
+                    Controller::Net(Arc::new(Genome::random(&mut rng, hidden, conns)))
+                }
+                _ => {
+                    let hidden = rng.below(257) as usize;
+                    let conns = 1 + rng.below(2048) as usize;
+                    Controller::Net(Arc::new(Genome::random(&mut rng, hidden, conns)))
+                }
+            };
+            let (red, green) = (pick(0), pick(1));
+            GameSpec { world: i % worlds.len(), start_seed: rng.next_u64(), red, green }
+        })
+        .collect();
+    Batch::new(&cfg, &worlds, &specs).unwrap()
+}
+
+fn assert_same(cpu: &Batch, gpu: &Batch, what: &str) {
+    for (i, (a, b)) in cpu.games.iter().zip(&gpu.games).enumerate() {
+        assert_eq!(a, b, "{what}: game {i} header differs");
+    }
+    let per = cpu.robots_per_game();
+    for (i, (a, b)) in cpu.robots.iter().zip(&gpu.robots).enumerate() {
+        assert_eq!(a, b, "{what}: game {} robot {} differs", i / per, i % per);
+    }
+    assert_eq!(cpu.activations, gpu.activations, "{what}: activations differ");
+    assert_eq!(cpu.results(), gpu.results(), "{what}: results differ");
+    assert_eq!(cpu.state_hash(), gpu.state_hash(), "{what}: state_hash differs");
+}
+
+#[test]
+fn every_step_is_identical_on_a_few_games() {
+    let Some(g) = gpu() else { return };
+    let cpu = CpuBackend::new(Some(1)).unwrap();
+    for k in [1u32, 3, 8] {
+        let mut a = mixed(k, 12, 1000, 100 + k as u64);
+        let mut b = a.clone();
+        for step in 1..=150 {
+            cpu.play_steps(&mut a, 1).unwrap();
+            g.play_steps(&mut b, 1).unwrap();
+            assert_same(&a, &b, &format!("team size {k}, after step {step}"));
+        }
+    }
+}
+
+#[test]
+fn conformance_suite_on_the_gpu() {
+    // at least 2,000 games: every world, team sizes 1 to 8, mixed controllers, played to the end
+    let Some(g) = gpu() else { return };
+    let cpu = CpuBackend::new(None).unwrap();
+    let mut games = 0;
+    for k in 1..=8u32 {
+        let mut a = mixed(k, 256, 300, k as u64);
+        let mut b = a.clone();
+        cpu.play(&mut a).unwrap();
+        g.play(&mut b).unwrap();
+        assert_same(&a, &b, &format!("team size {k}"));
+        assert!(a.games.iter().all(|g| g.outcome != RUNNING));
+        games += a.games.len();
+    }
+    assert!(games >= 2000);
+}
+
+#[test]
+fn chunks_of_steps_equal_one_run() {
+    let Some(g) = gpu() else { return };
+    let mut a = mixed(3, 64, 500, 9);
+    let mut b = a.clone();
+    g.play(&mut a).unwrap();
+    while b.games.iter().any(|x| x.outcome == RUNNING) {
+        g.play_steps(&mut b, 37).unwrap();
+    }
+    assert_same(&a, &b, "chunked");
+}
+
+fn ctf(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
+}
+
+#[test]
+fn play_and_evolve_give_the_same_files_on_both_backends() {
+    if gpu().is_none() {
+        return;
+    }
+    // the pinned run of tests/cli.rs, on the GPU
+    let out = ctf(&["play", "--world", "06", "--red", "kb", "--green", "random:3", "--games", "20", "--seed", "11", "--json", "--backend", "gpu"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["state_hash"], "3e4802e2ca7372ce");
+    assert!(v["backend"].as_str().unwrap().starts_with("gpu: "));
+    // a whole evolution of 20 generations: the same rows (but the clock) and the same best genome
+    let base = std::env::temp_dir().join(format!("ctf-gpu-evolve-{}", std::process::id()));
+    let mut csv = Vec::new();
+    let mut best = Vec::new();
+    for b in ["cpu", "gpu"] {
+        let dir = base.join(b);
+        std::fs::remove_dir_all(&dir).ok();
+        let out = ctf(&["evolve", "--generations", "20", "--pop", "12", "--max-steps", "250", "--quiet", "--backend", b, "--out", dir.to_str().unwrap()]);
+        assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
+        let text = std::fs::read_to_string(dir.join("generations.csv")).unwrap();
+        csv.push(text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect::<Vec<_>>());
+        best.push(std::fs::read(dir.join("best.json")).unwrap());
+    }
+    assert_eq!(csv[0].len(), 21);
+    assert_eq!(csv[0], csv[1], "generations.csv differs between cpu and gpu");
+    assert_eq!(best[0], best[1], "best.json differs between cpu and gpu");
+    std::fs::remove_dir_all(&base).ok();
+}
+
+#[test]
+fn no_adapter_is_a_clear_error() {
+    // WGPU_BACKEND set but empty enables no graphics backend, so no adapter can be found
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf")).args(["play", "--games", "1", "--backend", "gpu"]).env("WGPU_BACKEND", "").output().unwrap();
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("--backend gpu: no GPU adapter found"), "{err}");
+    // auto falls back to the CPU and says so
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf")).args(["play", "--games", "1", "--backend", "auto"]).env("WGPU_BACKEND", "").output().unwrap();
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("using the CPU") && err.contains("backend: cpu"), "{err}");
+}
