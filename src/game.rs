@@ -402,6 +402,51 @@ impl Batch {
         fixed::fnv1a(bytemuck::cast_slice(&self.activations), h)
     }
 
+    /// The games `range` of this batch as a batch of their own (worlds shared, genomes repacked), for a
+    /// backend that must split a batch; [`Batch::merge`] writes its results back.
+    pub fn sub_batch(&self, range: std::ops::Range<usize>) -> Batch {
+        let per = self.robots_per_game();
+        let mut nets = PackedNets::default();
+        let mut remap: std::collections::HashMap<u32, u32> = Default::default();
+        let act_start = self.games[range.start].act_offset as usize;
+        let act_end = self.games.get(range.end).map_or(self.activations.len(), |g| g.act_offset as usize);
+        let games = self.games[range.clone()]
+            .iter()
+            .map(|g| {
+                let mut g = *g;
+                for c in &mut g.controller {
+                    if *c >= CTRL_NET {
+                        *c = CTRL_NET + *remap.entry(*c - CTRL_NET).or_insert_with(|| nets.push_packed(&self.nets, *c - CTRL_NET));
+                    }
+                }
+                g.act_offset -= act_start as u32;
+                g
+            })
+            .collect();
+        Batch {
+            params: self.params,
+            worlds: self.worlds.clone(),
+            cells: self.cells.clone(),
+            world_names: self.world_names.clone(),
+            games,
+            robots: self.robots[range.start * per..range.end * per].to_vec(),
+            nets,
+            activations: self.activations[act_start..act_end].to_vec(),
+            ray_offsets: self.ray_offsets.clone(),
+        }
+    }
+
+    /// Write back what a backend did to [`Batch::sub_batch`]`(range)`.
+    pub fn merge(&mut self, range: std::ops::Range<usize>, sub: &Batch) {
+        let per = self.robots_per_game();
+        let act_start = self.games[range.start].act_offset as usize;
+        for (g, s) in self.games[range.clone()].iter_mut().zip(&sub.games) {
+            (g.step, g.outcome, g.capture_step, g.saturated) = (s.step, s.outcome, s.capture_step, s.saturated);
+        }
+        self.robots[range.start * per..range.end * per].copy_from_slice(&sub.robots);
+        self.activations[act_start..act_start + sub.activations.len()].copy_from_slice(&sub.activations);
+    }
+
     /// Robot-steps played: steps × robots, summed over games.
     pub fn robot_steps(&self) -> u64 {
         self.games.iter().map(|g| g.step as u64).sum::<u64>() * self.robots_per_game() as u64

@@ -240,6 +240,29 @@ impl PackedNets {
         idx
     }
 
+    /// Append genome `idx` of another packing (to split a batch); returns its index here.
+    pub fn push_packed(&mut self, other: &PackedNets, idx: u32) -> u32 {
+        let h = other.headers[idx as usize];
+        let n = h.hidden as usize + N_OUTPUTS;
+        let new = self.headers.len() as u32;
+        self.headers.push(NetHeader { neuron_offset: self.neurons.len() as u32, hidden: h.hidden, _pad: [0; 2] });
+        for &[a, b] in &other.neurons[h.neuron_offset as usize..h.neuron_offset as usize + n] {
+            let first = self.conns.len() as u32;
+            self.conns.extend_from_slice(&other.conns[a as usize..b as usize]);
+            self.neurons.push([first, self.conns.len() as u32]);
+        }
+        new
+    }
+
+    /// Bytes of the packed arrays of genome `idx` (header, neurons, connections).
+    pub fn bytes_of(&self, idx: u32) -> u64 {
+        let h = self.headers[idx as usize];
+        let n = h.hidden as usize + N_OUTPUTS;
+        let [first, _] = self.neurons[h.neuron_offset as usize];
+        let [_, end] = self.neurons[h.neuron_offset as usize + n - 1];
+        (16 + 8 * n + 8 * (end - first) as usize) as u64
+    }
+
     /// Persistent values per robot for genome `idx`: hidden neurons and outputs.
     pub fn state_size(&self, idx: u32) -> usize {
         self.headers[idx as usize].hidden as usize + N_OUTPUTS

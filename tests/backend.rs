@@ -125,3 +125,21 @@ fn knowledge_based_controller_abilities_hold() {
         assert!(wins as f64 >= 100.0 * min_rate, "kb won only {wins}/100 against idle in world {w}");
     }
 }
+
+#[test]
+fn sub_batches_played_apart_and_merged_equal_the_whole() {
+    let be = CpuBackend::new(None).unwrap();
+    for batch in mixed_batches(30).into_iter().step_by(3) {
+        let mut whole = batch.clone();
+        be.play(&mut whole).unwrap();
+        let mut parts = batch.clone();
+        for r in [0..7, 7..8, 8..30] {
+            let mut sub = parts.sub_batch(r.clone());
+            assert!(sub.nets.headers.len() <= 2 * r.len(), "only the genomes the games use are packed");
+            be.play(&mut sub).unwrap();
+            parts.merge(r, &sub);
+        }
+        assert_eq!(parts.state_hash(), whole.state_hash());
+        assert_eq!(parts.results(), whole.results());
+    }
+}

@@ -168,3 +168,39 @@ fn no_adapter_is_a_clear_error() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("using the CPU") && err.contains("backend: cpu"), "{err}");
 }
+
+#[test]
+fn batches_larger_than_a_binding_are_split_with_the_same_results() {
+    let Some(g) = gpu() else { return };
+    // 24 KiB per binding forces many parts (the eight worlds' cells alone take 16.3 KiB)
+    let small = g.with_max_binding(24 * 1024);
+    let cpu = CpuBackend::new(None).unwrap();
+    for k in [1u32, 8] {
+        let worlds = all_worlds();
+        let mut cfg = Config::default();
+        cfg.game.team_size = k;
+        cfg.game.max_steps = 200;
+        let mut rng = Rng::new(k as u64, 21);
+        let specs: Vec<GameSpec> = (0..120)
+            .map(|i| {
+                let c = |rng: &mut Rng| match rng.below(3) {
+                    0 => Controller::Kb,
+                    1 => Controller::Idle,
+                    _ => {
+                        let (h, n) = (rng.below(20) as usize, 10 + rng.below(300) as usize);
+                        Controller::Net(Arc::new(Genome::random(rng, h, n)))
+                    }
+                };
+                let (red, green) = (c(&mut rng), c(&mut rng));
+                GameSpec { world: i % worlds.len(), start_seed: rng.next_u64(), red, green }
+            })
+            .collect();
+        let mut a = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let mut b = a.clone();
+        let parts = small.split(&b).unwrap().len();
+        assert!(parts > 3, "only {parts} parts: the test does not split");
+        cpu.play(&mut a).unwrap();
+        small.play(&mut b).unwrap();
+        assert_same(&a, &b, &format!("split batch ({parts} parts), team size {k}"));
+    }
+}

@@ -175,13 +175,79 @@ impl Backend for GpuBackend {
     }
 
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
+        let max = self.max_binding();
+        let fixed = [std::mem::size_of_val(batch.cells.as_slice()), std::mem::size_of_val(batch.worlds.as_slice())];
+        if fixed.iter().any(|&b| b as u64 > max) {
+            bail!("the worlds of this batch need {} bytes in one binding; {} binds at most {max}", fixed[0], self.info.name);
+        }
+        let parts = self.split(batch)?;
+        if parts.len() == 1 {
+            return self.play_part(batch, steps);
+        }
+        for r in parts {
+            let mut sub = batch.sub_batch(r.clone());
+            self.play_part(&mut sub, steps)?;
+            batch.merge(r, &sub);
+        }
+        Ok(())
+    }
+}
+
+impl GpuBackend {
+    /// Pretend the device binds at most `bytes` per storage buffer (tests of batch splitting).
+    pub fn with_max_binding(mut self, bytes: u64) -> GpuBackend {
+        self.limits.max_storage_buffer_binding_size = bytes.min(self.limits.max_storage_buffer_binding_size);
+        self
+    }
+
+    fn max_binding(&self) -> u64 {
+        (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size)
+    }
+
+    /// Ranges of consecutive games whose arrays (games, robots, proposals, activations, genomes) each fit
+    /// one binding of the device. A genome's bytes count once per range that uses it.
+    pub fn split(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
+        use crate::game::CTRL_NET;
+        let max = self.max_binding();
+        let per_game = (batch.robots_per_game() as u64 * 40).max(64); // robots (40 B each) or header
+        let mut parts = Vec::new();
+        let (mut start, mut acts, mut nets) = (0usize, 0u64, 0u64);
+        let mut seen: std::collections::HashSet<u32> = Default::default();
+        for (i, g) in batch.games.iter().enumerate() {
+            let end = batch.games.get(i + 1).map_or(batch.activations.len(), |n| n.act_offset as usize);
+            let my_acts = 4 * (end - g.act_offset as usize) as u64;
+            let genomes: Vec<u32> = g.controller.iter().filter(|&&c| c >= CTRL_NET).map(|&c| c - CTRL_NET).collect();
+            let cost = |seen: &std::collections::HashSet<u32>| -> u64 {
+                let mut d: Vec<u32> = genomes.iter().copied().filter(|x| !seen.contains(x)).collect();
+                d.dedup();
+                d.iter().map(|&x| batch.nets.bytes_of(x)).sum()
+            };
+            let alone = cost(&Default::default());
+            if per_game > max || my_acts > max || alone > max {
+                bail!("game {i} alone needs more than the {max} bytes {} binds per buffer", self.info.name);
+            }
+            let n = (i - start + 1) as u64;
+            if n * per_game > max || acts + my_acts > max || nets + cost(&seen) > max {
+                parts.push(start..i);
+                (start, acts, nets) = (i, 0, 0);
+                seen.clear();
+            }
+            acts += my_acts;
+            nets += cost(&seen);
+            seen.extend(genomes);
+        }
+        parts.push(start..batch.games.len());
+        Ok(parts)
+    }
+
+    fn play_part(&self, batch: &mut Batch, steps: u32) -> Result<()> {
         let n = batch.games.len() as u32;
         let remaining = batch.games.iter().filter(|g| g.outcome == RUNNING).map(|g| batch.params.max_steps.saturating_sub(g.step)).max().unwrap_or(0);
         let total = steps.min(remaining);
         if n == 0 || total == 0 {
             return Ok(());
         }
-        let max_binding = self.limits.max_storage_buffer_binding_size as u64;
+        let max_binding = self.max_binding();
         let arrays: [(&str, &[u8]); 10] = [
             ("params", bytemuck::bytes_of(&batch.params)),
             ("worlds", bytemuck::cast_slice(&batch.worlds)),
