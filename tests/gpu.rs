@@ -2,12 +2,14 @@
 //! after every step and at the end. Without an adapter these tests skip loudly; with
 //! `CTF_REQUIRE_GPU=1` (as in CI, which installs lavapipe) they fail instead.
 
+mod common;
+
+use common::{all_worlds, assert_same, conformance, mixed};
 use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
 use ctf_evo::rng::Rng;
-use ctf_evo::world;
 use std::sync::Arc;
 
 fn gpu() -> Option<GpuBackend> {
@@ -24,56 +26,6 @@ fn gpu() -> Option<GpuBackend> {
             None
         }
     }
-}
-
-fn all_worlds() -> Vec<world::World> {
-    let mut w = world::training_worlds();
-    w.push(world::evaluation_world());
-    w
-}
-
-/// `n` games with team size `k`, controllers mixed from tiny to capped random networks, kb and idle.
-fn mixed(k: u32, n: usize, max_steps: u32, seed: u64) -> Batch {
-    let worlds = all_worlds();
-    let mut cfg = Config::default();
-    cfg.game.team_size = k;
-    cfg.game.max_steps = max_steps;
-    let mut rng = Rng::new(seed, 11);
-    let specs: Vec<GameSpec> = (0..n)
-        .map(|i| {
-            let mut pick = |j: usize| match (i * 2 + j) % 6 {
-                0 => Controller::Kb,
-                1 => Controller::Idle,
-                2 => Controller::Net(Arc::new(Genome::random(&mut rng, 0, 2))),
-                3 => Controller::Net(Arc::new(Genome::random_default(rng.next_u64()))),
-                4 => {
-                    let (hidden, conns) = (1 + rng.below(12) as usize, 30 + rng.below(200) as usize);
-                    Controller::Net(Arc::new(Genome::random(&mut rng, hidden, conns)))
-                }
-                _ => {
-                    let hidden = rng.below(257) as usize;
-                    let conns = 1 + rng.below(2048) as usize;
-                    Controller::Net(Arc::new(Genome::random(&mut rng, hidden, conns)))
-                }
-            };
-            let (red, green) = (pick(0), pick(1));
-            GameSpec { world: i % worlds.len(), start_seed: rng.next_u64(), red, green }
-        })
-        .collect();
-    Batch::new(&cfg, &worlds, &specs).unwrap()
-}
-
-fn assert_same(cpu: &Batch, gpu: &Batch, what: &str) {
-    for (i, (a, b)) in cpu.games.iter().zip(&gpu.games).enumerate() {
-        assert_eq!(a, b, "{what}: game {i} header differs");
-    }
-    let per = cpu.robots_per_game();
-    for (i, (a, b)) in cpu.robots.iter().zip(&gpu.robots).enumerate() {
-        assert_eq!(a, b, "{what}: game {} robot {} differs", i / per, i % per);
-    }
-    assert_eq!(cpu.activations, gpu.activations, "{what}: activations differ");
-    assert_eq!(cpu.results(), gpu.results(), "{what}: results differ");
-    assert_eq!(cpu.state_hash(), gpu.state_hash(), "{what}: state_hash differs");
 }
 
 #[test]
@@ -93,20 +45,9 @@ fn every_step_is_identical_on_a_few_games() {
 
 #[test]
 fn conformance_suite_on_the_gpu() {
-    // at least 2,000 games: every world, team sizes 1 to 8, mixed controllers, played to the end
+    // 8 × 256 = 2,048 games: every world, team sizes 1 to 8, mixed controllers, to the end and in chunks
     let Some(g) = gpu() else { return };
-    let cpu = CpuBackend::new(None).unwrap();
-    let mut games = 0;
-    for k in 1..=8u32 {
-        let mut a = mixed(k, 256, 300, k as u64);
-        let mut b = a.clone();
-        cpu.play(&mut a).unwrap();
-        g.play(&mut b).unwrap();
-        assert_same(&a, &b, &format!("team size {k}"));
-        assert!(a.games.iter().all(|g| g.outcome != RUNNING));
-        games += a.games.len();
-    }
-    assert!(games >= 2000);
+    assert!(conformance(&g, 256, 300) >= 2000);
 }
 
 #[test]

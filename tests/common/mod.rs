@@ -1,0 +1,95 @@
+//! The conformance suite shared by every backend's tests (as burn instantiates one suite per backend):
+//! mixed batches across all worlds, team sizes and controllers, and a bit-for-bit comparison.
+#![allow(dead_code)]
+
+use ctf_evo::backend::{cpu::CpuBackend, Backend};
+use ctf_evo::config::Config;
+use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
+use ctf_evo::net::Genome;
+use ctf_evo::rng::Rng;
+use ctf_evo::world;
+use std::sync::Arc;
+
+pub fn all_worlds() -> Vec<world::World> {
+    let mut w = world::training_worlds();
+    w.push(world::evaluation_world());
+    w
+}
+
+/// The config and specs of `n` games with team size `k` across every world, controllers mixed: kb, idle,
+/// and random networks from 2 connections to the caps (256 hidden neurons, 2048 connections).
+pub fn mixed_specs(k: u32, n: usize, max_steps: u32, seed: u64, n_worlds: usize) -> (Config, Vec<GameSpec>) {
+    let mut cfg = Config::default();
+    cfg.game.team_size = k;
+    cfg.game.max_steps = max_steps;
+    let mut rng = Rng::new(seed, 11);
+    let specs = (0..n)
+        .map(|i| {
+            let mut pick = |j: usize| match (i * 2 + j) % 6 {
+                0 => Controller::Kb,
+                1 => Controller::Idle,
+                2 => Controller::Net(Arc::new(Genome::random(&mut rng, 0, 2))),
+                3 => Controller::Net(Arc::new(Genome::random_default(rng.next_u64()))),
+                4 => {
+                    let (hidden, conns) = (1 + rng.below(12) as usize, 30 + rng.below(200) as usize);
+                    Controller::Net(Arc::new(Genome::random(&mut rng, hidden, conns)))
+                }
+                _ => {
+                    let hidden = rng.below(257) as usize;
+                    let conns = 1 + rng.below(2048) as usize;
+                    Controller::Net(Arc::new(Genome::random(&mut rng, hidden, conns)))
+                }
+            };
+            let (red, green) = (pick(0), pick(1));
+            GameSpec { world: i % n_worlds, start_seed: rng.next_u64(), red, green }
+        })
+        .collect();
+    (cfg, specs)
+}
+
+pub fn mixed(k: u32, n: usize, max_steps: u32, seed: u64) -> Batch {
+    let worlds = all_worlds();
+    let (cfg, specs) = mixed_specs(k, n, max_steps, seed, worlds.len());
+    Batch::new(&cfg, &worlds, &specs).unwrap()
+}
+
+/// One mixed batch per team size 1 to 8.
+pub fn mixed_batches(games_per_size: usize, max_steps: u32) -> Vec<Batch> {
+    (1..=8u32).map(|k| mixed(k, games_per_size, max_steps, k as u64)).collect()
+}
+
+pub fn assert_same(want: &Batch, got: &Batch, what: &str) {
+    for (i, (a, b)) in want.games.iter().zip(&got.games).enumerate() {
+        assert_eq!(a, b, "{what}: game {i} header differs");
+    }
+    let per = want.robots_per_game();
+    for (i, (a, b)) in want.robots.iter().zip(&got.robots).enumerate() {
+        assert_eq!(a, b, "{what}: game {} robot {} differs", i / per, i % per);
+    }
+    assert_eq!(want.activations, got.activations, "{what}: activations differ");
+    assert_eq!(want.results(), got.results(), "{what}: results differ");
+    assert_eq!(want.state_hash(), got.state_hash(), "{what}: state_hash differs");
+}
+
+/// The conformance suite: every mixed batch played to the end by `backend` and by the CPU reference on
+/// one thread must agree bit for bit, and so must playing it in chunks of 37 steps. Returns the number of
+/// games compared.
+pub fn conformance(backend: &dyn Backend, games_per_size: usize, max_steps: u32) -> usize {
+    let reference = CpuBackend::new(Some(1)).unwrap();
+    let mut games = 0;
+    for (k, batch) in mixed_batches(games_per_size, max_steps).into_iter().enumerate() {
+        let mut want = batch.clone();
+        reference.play(&mut want).unwrap();
+        assert!(want.games.iter().all(|g| g.outcome != RUNNING));
+        let mut got = batch.clone();
+        backend.play(&mut got).unwrap();
+        assert_same(&want, &got, &format!("team size {} on {}", k + 1, backend.name()));
+        let mut chunked = batch.clone();
+        while chunked.games.iter().any(|g| g.outcome == RUNNING) {
+            backend.play_steps(&mut chunked, 37).unwrap();
+        }
+        assert_same(&want, &chunked, &format!("team size {} in chunks on {}", k + 1, backend.name()));
+        games += batch.games.len();
+    }
+    games
+}
