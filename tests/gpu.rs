@@ -145,3 +145,40 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
         assert_same(&a, &b, &format!("split batch ({parts} parts), team size {k}"));
     }
 }
+
+#[test]
+fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
+    if gpu().is_none() {
+        return;
+    }
+    let base = std::env::temp_dir().join(format!("ctf-gpu-fault-{}", std::process::id()));
+    std::fs::remove_dir_all(&base).ok();
+    let (whole, faulty) = (base.join("whole"), base.join("faulty"));
+    let run = |dir: &std::path::Path, gens: &str, backend: &str, resume: bool, limit: Option<&str>| {
+        let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"));
+        c.args(["evolve", "--pop", "8", "--max-steps", "150", "--quiet", "--checkpoint-every", "2", "--generations", gens, "--backend", backend, "--out", dir.to_str().unwrap()]);
+        if resume {
+            c.arg("--resume");
+        }
+        if let Some(l) = limit {
+            c.env("CTF_GPU_MAX_BINDING", l);
+        }
+        c.output().unwrap()
+    };
+    assert!(run(&whole, "8", "cpu", false, None).status.success());
+    assert!(run(&faulty, "4", "cpu", false, None).status.success());
+    let before = std::fs::read(faulty.join("checkpoint.json")).unwrap();
+    // a device that cannot bind even one game's arrays: a clear error, nothing written as if complete
+    let out = run(&faulty, "8", "gpu", true, Some("1000"));
+    assert!(!out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("binds"), "{err}");
+    assert_eq!(std::fs::read(faulty.join("checkpoint.json")).unwrap(), before, "the checkpoint was changed");
+    assert_eq!(std::fs::read_to_string(faulty.join("generations.csv")).unwrap().lines().count(), 5);
+    // resumed on a working GPU, the run ends as the uninterrupted CPU run did
+    assert!(run(&faulty, "8", "gpu", true, None).status.success());
+    let strip = |d: &std::path::Path| std::fs::read_to_string(d.join("generations.csv")).unwrap().lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect::<Vec<_>>();
+    assert_eq!(strip(&whole), strip(&faulty));
+    assert_eq!(std::fs::read(whole.join("best.json")).unwrap(), std::fs::read(faulty.join("best.json")).unwrap());
+    std::fs::remove_dir_all(&base).ok();
+}

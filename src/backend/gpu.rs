@@ -134,7 +134,15 @@ impl GpuBackend {
         all.extend(&t.sin);
         all.extend(&t.squash);
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::STORAGE });
-        Ok(GpuBackend { device, queue, think, resolve, layout, info, limits, tables })
+        let backend = GpuBackend { device, queue, think, resolve, layout, info, limits, tables };
+        // a smaller binding limit than the device's, to test splitting and failures from the command line
+        match std::env::var("CTF_GPU_MAX_BINDING") {
+            Ok(v) => {
+                let bytes: u64 = v.parse().map_err(|_| anyhow::anyhow!("CTF_GPU_MAX_BINDING={v:?} is not a number of bytes"))?;
+                Ok(backend.with_max_binding(bytes))
+            }
+            Err(_) => Ok(backend),
+        }
     }
 
     /// Adapter name and graphics backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
