@@ -211,7 +211,8 @@ fn play_with_progress(b: &dyn Backend, batch: &mut Batch, show: bool) -> Result<
     let bar = if show { indicatif::ProgressBar::new(max) } else { indicatif::ProgressBar::hidden() };
     bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} step {pos}/{len} {msg} [{elapsed}]").expect("valid template"));
     loop {
-        b.play_steps(batch, 50)?;
+        // chunks of 200 steps: a progress update without re-uploading a GPU batch too often
+        b.play_steps(batch, 200)?;
         let running = batch.games.iter().filter(|g| g.outcome == RUNNING).count();
         bar.set_position(batch.games.iter().map(|g| g.step as u64).max().unwrap_or(0));
         bar.set_message(format!("{running} games running"));
