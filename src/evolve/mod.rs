@@ -137,6 +137,12 @@ impl Evolution {
         })
     }
 
+    /// The seed of every random choice of the next generation (pairing, starts, ties, mutation), each
+    /// drawn from its own stream.
+    fn gen_seed(&self) -> u64 {
+        derive(self.cfg.evolve.seed, self.generation as u64)
+    }
+
     /// The worlds the next generation plays in: the current stage's world, or in the last stage every
     /// layout of world 7 in use.
     pub fn stage_worlds(&self) -> &[World] {
@@ -153,8 +159,7 @@ impl Evolution {
     pub fn pairing(&self) -> (Vec<GameSpec>, Vec<(usize, usize)>) {
         let layouts = self.stage_worlds().len() as u64;
         let n = self.population.len();
-        let gen_seed = derive(self.cfg.evolve.seed, self.generation as u64);
-        let mut rng = Rng::new(gen_seed, STREAM_PAIR);
+        let mut rng = Rng::new(self.gen_seed(), STREAM_PAIR);
         let mut order: Vec<usize> = (0..n).collect();
         for i in (1..n).rev() {
             let j = rng.below(i as u64 + 1) as usize;
@@ -211,7 +216,8 @@ impl Evolution {
         let t0 = Instant::now();
         let Evaluation { fitness: fit, records, wins, draws, games, robot_steps } = self.evaluate(backend)?;
         let n = self.population.len();
-        let ranked = rank(&fit, derive(self.cfg.evolve.seed, self.generation as u64));
+        let gen_seed = self.gen_seed();
+        let ranked = rank(&fit, gen_seed);
 
         let (best_f, worst_f) = (fit[ranked[0]], fit[ranked[n - 1]]);
         let mean = fit.iter().sum::<f64>() / n as f64;
@@ -225,7 +231,6 @@ impl Evolution {
 
         // the fittest half survives, in rank order; survivor i's offspring replaces a least-fit one
         let half = n / 2;
-        let gen_seed = derive(self.cfg.evolve.seed, self.generation as u64);
         let (m, caps) = (&self.cfg.mutation, &self.cfg.net);
         let offspring: Vec<Arc<Genome>> = ranked[..half]
             .par_iter()
