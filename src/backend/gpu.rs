@@ -161,10 +161,17 @@ impl GpuBackend {
         self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
     }
 
-    fn read(&self, src: &wgpu::Buffer, len: u64) -> Result<Vec<u8>> {
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback"), size: len, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+    /// Copy several buffers (`(buffer, bytes)`, sizes multiples of 4) into one staging buffer with one
+    /// submission and one map, and return each one's bytes.
+    fn read(&self, srcs: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>> {
+        let total: u64 = srcs.iter().map(|s| s.1).sum();
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback"), size: total, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
         let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
-        enc.copy_buffer_to_buffer(src, 0, &staging, 0, len);
+        let mut at = 0;
+        for &(src, len) in srcs {
+            enc.copy_buffer_to_buffer(src, 0, &staging, at, len);
+            at += len;
+        }
         self.queue.submit([enc.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
         staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
@@ -173,7 +180,13 @@ impl GpuBackend {
         self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow::anyhow!("GPU failed while finishing the batch: {e}"))?;
         rx.recv().context("GPU readback was dropped")?.map_err(|e| anyhow::anyhow!("GPU readback failed: {e}"))?;
         let view = staging.slice(..).get_mapped_range().map_err(|e| anyhow::anyhow!("GPU readback failed: {e:?}"))?;
-        Ok(view.to_vec())
+        let mut out = Vec::with_capacity(srcs.len());
+        let mut at = 0usize;
+        for &(_, len) in srcs {
+            out.push(view[at..at + len as usize].to_vec());
+            at += len as usize;
+        }
+        Ok(out)
     }
 }
 
@@ -304,9 +317,10 @@ impl GpuBackend {
             }
             self.queue.submit([enc.finish()]);
         }
-        let games = self.read(&bufs[3], arrays[3].1.len().max(16) as u64)?;
-        let robots = self.read(&bufs[4], arrays[4].1.len().max(16) as u64)?;
-        let acts = self.read(&bufs[8], arrays[8].1.len().max(16) as u64)?;
+        // the buffers as created: an empty array got 16 bytes
+        let size = |k: usize| arrays[k].1.len().max(16) as u64;
+        let back = self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))])?;
+        let (games, robots, acts) = (&back[0], &back[1], &back[2]);
         if let Some(e) = pollster::block_on(oom.pop()) {
             bail!("GPU out of memory on {}: {e}; no result was kept", self.info.name);
         }
