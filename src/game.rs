@@ -131,16 +131,6 @@ pub enum Controller {
     Net(Arc<Genome>),
 }
 
-impl Controller {
-    pub fn label(&self) -> String {
-        match self {
-            Controller::Idle => "idle".into(),
-            Controller::Kb => "kb".into(),
-            Controller::Net(g) => format!("net({} hidden, {} connections)", g.hidden, g.connections.len()),
-        }
-    }
-}
-
 /// One game to play: a world (index into the batch's worlds), the seed of its start, and the controllers.
 #[derive(Debug, Clone)]
 pub struct GameSpec {
