@@ -13,21 +13,16 @@ fn squash(sum: i32) -> i32 {
     return lo + (((hi - lo) * frac) >> 4u);
 }
 
+// The floor of the square root, as src/fixed.rs's `isqrt`, for 0 <= v < 2^24 (circle_hit calls it with
+// v <= r^2 < 2^18): f32 holds v exactly and any sqrt within one unit of the truth is corrected to the
+// floor, so the result is exact on every adapter. A loop per bit, as on the CPU, cost SIMD lanes dearly.
 fn isqrt(v: i32) -> i32 {
-    var x = u32(v);
-    var res = 0u;
-    var bit = 1u << 30u;
-    while (bit > x) {
-        bit = bit >> 2u;
+    var r = i32(sqrt(f32(v)));
+    if (r * r > v) {
+        r = r - 1;
     }
-    while (bit != 0u) {
-        if (x >= res + bit) {
-            x = x - (res + bit);
-            res = (res >> 1u) + bit;
-        } else {
-            res = res >> 1u;
-        }
-        bit = bit >> 2u;
+    if ((r + 1) * (r + 1) <= v) {
+        r = r + 1;
     }
-    return i32(res);
+    return r;
 }

@@ -17,42 +17,31 @@ fn march(w: WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 
     var sy = select(py - (cy << 10u), ((cy + 1) << 10u) - py, dy > 0);
     let lim_x = range * ax;
     let lim_y = range * ay;
+    // the CPU's two branches as one, with selects: SIMD lanes that take different axes then share
+    // one gather instead of running both branches masked
     loop {
         let take_x = ax != 0 && (ay == 0 || sx * ay <= sy * ax);
-        if (take_x) {
-            if ((sx << 14u) >= lim_x) {
-                return range;
-            }
-            at = at + step_x;
-            if (cells[at] != 0u) {
-                return (sx << 14u) / ax;
-            }
-            sx = sx + 1024;
-        } else {
-            if ((sy << 14u) >= lim_y) {
-                return range;
-            }
-            at = at + step_y;
-            if (cells[at] != 0u) {
-                return (sy << 14u) / ay;
-            }
-            sy = sy + 1024;
+        let s = select(sy, sx, take_x);
+        if ((s << 14u) >= select(lim_y, lim_x, take_x)) {
+            return range;
         }
+        at = at + select(step_y, step_x, take_x);
+        if (cells[at] != 0u) {
+            return (s << 14u) / select(ay, ax, take_x);
+        }
+        sx = sx + select(0, 1024, take_x);
+        sy = sy + select(1024, 0, take_x);
     }
     return range; // not reached: the wall border stops every ray
 }
 
-// Distance to the circle ahead along the ray, or -1.
+// Distance to the circle ahead along the ray, or -1. Without branches, as march: |cr| < 31·1024, so
+// cr·cr < 2^30, and the square root is only used when r·r - cr·cr > 0.
 fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> i32 {
     let b = (wx * dx + wy * dy) >> 14u;
-    if (b <= 0) {
-        return -1;
-    }
     let cr = (wx * dy - wy * dx) >> 14u;
-    if (abs(cr) >= r) {
-        return -1;
-    }
-    return max(b - isqrt(r * r - cr * cr), 0);
+    let t = max(b - isqrt(max(r * r - cr * cr, 0)), 0);
+    return select(-1, t, b > 0 && abs(cr) < r);
 }
 
 // Fill vals[0..150] with robot `me`'s readings (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
