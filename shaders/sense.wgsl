@@ -5,6 +5,20 @@ fn cell_index(w: WorldHeader, x: i32, y: i32) -> i32 {
     return i32(w.cell_offset) + (y + 1) * i32(w.stride) + x + 1;
 }
 
+// floor(num / den) for 0 <= num < 2^30, 0 < den, num / den < 2^15 (march's hit distances stay below the
+// range): an f32 quotient is within one of the truth and is corrected. Vector integer division does not
+// exist on the CPUs that run lavapipe: LLVM splits it into one scalar division per lane.
+fn exact_div(num: i32, den: i32) -> i32 {
+    var q = i32(f32(num) / f32(den));
+    if (q * den > num) {
+        q = q - 1;
+    }
+    if ((q + 1) * den <= num) {
+        q = q + 1;
+    }
+    return q;
+}
+
 fn march(w: WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 {
     let cx = px >> 10u;
     let cy = py >> 10u;
@@ -27,7 +41,7 @@ fn march(w: WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 
         }
         at = at + select(step_y, step_x, take_x);
         if (cells[at] != 0u) {
-            return (s << 14u) / select(ay, ax, take_x);
+            return exact_div(s << 14u, select(ay, ax, take_x));
         }
         sx = sx + select(0, 1024, take_x);
         sy = sy + select(1024, 0, take_x);
@@ -76,7 +90,7 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
             cx = robots[rbase + j].x >> 6u;
             cy = robots[rbase + j].y >> 6u;
             r = params.robot_radius;
-            cls = select(2u, 1u, j / k == team);
+            cls = select(2u, 1u, (j >= k) == (team == 1u));
         } else if (j == n) {
             cx = g.goal_x[team] >> 6u;
             cy = g.goal_y[team] >> 6u;
@@ -108,11 +122,18 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
     for (var s = 0u; s < 150u; s = s + 1u) {
         (*vals)[s] = range;
     }
+    // the sector of ray i is i / rays_per_sector, counted rather than divided
+    var sector = 0u;
+    var in_sector = 0u;
     for (var i = 0u; i < params.n_rays; i = i + 1u) {
+        if (in_sector == params.rays_per_sector) {
+            sector = sector + 1u;
+            in_sector = 0u;
+        }
+        in_sector = in_sector + 1u;
         let dk = trig_index(rb.heading + ray_offsets[i]);
         let dx = tables[dk];
         let dy = tables[SIN_AT + dk];
-        let sector = i / params.rays_per_sector;
         let tw = march(w, px, py, dx, dy, range);
         (*vals)[sector] = min((*vals)[sector], tw);
         for (var c = 0u; c < ns; c = c + 1u) {
