@@ -68,6 +68,17 @@ struct Conn {
     weight: i32,
 }
 
+// src/game.rs `Outcome`: what is read back of a played game.
+struct Outcome {
+    outcome: u32,
+    step: u32,
+    capture_step: u32,
+    flags: u32,
+    best_d2: array<i32, 2>,
+    pad0: u32,
+    pad1: u32,
+}
+
 // The size of the batch and of the dispatch grids (invocations per row of workgroups).
 struct Dispatch {
     n_games: u32,
@@ -91,6 +102,8 @@ struct Dispatch {
 @group(0) @binding(11) var<uniform> disp: Dispatch;
 // Per robot, this step's proposed pose (x, y, heading) and whether its network saturated.
 @group(0) @binding(12) var<storage, read_write> props: array<vec4<i32>>;
+// Per game, its outcome record (written by `summarize` after the last step).
+@group(0) @binding(13) var<storage, read_write> summary: array<Outcome>;
 
 const SIN_AT: u32 = 4096u;
 const SQUASH_AT: u32 = 8192u;

@@ -78,3 +78,31 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     resolve_step(&g, rbase, &pr);
     games[gi] = g;
 }
+
+// Mirrors src/game.rs `Batch::outcomes`: the record of each game, all that is read back for fitness.
+@compute @workgroup_size(64)
+fn summarize(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let gi = gid.x + gid.y * disp.games_per_row;
+    if (gi >= disp.n_games) {
+        return;
+    }
+    let g = games[gi];
+    let k = params.team_size;
+    var o: Outcome;
+    o.outcome = g.outcome;
+    o.step = g.step;
+    o.capture_step = g.capture_step;
+    o.flags = 0u;
+    for (var t = 0u; t < 2u; t = t + 1u) {
+        var best = 0;
+        var stuck = 0u;
+        for (var i = 0u; i < k; i = i + 1u) {
+            let rb = robots[gi * 2u * k + t * k + i];
+            best = max(best, rb.max_d2);
+            stuck = stuck | rb.stuck;
+        }
+        o.best_d2[t] = best;
+        o.flags = o.flags | (select(0u, 1u, g.saturated[t] != 0u) << t) | (select(0u, 4u, stuck != 0u) << t);
+    }
+    summary[gi] = o;
+}

@@ -51,9 +51,8 @@ pub fn tournament_specs(controller: &Controller, opponent: &Controller, games: u
 pub fn tournament(cfg: &Config, world: &World, controllers: &[(String, Controller)], opponent: &Controller, games: usize, seed: u64, backend: &dyn Backend) -> Result<Vec<Record>> {
     anyhow::ensure!(games > 0, "a tournament needs at least one game");
     let specs: Vec<GameSpec> = controllers.iter().flat_map(|(_, c)| tournament_specs(c, opponent, games, seed)).collect();
-    let mut batch = Batch::new(cfg, std::slice::from_ref(world), &specs)?;
-    backend.play(&mut batch)?;
-    let results = batch.results();
+    let batch = Batch::new(cfg, std::slice::from_ref(world), &specs)?;
+    let results: Vec<_> = backend.play_outcomes(batch)?.iter().map(|o| o.result()).collect();
     Ok(controllers
         .iter()
         .enumerate()

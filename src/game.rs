@@ -245,6 +245,53 @@ pub struct GameResult {
     pub green: TeamStats,
 }
 
+/// What a finished game leaves for fitness and reports: 32 bytes per game, all that a backend needs to
+/// send back after playing a batch (shaders/step.wgsl `summarize` writes the same record).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct Outcome {
+    pub outcome: u32,
+    pub step: u32,
+    pub capture_step: u32,
+    /// Bit 0/1: red/green saturated; bit 2/3: red/green had a stuck robot.
+    pub flags: u32,
+    /// Per team, the largest squared distance from its start that its best robot reached (Q4 units²,
+    /// as [`Robot::max_d2`]).
+    pub best_d2: [i32; 2],
+    pub pad: [u32; 2],
+}
+
+impl Outcome {
+    /// FNV-1a over outcome records: equal hashes mean equal results (`ctf bench` prints it).
+    pub fn hash(all: &[Outcome]) -> u64 {
+        fixed::fnv1a(bytemuck::cast_slice(all), fixed::FNV_OFFSET)
+    }
+
+    pub fn result(&self) -> GameResult {
+        let team = |t: usize| TeamStats {
+            result: match (self.outcome, t) {
+                (RED_WINS, 0) | (GREEN_WINS, 1) => "win",
+                (RED_WINS, 1) | (GREEN_WINS, 0) => "loss",
+                _ => "draw",
+            },
+            best_distance: (self.best_d2[t] as f64).sqrt() / 64.0,
+            stuck: self.flags & (4 << t) != 0,
+            saturated: self.flags & (1 << t) != 0,
+        };
+        GameResult {
+            outcome: match self.outcome {
+                RED_WINS => "red",
+                GREEN_WINS => "green",
+                _ => "draw",
+            },
+            capture_step: (self.capture_step > 0).then_some(self.capture_step),
+            steps: self.step,
+            red: team(0),
+            green: team(1),
+        }
+    }
+}
+
 /// A batch of games in flat arrays, ready for any backend. The backend plays it in place.
 #[derive(Debug, Clone)]
 pub struct Batch {
@@ -347,41 +394,26 @@ impl Batch {
         2 * self.params.team_size as usize
     }
 
-    /// Results of every game (after a backend has played the batch).
-    pub fn results(&self) -> Vec<GameResult> {
+    /// The outcome record of every game (mirrors shaders/step.wgsl `summarize`).
+    pub fn outcomes(&self) -> Vec<Outcome> {
         let k = self.params.team_size as usize;
         self.games
             .iter()
-            .enumerate()
-            .map(|(gi, g)| {
-                let robots = &self.robots[gi * 2 * k..(gi + 1) * 2 * k];
-                let team = |t: usize| {
-                    let rs = &robots[t * k..(t + 1) * k];
-                    let best = rs.iter().map(|r| r.max_d2).max().unwrap_or(0);
-                    TeamStats {
-                        result: match (g.outcome, t) {
-                            (RED_WINS, 0) | (GREEN_WINS, 1) => "win",
-                            (RED_WINS, 1) | (GREEN_WINS, 0) => "loss",
-                            _ => "draw",
-                        },
-                        best_distance: (best as f64).sqrt() / 64.0,
-                        stuck: rs.iter().any(|r| r.stuck != 0),
-                        saturated: g.saturated[t] != 0,
-                    }
-                };
-                GameResult {
-                    outcome: match g.outcome {
-                        RED_WINS => "red",
-                        GREEN_WINS => "green",
-                        _ => "draw",
-                    },
-                    capture_step: (g.capture_step > 0).then_some(g.capture_step),
-                    steps: g.step,
-                    red: team(0),
-                    green: team(1),
+            .zip(self.robots.chunks_exact(2 * k))
+            .map(|(g, robots)| {
+                let mut o = Outcome { outcome: g.outcome, step: g.step, capture_step: g.capture_step, ..Outcome::zeroed() };
+                for (t, rs) in robots.chunks_exact(k).enumerate() {
+                    o.best_d2[t] = rs.iter().map(|r| r.max_d2).max().unwrap_or(0);
+                    o.flags |= (g.saturated[t] != 0) as u32 * (1 << t) | rs.iter().any(|r| r.stuck != 0) as u32 * (4 << t);
                 }
+                o
             })
             .collect()
+    }
+
+    /// Results of every game (after a backend has played the batch).
+    pub fn results(&self) -> Vec<GameResult> {
+        self.outcomes().iter().map(Outcome::result).collect()
     }
 
     /// FNV-1a over every game header, robot and activation: equal hashes mean equal final states.

@@ -308,21 +308,22 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
     let mut robot_steps = 0;
     let mut hash = String::new();
     for _ in 0..a.repeats {
-        let mut batch = ctf_evo::bench::workload(&cfg, a.games, a.connections, a.seed)?;
+        let batch = ctf_evo::bench::workload(&cfg, a.games, a.connections, a.seed)?;
+        let per_game = batch.robots_per_game() as u64;
         let t0 = Instant::now();
-        backend.play(&mut batch)?;
+        let outcomes = backend.play_outcomes(batch)?;
         let s = t0.elapsed().as_secs_f64();
-        robot_steps = batch.robot_steps();
+        robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * per_game;
         rates.push(robot_steps as f64 / s);
         game_rates.push(a.games as f64 / s);
-        hash = format!("{:016x}", batch.state_hash());
+        hash = format!("{:016x}", ctf_evo::game::Outcome::hash(&outcomes));
     }
     let (rs, gs) = (median(&mut rates), median(&mut game_rates));
     if a.json {
         let out = serde_json::json!({
             "backend": backend.name(), "games": a.games, "team_size": cfg.game.team_size, "connections": a.connections,
             "robot_steps": robot_steps, "repeats": a.repeats, "robot_steps_per_s": rs, "games_per_s": gs,
-            "all_robot_steps_per_s": rates, "state_hash": hash, "config": cfg,
+            "all_robot_steps_per_s": rates, "outcome_hash": hash, "config": cfg,
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {

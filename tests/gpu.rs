@@ -140,9 +140,11 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
         let mut b = a.clone();
         let parts = small.split(&b).unwrap().len();
         assert!(parts > 3, "only {parts} parts: the test does not split");
+        let outcomes = small.play_outcomes(b.clone()).unwrap();
         cpu.play(&mut a).unwrap();
         small.play(&mut b).unwrap();
         assert_same(&a, &b, &format!("split batch ({parts} parts), team size {k}"));
+        assert_eq!(outcomes, a.outcomes(), "outcome records of a split batch ({parts} parts), team size {k}");
     }
 }
 

@@ -6,7 +6,7 @@
 
 use super::Backend;
 use crate::fixed::tables;
-use crate::game::{Batch, RUNNING};
+use crate::game::{Batch, Outcome, RUNNING};
 use anyhow::{bail, Context, Result};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
@@ -40,6 +40,7 @@ pub struct GpuBackend {
     queue: wgpu::Queue,
     think: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
+    summarize: wgpu::ComputePipeline,
     layout: wgpu::BindGroupLayout,
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
@@ -47,16 +48,16 @@ pub struct GpuBackend {
 }
 
 /// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (3 games, 4 robots, 8 activations
-/// written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves.
+/// written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves, 13 the outcome records.
 fn layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
-    (0..13u32)
+    (0..14u32)
         .map(|b| wgpu::BindGroupLayoutEntry {
             binding: b,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: if b == 11 {
                 wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }
             } else {
-                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12) }, has_dynamic_offset: false, min_binding_size: None }
+                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13) }, has_dynamic_offset: false, min_binding_size: None }
             },
             count: None,
         })
@@ -124,7 +125,7 @@ impl GpuBackend {
                 cache: None,
             })
         };
-        let (think, resolve) = (make("think"), make("resolve"));
+        let (think, resolve, summarize) = (make("think"), make("resolve"), make("summarize"));
         if let Some(e) = pollster::block_on(scope.pop()) {
             bail!("the step shader does not build on {}: {e}", info.name);
         }
@@ -134,7 +135,7 @@ impl GpuBackend {
         all.extend(&t.sin);
         all.extend(&t.squash);
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, think, resolve, layout, info, limits, tables };
+        let backend = GpuBackend { device, queue, think, resolve, summarize, layout, info, limits, tables };
         // a smaller binding limit than the device's, to test splitting and failures from the command line
         match std::env::var("CTF_GPU_MAX_BINDING") {
             Ok(v) => {
@@ -196,25 +197,51 @@ impl Backend for GpuBackend {
     }
 
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
+        let parts = self.parts(batch)?;
+        if parts.len() == 1 {
+            return self.play_part(batch, steps, Readback::State).map(drop);
+        }
+        for r in parts {
+            let mut sub = batch.sub_batch(r.clone());
+            self.play_part(&mut sub, steps, Readback::State)?;
+            batch.merge(r, &sub);
+        }
+        Ok(())
+    }
+
+    fn play_outcomes(&self, mut batch: Batch) -> Result<Vec<Outcome>> {
+        let parts = self.parts(&batch)?;
+        if parts.len() == 1 {
+            return self.play_part(&mut batch, u32::MAX, Readback::Outcomes);
+        }
+        let mut all = Vec::with_capacity(batch.games.len());
+        for r in parts {
+            all.extend(self.play_part(&mut batch.sub_batch(r), u32::MAX, Readback::Outcomes)?);
+        }
+        Ok(all)
+    }
+}
+
+/// What [`GpuBackend::play_part`] copies back from the device.
+#[derive(Clone, Copy, PartialEq)]
+enum Readback {
+    /// Games, robots and activations, into the batch (to go on stepping, or hash the final state).
+    State,
+    /// Only the 32-byte outcome record of each game; the batch is left as it was.
+    Outcomes,
+}
+
+impl GpuBackend {
+    /// The sub-batches that each fit the device's bindings (see [`GpuBackend::split`]).
+    fn parts(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
         let max = self.max_binding();
         let fixed = [std::mem::size_of_val(batch.cells.as_slice()), std::mem::size_of_val(batch.worlds.as_slice())];
         if fixed.iter().any(|&b| b as u64 > max) {
             bail!("the worlds of this batch need {} bytes in one binding; {} binds at most {max}", fixed[0], self.info.name);
         }
-        let parts = self.split(batch)?;
-        if parts.len() == 1 {
-            return self.play_part(batch, steps);
-        }
-        for r in parts {
-            let mut sub = batch.sub_batch(r.clone());
-            self.play_part(&mut sub, steps)?;
-            batch.merge(r, &sub);
-        }
-        Ok(())
+        self.split(batch)
     }
-}
 
-impl GpuBackend {
     /// Pretend the device binds at most `bytes` per storage buffer (tests of batch splitting).
     pub fn with_max_binding(mut self, bytes: u64) -> GpuBackend {
         self.limits.max_storage_buffer_binding_size = bytes.min(self.limits.max_storage_buffer_binding_size);
@@ -261,12 +288,14 @@ impl GpuBackend {
         Ok(parts)
     }
 
-    fn play_part(&self, batch: &mut Batch, steps: u32) -> Result<()> {
+    /// Play up to `steps` steps of a batch that fits the device's bindings and read back what `want`
+    /// says (the outcome records, for [`Readback::Outcomes`]).
+    fn play_part(&self, batch: &mut Batch, steps: u32, want: Readback) -> Result<Vec<Outcome>> {
         let n = batch.games.len() as u32;
         let remaining = batch.games.iter().filter(|g| g.outcome == RUNNING).map(|g| batch.params.max_steps.saturating_sub(g.step)).max().unwrap_or(0);
         let total = steps.min(remaining);
-        if n == 0 || total == 0 {
-            return Ok(());
+        if n == 0 || (total == 0 && want == Readback::State) {
+            return Ok(Vec::new());
         }
         let max_binding = self.max_binding();
         let arrays: [(&str, &[u8]); 10] = [
@@ -300,9 +329,12 @@ impl GpuBackend {
         entries.push(wgpu::BindGroupEntry { binding: 10, resource: self.tables.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 11, resource: ubuf.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 12, resource: props.as_entire_binding() });
+        let summary = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("summary"), size: n as u64 * 32, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        entries.push(wgpu::BindGroupEntry { binding: 13, resource: summary.as_entire_binding() });
         let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("batch"), layout: &self.layout, entries: &entries });
         let mut done = 0;
-        while done < total {
+        loop {
+            let last = total - done <= STEPS_PER_SUBMIT;
             let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("steps") });
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
@@ -314,25 +346,38 @@ impl GpuBackend {
                     pass.dispatch_workgroups(gx, gy, 1);
                     done += 1;
                 }
+                if last && want == Readback::Outcomes {
+                    pass.set_pipeline(&self.summarize);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
             }
             self.queue.submit([enc.finish()]);
+            if last {
+                break;
+            }
         }
         // the buffers as created: an empty array got 16 bytes
         let size = |k: usize| arrays[k].1.len().max(16) as u64;
-        let back = self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))])?;
-        let (games, robots, acts) = (&back[0], &back[1], &back[2]);
+        let back = match want {
+            Readback::State => self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))])?,
+            Readback::Outcomes => self.read(&[(&summary, n as u64 * 32)])?,
+        };
         if let Some(e) = pollster::block_on(oom.pop()) {
             bail!("GPU out of memory on {}: {e}; no result was kept", self.info.name);
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             bail!("GPU error on {}: {e}; no result was kept", self.info.name);
         }
+        if want == Readback::Outcomes {
+            return Ok(bytemuck::cast_slice(&back[0]).to_vec());
+        }
+        let (games, robots, acts) = (&back[0], &back[1], &back[2]);
         let gl = std::mem::size_of_val(batch.games.as_slice());
         batch.games.copy_from_slice(bytemuck::cast_slice(&games[..gl]));
         let rl = std::mem::size_of_val(batch.robots.as_slice());
         batch.robots.copy_from_slice(bytemuck::cast_slice(&robots[..rl]));
         let al = std::mem::size_of_val(batch.activations.as_slice());
         batch.activations.copy_from_slice(bytemuck::cast_slice(&acts[..al]));
-        Ok(())
+        Ok(Vec::new())
     }
 }

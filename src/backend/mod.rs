@@ -4,7 +4,7 @@
 pub mod cpu;
 pub mod gpu;
 
-use crate::game::Batch;
+use crate::game::{Batch, Outcome};
 use anyhow::Result;
 
 pub trait Backend: Send + Sync {
@@ -15,6 +15,12 @@ pub trait Backend: Send + Sync {
     /// Play every game of the batch to its end, in place.
     fn play(&self, batch: &mut Batch) -> Result<()> {
         self.play_steps(batch, u32::MAX)
+    }
+    /// Play every game of the batch to its end and return only the outcome records, what fitness and
+    /// tournaments need: a GPU then reads back 32 bytes per game instead of the whole state.
+    fn play_outcomes(&self, mut batch: Batch) -> Result<Vec<Outcome>> {
+        self.play(&mut batch)?;
+        Ok(batch.outcomes())
     }
 }
 

@@ -186,9 +186,11 @@ impl Evolution {
     pub fn evaluate(&self, backend: &dyn Backend) -> Result<Evaluation> {
         let worlds = self.stage_worlds();
         let (specs, who) = self.pairing();
-        let mut batch = Batch::new(&self.cfg, worlds, &specs)?;
-        backend.play(&mut batch)?;
-        let results = batch.results();
+        let batch = Batch::new(&self.cfg, worlds, &specs)?;
+        let per_game = batch.robots_per_game() as u64;
+        let outcomes = backend.play_outcomes(batch)?;
+        let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * per_game;
+        let results: Vec<_> = outcomes.iter().map(|o| o.result()).collect();
         let n = self.population.len();
         let mut records: Vec<Vec<GameRecord>> = vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
         let (mut wins, mut draws) = (0u32, 0u32);
@@ -208,7 +210,7 @@ impl Evolution {
             d_min[green] = d_min[red];
         }
         let fitness = records.iter().zip(&d_min).map(|(r, &d)| fitness::fitness_pairs(r, d, &self.cfg.fitness)).collect();
-        Ok(Evaluation { fitness, records, wins, draws, games: results.len() as u32, robot_steps: batch.robot_steps() })
+        Ok(Evaluation { fitness, records, wins, draws, games: results.len() as u32, robot_steps })
     }
 
     /// Play one generation, rank, select and reproduce. Returns the generation's record.

@@ -89,6 +89,11 @@ pub fn conformance(backend: &dyn Backend, games_per_size: usize, max_steps: u32)
             backend.play_steps(&mut chunked, 37).unwrap();
         }
         assert_same(&want, &chunked, &format!("team size {} in chunks on {}", k + 1, backend.name()));
+        // the outcome records alone (what evolve and tournaments read back), and their results
+        let outcomes = backend.play_outcomes(batch.clone()).unwrap();
+        assert_eq!(outcomes, want.outcomes(), "outcome records, team size {} on {}", k + 1, backend.name());
+        let results: Vec<_> = outcomes.iter().map(|o| o.result()).collect();
+        assert_eq!(results, want.results());
         games += batch.games.len();
     }
     games
