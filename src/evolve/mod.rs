@@ -13,7 +13,7 @@ pub mod run;
 
 use crate::backend::Backend;
 use crate::config::Config;
-use crate::game::{Batch, Controller, GameSpec};
+use crate::game::{Batch, Controller, GameSpec, Outcome};
 use crate::net::Genome;
 use crate::rng::{derive, Rng};
 use crate::world::World;
@@ -184,17 +184,22 @@ impl Evolution {
 
     /// Play the next generation's games and score every individual (nothing changes yet).
     pub fn evaluate(&self, backend: &dyn Backend) -> Result<Evaluation> {
-        let worlds = self.stage_worlds();
         let (specs, who) = self.pairing();
-        let batch = Batch::new(&self.cfg, worlds, &specs)?;
-        let per_game = batch.robots_per_game() as u64;
+        let batch = Batch::new(&self.cfg, self.stage_worlds(), &specs)?;
         let outcomes = backend.play_outcomes(batch)?;
-        let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * per_game;
-        let results: Vec<_> = outcomes.iter().map(|o| o.result()).collect();
+        Ok(self.score(&specs, &who, &outcomes))
+    }
+
+    /// Score the next generation from the outcomes of its games ([`Evolution::pairing`]'s `specs` and
+    /// `who`, in order).
+    pub fn score(&self, specs: &[GameSpec], who: &[(usize, usize)], outcomes: &[Outcome]) -> Evaluation {
+        let worlds = self.stage_worlds();
+        let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * 2 * self.cfg.game.team_size as u64;
         let n = self.population.len();
         let mut records: Vec<Vec<GameRecord>> = vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
         let (mut wins, mut draws) = (0u32, 0u32);
-        for (r, &(red, green)) in results.iter().zip(&who) {
+        for (o, &(red, green)) in outcomes.iter().zip(who) {
+            let r = o.result();
             records[red].push(GameRecord::from(&r.red));
             records[green].push(GameRecord::from(&r.green));
             if r.outcome == "draw" {
@@ -205,18 +210,24 @@ impl Evolution {
         }
         // all games of an individual are against one opponent; D is the same in every layout of a stage
         let mut d_min = vec![0.0; n];
-        for (s, &(red, green)) in specs.iter().zip(&who) {
+        for (s, &(red, green)) in specs.iter().zip(who) {
             d_min[red] = worlds[s.world].min_competence_distance();
             d_min[green] = d_min[red];
         }
-        let fitness = records.iter().zip(&d_min).map(|(r, &d)| fitness::fitness_pairs(r, d, &self.cfg.fitness)).collect();
-        Ok(Evaluation { fitness, records, wins, draws, games: results.len() as u32, robot_steps })
+        let fitness = records.par_iter().zip(&d_min).map(|(r, &d)| fitness::fitness_pairs(r, d, &self.cfg.fitness)).collect();
+        Evaluation { fitness, records, wins, draws, games: outcomes.len() as u32, robot_steps }
     }
 
     /// Play one generation, rank, select and reproduce. Returns the generation's record.
     pub fn step(&mut self, backend: &dyn Backend) -> Result<GenerationStats> {
         let t0 = Instant::now();
-        let Evaluation { fitness: fit, records, wins, draws, games, robot_steps } = self.evaluate(backend)?;
+        let ev = self.evaluate(backend)?;
+        Ok(self.advance(ev, t0))
+    }
+
+    /// Rank the scored generation, select and reproduce, move on in the schedule.
+    pub fn advance(&mut self, ev: Evaluation, t0: Instant) -> GenerationStats {
+        let Evaluation { fitness: fit, records, wins, draws, games, robot_steps } = ev;
         let n = self.population.len();
         let gen_seed = self.gen_seed();
         let ranked = rank(&fit, gen_seed);
@@ -250,7 +261,7 @@ impl Evolution {
             self.graduations += 1;
         }
         self.generation = generation;
-        Ok(GenerationStats {
+        GenerationStats {
             generation,
             world: world_name,
             best: best_f,
@@ -262,8 +273,75 @@ impl Evolution {
             seconds: t0.elapsed().as_secs_f64(),
             robot_steps,
             graduated,
-        })
+        }
     }
+}
+
+/// Where the time of [`step_together`] went: building batches and scoring, selecting and mutating on
+/// the host, and playing the games on the backend.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct StepTiming {
+    pub host_s: f64,
+    pub play_s: f64,
+}
+
+/// Play the next generation of several evolutions in shared batches — one per game configuration, so
+/// a GPU plays all their games in the same dispatches — and advance each. Every evolution gets exactly
+/// the games and results it would get alone (a game's result does not depend on its batch).
+pub fn step_together(evos: &mut [&mut Evolution], backend: &dyn Backend) -> Result<(Vec<GenerationStats>, StepTiming)> {
+    let t0 = Instant::now();
+    let games: Vec<(Vec<GameSpec>, Vec<(usize, usize)>)> = evos.par_iter().map(|e| e.pairing()).collect();
+    let mut outcomes: Vec<Vec<Outcome>> = vec![Vec::new(); evos.len()];
+    // evolutions that play the same game (team size, rules, sensing, network caps) share a batch
+    let key = |e: &Evolution| toml::to_string(&(&e.cfg.game, &e.cfg.sense, &e.cfg.net)).unwrap_or_default();
+    let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
+    for (i, e) in evos.iter().enumerate() {
+        let k = key(e);
+        match groups.iter_mut().find(|g| g.0 == k) {
+            Some(g) => g.1.push(i),
+            None => groups.push((k, vec![i])),
+        }
+    }
+    let mut timing = StepTiming::default();
+    for (_, members) in &groups {
+        let mut worlds: Vec<World> = Vec::new();
+        let mut specs: Vec<GameSpec> = Vec::new();
+        let mut ranges = Vec::new();
+        for &i in members {
+            let map: Vec<usize> = evos[i]
+                .stage_worlds()
+                .iter()
+                .map(|w| match worlds.iter().position(|x| x.name == w.name) {
+                    Some(j) => j,
+                    None => {
+                        worlds.push(w.clone());
+                        worlds.len() - 1
+                    }
+                })
+                .collect();
+            let start = specs.len();
+            specs.extend(games[i].0.iter().map(|s| GameSpec { world: map[s.world], ..s.clone() }));
+            ranges.push((i, start..specs.len()));
+        }
+        let batch = Batch::new(&evos[members[0]].cfg, &worlds, &specs)?;
+        let t_play = Instant::now();
+        let out = backend.play_outcomes(batch)?;
+        timing.play_s += t_play.elapsed().as_secs_f64();
+        for (i, r) in ranges {
+            outcomes[i] = out[r].to_vec();
+        }
+    }
+    let stats = evos
+        .par_iter_mut()
+        .zip(games.par_iter())
+        .zip(outcomes.par_iter())
+        .map(|((e, (specs, who)), out)| {
+            let ev = e.score(specs, who, out);
+            e.advance(ev, t0)
+        })
+        .collect();
+    timing.host_s = t0.elapsed().as_secs_f64() - timing.play_s;
+    Ok((stats, timing))
 }
 
 /// Indices sorted by fitness, fittest first; ties broken by a seeded random key per individual.

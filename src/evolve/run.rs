@@ -10,7 +10,10 @@
 //! Resuming truncates `generations.csv` to the checkpoint's generation and continues; every row but the
 //! `seconds` column is then identical to an uninterrupted run's.
 
-use super::{checkpoint, Evolution, GenerationStats};
+use super::{checkpoint, step_together, Evolution, GenerationStats};
+use crate::net::Genome;
+use std::sync::Arc;
+use std::time::Instant;
 use crate::backend::Backend;
 use crate::config::Config;
 use crate::report::{write_atomic, write_picture};
@@ -76,6 +79,10 @@ pub struct RunSummary {
     pub graduations: u32,
     pub robot_steps: u64,
     pub seconds: f64,
+    /// Of `seconds`, the time spent outside the backend: batches, scoring, selection, mutation, files.
+    pub host_seconds: f64,
+    /// The fittest genome so far.
+    pub best: Option<Arc<Genome>>,
 }
 
 struct Paths {
@@ -98,101 +105,175 @@ impl Paths {
     }
 }
 
-fn write_outputs(e: &Evolution, rows: &[GenerationStats], dir: &Path, p: &Paths, backend: &str) -> Result<()> {
-    checkpoint::save(e, &p.checkpoint)?;
-    if let Some(b) = &e.best {
-        b.genome.save(&p.best)?;
+/// How [`RunDir::open`] treats a directory.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Open {
+    /// A new run; an existing one is an error.
+    New,
+    /// Continue the run from its checkpoint; none is an error.
+    Resume,
+    /// Continue the run if there is one, else start it (a sweep's cells).
+    ResumeOrNew,
+}
+
+/// One run directory and the evolution it records.
+pub struct RunDir {
+    pub dir: PathBuf,
+    p: Paths,
+    pub evolution: Evolution,
+    rows: Vec<GenerationStats>,
+    csv: std::fs::File,
+}
+
+impl RunDir {
+    /// Open `dir` for the run of `cfg`: a fresh evolution, or the checkpointed one (with
+    /// `generations.csv` cut back to the checkpoint's generation).
+    pub fn open(cfg: &Config, dir: &Path, how: Open) -> Result<RunDir> {
+        let p = Paths::new(dir);
+        let worlds = crate::world::training_worlds();
+        let resume = match how {
+            Open::New => false,
+            Open::Resume => true,
+            Open::ResumeOrNew => p.checkpoint.exists(),
+        };
+        let (e, rows) = if resume {
+            if !p.checkpoint.exists() {
+                bail!("{}: no checkpoint to resume from", p.checkpoint.display());
+            }
+            let e = checkpoint::load(&p.checkpoint, cfg, worlds)?;
+            let text = std::fs::read_to_string(&p.csv).with_context(|| format!("{}: cannot read", p.csv.display()))?;
+            let mut rows = parse_csv(&text, &p.csv)?;
+            if rows.len() < e.generation as usize || rows.iter().take(e.generation as usize).enumerate().any(|(i, r)| r.generation != i as u32 + 1) {
+                bail!("{}: holds {} rows but the checkpoint is at generation {}: the files do not belong together", p.csv.display(), rows.len(), e.generation);
+            }
+            rows.truncate(e.generation as usize);
+            // drop the rows of generations played after the checkpoint: they will be played again
+            let mut kept = String::from(CSV_HEADER);
+            kept.push('\n');
+            for line in text.lines().skip(1).take(e.generation as usize) {
+                kept.push_str(line);
+                kept.push('\n');
+            }
+            write_atomic(&p.csv, kept.as_bytes())?;
+            (e, rows)
+        } else {
+            if p.checkpoint.exists() || p.csv.exists() {
+                bail!("{} already holds a run: continue it with --resume, or choose another --out", dir.display());
+            }
+            let e = Evolution::new(cfg, worlds)?;
+            std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
+            write_atomic(&p.csv, format!("{CSV_HEADER}\n").as_bytes())?;
+            (e, Vec::new())
+        };
+        write_atomic(&p.config, toml::to_string(cfg)?.as_bytes())?;
+        let csv = std::fs::OpenOptions::new().append(true).open(&p.csv).with_context(|| format!("{}: cannot append", p.csv.display()))?;
+        Ok(RunDir { dir: dir.to_path_buf(), p, evolution: e, rows, csv })
     }
-    let names: Vec<String> = e.worlds.iter().map(|w| w.name.clone()).collect();
-    let title = format!("{} evolution, seed {}, population {}", e.mode.name(), e.cfg.evolve.seed, e.population.len());
-    let svg = crate::plot::training_svg(&title, rows, &names);
-    write_picture(&dir.join("training.svg"), &svg)?;
-    write_picture(&dir.join("training.png"), &svg)?;
-    let summary = serde_json::json!({
-        "mode": e.mode.name(), "seed": e.cfg.evolve.seed, "population": e.population.len(),
-        "generations": e.generation, "backend": backend,
-        "best": e.best.as_ref().map(|b| serde_json::json!({"fitness": b.fitness, "generation": b.generation, "world": e.worlds[b.world].name})),
-        "first_win_win": e.first_win_win, "graduations": e.graduations,
-        "current_world": e.worlds[e.world].name,
-    });
-    write_atomic(&p.summary, serde_json::to_string_pretty(&summary)?.as_bytes())
+
+    pub fn finished(&self) -> bool {
+        self.evolution.generation >= self.evolution.cfg.evolve.generations
+    }
+
+    /// Append a generation's row (flushed), and checkpoint when one is due.
+    fn record(&mut self, s: GenerationStats, backend: &str) -> Result<()> {
+        writeln!(self.csv, "{}", csv_row(&s)).and_then(|_| self.csv.flush()).with_context(|| format!("{}: cannot append", self.p.csv.display()))?;
+        self.rows.push(s);
+        if self.evolution.generation % self.evolution.cfg.evolve.checkpoint_every == 0 {
+            self.write_outputs(backend)?;
+        }
+        Ok(())
+    }
+
+    fn write_outputs(&self, backend: &str) -> Result<()> {
+        let (e, p, dir) = (&self.evolution, &self.p, &self.dir);
+        checkpoint::save(e, &p.checkpoint)?;
+        if let Some(b) = &e.best {
+            b.genome.save(&p.best)?;
+        }
+        let names: Vec<String> = e.worlds.iter().map(|w| w.name.clone()).collect();
+        let title = format!("{} evolution, seed {}, population {}", e.mode.name(), e.cfg.evolve.seed, e.population.len());
+        let svg = crate::plot::training_svg(&title, &self.rows, &names);
+        write_picture(&dir.join("training.svg"), &svg)?;
+        write_picture(&dir.join("training.png"), &svg)?;
+        let summary = serde_json::json!({
+            "mode": e.mode.name(), "seed": e.cfg.evolve.seed, "population": e.population.len(),
+            "generations": e.generation, "backend": backend,
+            "best": e.best.as_ref().map(|b| serde_json::json!({"fitness": b.fitness, "generation": b.generation, "world": e.worlds[b.world].name})),
+            "first_win_win": e.first_win_win, "graduations": e.graduations,
+            "current_world": e.worlds[e.world].name,
+        });
+        write_atomic(&p.summary, serde_json::to_string_pretty(&summary)?.as_bytes())
+    }
 }
 
 /// Run (or resume) an evolution in `opts.out` until `cfg.evolve.generations` or an interrupt.
 pub fn run(cfg: &Config, opts: &RunOptions, backend: &dyn Backend) -> Result<RunSummary> {
-    let dir = &opts.out;
-    let p = Paths::new(dir);
-    let worlds = crate::world::training_worlds();
-    let (mut e, mut rows) = if opts.resume {
-        if !p.checkpoint.exists() {
-            bail!("{}: no checkpoint to resume from", p.checkpoint.display());
-        }
-        let e = checkpoint::load(&p.checkpoint, cfg, worlds)?;
-        let text = std::fs::read_to_string(&p.csv).with_context(|| format!("{}: cannot read", p.csv.display()))?;
-        let mut rows = parse_csv(&text, &p.csv)?;
-        if rows.len() < e.generation as usize || rows.iter().take(e.generation as usize).enumerate().any(|(i, r)| r.generation != i as u32 + 1) {
-            bail!("{}: holds {} rows but the checkpoint is at generation {}: the files do not belong together", p.csv.display(), rows.len(), e.generation);
-        }
-        rows.truncate(e.generation as usize);
-        // drop the rows of generations played after the checkpoint: they will be played again
-        let mut kept = String::from(CSV_HEADER);
-        kept.push('\n');
-        for line in text.lines().skip(1).take(e.generation as usize) {
-            kept.push_str(line);
-            kept.push('\n');
-        }
-        write_atomic(&p.csv, kept.as_bytes())?;
-        (e, rows)
-    } else {
-        if p.checkpoint.exists() || p.csv.exists() {
-            bail!("{} already holds a run: continue it with --resume, or choose another --out", dir.display());
-        }
-        let e = Evolution::new(cfg, worlds)?;
-        std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-        write_atomic(&p.csv, format!("{CSV_HEADER}\n").as_bytes())?;
-        (e, Vec::new())
-    };
-    write_atomic(&p.config, toml::to_string(cfg)?.as_bytes())?;
+    let dir = RunDir::open(cfg, &opts.out, if opts.resume { Open::Resume } else { Open::New })?;
+    Ok(run_together(vec![dir], opts.progress, opts.interrupt, backend)?.remove(0))
+}
 
-    let total = cfg.evolve.generations;
-    let bar = if opts.progress { indicatif::ProgressBar::new(total as u64) } else { indicatif::ProgressBar::hidden() };
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:30} gen {pos}/{len} {msg} [{elapsed}<{eta}]").expect("valid template"));
-    bar.set_position(e.generation as u64);
-    let mut csv = std::fs::OpenOptions::new().append(true).open(&p.csv).with_context(|| format!("{}: cannot append", p.csv.display()))?;
-    let t0 = std::time::Instant::now();
-    let mut robot_steps = 0u64;
+/// Advance several runs generation by generation, all their games of a generation in shared batches
+/// ([`step_together`]), until each reaches its generations or an interrupt; one progress bar for all.
+/// Each run's files are exactly what it would write alone.
+pub fn run_together(mut dirs: Vec<RunDir>, progress: bool, interrupt: &AtomicBool, backend: &dyn Backend) -> Result<Vec<RunSummary>> {
+    let total: u64 = dirs.iter().map(|d| d.evolution.cfg.evolve.generations as u64).sum();
+    let done: u64 = dirs.iter().map(|d| d.evolution.generation as u64).sum();
+    let bar = if progress { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
+    let template = if dirs.len() == 1 { "{bar:30} gen {pos}/{len} {msg} [{elapsed}<{eta}]" } else { "{bar:30} cell-generations {pos}/{len} {msg} [{elapsed}<{eta}]" };
+    bar.set_style(indicatif::ProgressStyle::with_template(template).expect("valid template"));
+    bar.set_position(done);
+    let t0 = Instant::now();
+    let name = backend.name();
+    let (mut robot_steps, mut host_s) = (vec![0u64; dirs.len()], 0.0);
     let mut interrupted = false;
-    while e.generation < total {
-        if opts.interrupt.load(Ordering::SeqCst) {
-            interrupted = true;
+    loop {
+        if interrupt.load(Ordering::SeqCst) {
+            interrupted = dirs.iter().any(|d| !d.finished());
             break;
         }
-        let s = e.step(backend)?;
-        robot_steps += s.robot_steps;
-        writeln!(csv, "{}", csv_row(&s)).and_then(|_| csv.flush()).with_context(|| format!("{}: cannot append", p.csv.display()))?;
-        bar.set_position(e.generation as u64);
-        bar.set_message(format!(
-            "{} best {:.2} wins {}/{} {:.0} games/s",
-            s.world,
-            s.best,
-            s.wins,
-            s.games,
-            s.games as f64 / s.seconds.max(1e-9)
-        ));
-        rows.push(s);
-        if e.generation % cfg.evolve.checkpoint_every == 0 {
-            write_outputs(&e, &rows, dir, &p, &backend.name())?;
+        let active: Vec<usize> = (0..dirs.len()).filter(|&i| !dirs[i].finished()).collect();
+        if active.is_empty() {
+            break;
         }
+        let mut evos: Vec<&mut Evolution> = dirs.iter_mut().filter(|d| !d.finished()).map(|d| &mut d.evolution).collect();
+        let (stats, timing) = step_together(&mut evos, backend)?;
+        let t_files = Instant::now();
+        let games: u32 = stats.iter().map(|s| s.games).sum();
+        if let [s] = stats.as_slice() {
+            bar.set_message(format!("{} best {:.2} wins {}/{} {:.0} games/s", s.world, s.best, s.wins, s.games, s.games as f64 / s.seconds.max(1e-9)));
+        } else {
+            let wins: u32 = stats.iter().map(|s| s.wins).sum();
+            let best = stats.iter().map(|s| s.best).fold(f64::NEG_INFINITY, f64::max);
+            bar.set_message(format!("{} cells running, best {best:.2}, wins {wins}/{games}, {:.0} games/s, host {:.0}%", active.len(), games as f64 / (timing.host_s + timing.play_s).max(1e-9), 100.0 * timing.host_s / (timing.host_s + timing.play_s).max(1e-9)));
+        }
+        for (&i, s) in active.iter().zip(stats) {
+            robot_steps[i] += s.robot_steps;
+            dirs[i].record(s, &name)?;
+        }
+        bar.inc(active.len() as u64);
+        host_s += timing.host_s + t_files.elapsed().as_secs_f64();
     }
     bar.finish_and_clear();
-    write_outputs(&e, &rows, dir, &p, &backend.name())?;
-    Ok(RunSummary {
-        generations: e.generation,
-        interrupted,
-        best_fitness: e.best.as_ref().map(|b| b.fitness),
-        first_win_win: e.first_win_win,
-        graduations: e.graduations,
-        robot_steps,
-        seconds: t0.elapsed().as_secs_f64(),
-    })
+    for d in &dirs {
+        d.write_outputs(&name)?;
+    }
+    let seconds = t0.elapsed().as_secs_f64();
+    Ok(dirs
+        .iter()
+        .zip(robot_steps)
+        .map(|(d, robot_steps)| {
+            let e = &d.evolution;
+            RunSummary {
+                generations: e.generation,
+                interrupted,
+                best_fitness: e.best.as_ref().map(|b| b.fitness),
+                first_win_win: e.first_win_win,
+                graduations: e.graduations,
+                robot_steps,
+                seconds,
+                host_seconds: host_s,
+                best: e.best.as_ref().map(|b| b.genome.clone()),
+            }
+        })
+        .collect())
 }
