@@ -17,4 +17,5 @@ pub mod plot;
 pub mod report;
 pub mod rng;
 pub mod sense;
+pub mod sweep;
 pub mod world;

@@ -97,6 +97,29 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
 }
 
 #[test]
+fn a_sweep_gives_the_same_summary_on_both_backends() {
+    if gpu().is_none() {
+        return;
+    }
+    // 2 seeds × 2 modes × 2 populations, all cells' games in shared GPU batches
+    let base = std::env::temp_dir().join(format!("ctf-gpu-sweep-{}", std::process::id()));
+    let mut summaries = Vec::new();
+    for b in ["cpu", "gpu"] {
+        let dir = base.join(b);
+        std::fs::remove_dir_all(&dir).ok();
+        let out = ctf(&[
+            "sweep", "--seeds", "1..2", "--mode", "incremental,all-in-one", "--pop", "4,8", "--generations", "4", "--max-steps", "120",
+            "--tournament-games", "16", "--quiet", "--backend", b, "--out", dir.to_str().unwrap(),
+        ]);
+        assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
+        summaries.push(std::fs::read_to_string(dir.join("summary.csv")).unwrap());
+    }
+    assert_eq!(summaries[0].lines().count(), 9);
+    assert_eq!(summaries[0], summaries[1], "summary.csv differs between cpu and gpu");
+    std::fs::remove_dir_all(&base).ok();
+}
+
+#[test]
 fn no_adapter_is_a_clear_error() {
     // WGPU_BACKEND set but empty enables no graphics backend, so no adapter can be found
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf")).args(["play", "--games", "1", "--backend", "gpu"]).env("WGPU_BACKEND", "").output().unwrap();

@@ -157,7 +157,8 @@ impl RunDir {
             write_atomic(&p.csv, kept.as_bytes())?;
             (e, rows)
         } else {
-            if p.checkpoint.exists() || p.csv.exists() {
+            // a sweep cell killed before its first checkpoint left rows that cannot be continued
+            if how == Open::New && (p.checkpoint.exists() || p.csv.exists()) {
                 bail!("{} already holds a run: continue it with --resume, or choose another --out", dir.display());
             }
             let e = Evolution::new(cfg, worlds)?;

@@ -1,0 +1,616 @@
+//! Sweeps: many evolutions at once, every cell of seeds × modes × population sizes × team sizes, their
+//! generations played in shared batches ([`crate::evolve::run::run_together`]), each cell in its own
+//! run directory (`cells/<name>/`, as `ctf evolve` writes it), then one tournament of every cell's best
+//! against the knowledge-based controller and a `summary.csv` / `summary.png` comparing the cells.
+//!
+//! A sweep file is a config file (the base of every cell) with a `[sweep]` table of axes:
+//!
+//! ```toml
+//! [sweep]
+//! seeds = [1, 2]                        # or "1..8" (inclusive)
+//! modes = ["incremental", "all-in-one"]
+//! populations = [40, 80]
+//! team_sizes = [3]
+//! generations = 100
+//! tournament_games = 240
+//!
+//! [evolve]
+//! checkpoint_every = 10
+//! ```
+//!
+//! `--shard K/N` keeps cells K, K+N, K+2N, … (1-based) so N machines can share a sweep; `merge` joins
+//! the shards' summaries.
+
+use crate::config::{Config, EvolveConfig, FitnessConfig, GameConfig, MutationConfig, NetConfig, SenseConfig};
+use crate::eval::Record;
+use anyhow::{bail, Context, Result};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// The `[sweep]` table: the axes, each a list.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axes {
+    #[serde(default = "default_seeds")]
+    pub seeds: Seeds,
+    #[serde(default = "default_modes")]
+    pub modes: Vec<String>,
+    #[serde(default = "default_populations")]
+    pub populations: Vec<u32>,
+    #[serde(default = "default_team_sizes")]
+    pub team_sizes: Vec<u32>,
+    /// Generations of every cell (default 100; `evolve.generations` is ignored in a sweep).
+    #[serde(default = "default_generations")]
+    pub generations: u32,
+    /// Games of each cell's best against the knowledge-based controller (0: no tournament).
+    #[serde(default = "default_tournament_games")]
+    pub tournament_games: u32,
+}
+
+/// Seeds as a list or as an inclusive range "a..b".
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum Seeds {
+    List(Vec<u64>),
+    Range(String),
+}
+
+fn default_seeds() -> Seeds {
+    Seeds::List(vec![1, 2])
+}
+fn default_modes() -> Vec<String> {
+    vec!["incremental".into(), "all-in-one".into()]
+}
+fn default_populations() -> Vec<u32> {
+    vec![40, 80]
+}
+fn default_team_sizes() -> Vec<u32> {
+    vec![3]
+}
+fn default_generations() -> u32 {
+    100
+}
+fn default_tournament_games() -> u32 {
+    240
+}
+
+impl Default for Axes {
+    fn default() -> Self {
+        Axes {
+            seeds: default_seeds(),
+            modes: default_modes(),
+            populations: default_populations(),
+            team_sizes: default_team_sizes(),
+            generations: default_generations(),
+            tournament_games: default_tournament_games(),
+        }
+    }
+}
+
+/// Parse "1..8" (inclusive) or "1,2,5" into seeds.
+pub fn parse_seeds(s: &str) -> Result<Vec<u64>> {
+    let bad = || anyhow::anyhow!("seeds {s:?}: expected a list (1,2,5) or an inclusive range (1..8)");
+    if let Some((a, b)) = s.split_once("..") {
+        let (a, b): (u64, u64) = (a.trim().parse().map_err(|_| bad())?, b.trim().parse().map_err(|_| bad())?);
+        if b < a || b - a >= 100_000 {
+            bail!("seeds {s:?}: the range must run upwards and hold at most 100000 seeds");
+        }
+        return Ok((a..=b).collect());
+    }
+    s.split(',').map(|x| x.trim().parse().map_err(|_| bad())).collect()
+}
+
+impl Seeds {
+    pub fn list(&self) -> Result<Vec<u64>> {
+        match self {
+            Seeds::List(v) => Ok(v.clone()),
+            Seeds::Range(s) => parse_seeds(s),
+        }
+    }
+}
+
+/// A sweep file as written: the axes and the base config's tables.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SweepFile {
+    #[serde(default)]
+    sweep: Axes,
+    #[serde(default)]
+    game: GameConfig,
+    #[serde(default)]
+    sense: SenseConfig,
+    #[serde(default)]
+    net: NetConfig,
+    #[serde(default)]
+    mutation: MutationConfig,
+    #[serde(default)]
+    fitness: FitnessConfig,
+    #[serde(default)]
+    evolve: EvolveConfig,
+}
+
+/// The line (1-based) of the first line of `text` that assigns `key`, for error messages.
+fn line_of(text: &str, key: &str) -> Option<usize> {
+    text.lines().position(|l| l.trim_start().strip_prefix(key).is_some_and(|r| r.trim_start().starts_with('='))).map(|i| i + 1)
+}
+
+/// Load a sweep file: the axes and the base config. Errors name the file, the key and its line.
+pub fn load(path: &Path) -> Result<(Axes, Config)> {
+    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read sweep file", path.display()))?;
+    let f: SweepFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
+    let base = Config { game: f.game, sense: f.sense, net: f.net, mutation: f.mutation, fitness: f.fitness, evolve: f.evolve };
+    base.validate().with_context(|| format!("{}: invalid base config", path.display()))?;
+    let sweep = Sweep { axes: f.sweep.clone(), base: base.clone() };
+    if let Err(e) = sweep.cells() {
+        // name the line of the axis the error is about
+        let key = ["seeds", "modes", "populations", "team_sizes", "generations", "tournament_games"].into_iter().find(|k| format!("{e:#}").contains(&format!("sweep.{k}")));
+        let at = key.and_then(|k| line_of(&text, k)).map(|l| format!(":{l}")).unwrap_or_default();
+        bail!("{}{at}: {e:#}", path.display());
+    }
+    Ok((f.sweep, base))
+}
+
+/// A sweep: the axes over a base config.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Sweep {
+    pub axes: Axes,
+    pub base: Config,
+}
+
+/// One cell of a sweep: its name (the directory under `cells/`) and its full config.
+#[derive(Debug, Clone)]
+pub struct Cell {
+    pub index: usize,
+    pub name: String,
+    pub cfg: Config,
+}
+
+impl Sweep {
+    /// Every cell, in a fixed order: team size, mode, population, seed. An axis that is empty, or a
+    /// cell whose config is invalid, is an error naming the axis.
+    pub fn cells(&self) -> Result<Vec<Cell>> {
+        let a = &self.axes;
+        let seeds = a.seeds.list().context("sweep.seeds")?;
+        for (name, empty) in [("seeds", seeds.is_empty()), ("modes", a.modes.is_empty()), ("populations", a.populations.is_empty()), ("team_sizes", a.team_sizes.is_empty())] {
+            if empty {
+                bail!("sweep.{name} is empty: every axis needs at least one value");
+            }
+        }
+        if a.generations == 0 {
+            bail!("sweep.generations must be at least 1");
+        }
+        for m in &a.modes {
+            crate::evolve::Mode::parse(m).context("sweep.modes")?;
+        }
+        let mut cells = Vec::new();
+        for &k in &a.team_sizes {
+            for m in &a.modes {
+                for &p in &a.populations {
+                    for &s in &seeds {
+                        let mut cfg = self.base.clone();
+                        cfg.game.team_size = k;
+                        cfg.evolve.mode = m.clone();
+                        cfg.evolve.population = p;
+                        cfg.evolve.seed = s;
+                        cfg.evolve.generations = a.generations;
+                        let name = format!("{m}-p{p}-t{k}-s{s}");
+                        cfg.validate().with_context(|| {
+                            let axis = if cfg.game.team_size != self.base.game.team_size && !(1..=8).contains(&k) { "team_sizes" } else { "populations" };
+                            format!("sweep.{axis}: cell {name}")
+                        })?;
+                        cells.push(Cell { index: cells.len(), name, cfg });
+                    }
+                }
+            }
+        }
+        let mut names: Vec<&str> = cells.iter().map(|c| c.name.as_str()).collect();
+        names.sort_unstable();
+        if let Some(w) = names.windows(2).find(|w| w[0] == w[1]) {
+            bail!("sweep: cell {} appears twice (an axis repeats a value)", w[0]);
+        }
+        Ok(cells)
+    }
+
+    /// A fingerprint of the sweep: shards and resumes must agree on it.
+    pub fn fingerprint(&self) -> String {
+        let text = serde_json::to_string(self).unwrap_or_default();
+        format!("{:016x}", crate::fixed::fnv1a(text.as_bytes(), crate::fixed::FNV_OFFSET))
+    }
+}
+
+/// `K/N`: shard K (1-based) of N.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Shard {
+    pub k: usize,
+    pub n: usize,
+}
+
+impl Shard {
+    pub fn parse(s: &str) -> Result<Shard> {
+        let bad = || anyhow::anyhow!("--shard {s:?}: expected K/N with 1 <= K <= N, e.g. 2/8");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (k, n): (usize, usize) = (k.trim().parse().map_err(|_| bad())?, n.trim().parse().map_err(|_| bad())?);
+        if k == 0 || n == 0 || k > n {
+            return Err(bad());
+        }
+        Ok(Shard { k, n })
+    }
+    /// Cells K-1, K-1+N, …: round robin, so every shard gets a share of each population size.
+    pub fn keeps(&self, index: usize) -> bool {
+        index % self.n == self.k - 1
+    }
+}
+
+/// Bytes one individual may need while its generation is played: its genome with the networks at the
+/// caps (held on the host and packed into the batch) and its share of the batch's games.
+pub fn bytes_per_individual(cfg: &Config) -> u64 {
+    let (conns, neurons) = (cfg.net.max_connections as u64, cfg.net.max_hidden as u64 + 2);
+    let genome = conns * 16 + neurons * 8 + 256; // the genome (16 B per connection) and its Arc/Vec headers
+    let packed = conns * 8 + neurons * 8 + 16; // its CSR arrays in the batch
+    let k = cfg.game.team_size as u64;
+    let games = cfg.evolve.pairs_per_generation as u64; // an individual's share of the reciprocal games
+    let per_game = 64 + 32 + 2 * k * (40 + 16) + 2 * k * neurons * 4;
+    genome + packed + games * per_game
+}
+
+/// Memory this machine has available, from /proc/meminfo (None where it cannot be read).
+pub fn available_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+}
+
+/// Refuse, before any work, cells that cannot fit: the sum over the cells run together of their
+/// populations' bytes at the caps against `available` bytes.
+pub fn check_memory(cells: &[Cell], available: u64) -> Result<()> {
+    let need: u64 = cells.iter().map(|c| c.cfg.evolve.population as u64 * bytes_per_individual(&c.cfg)).sum();
+    if need > available {
+        let worst = cells.iter().max_by_key(|c| c.cfg.evolve.population as u64 * bytes_per_individual(&c.cfg)).expect("cells");
+        bail!(
+            "the sweep may need {:.1} GB ({} B per individual with networks at the caps of net.max_connections = {} and net.max_hidden = {}; cell {} alone {:.1} GB), but {:.1} GB is available: lower the populations or the caps, or shard the sweep",
+            need as f64 / 1e9,
+            bytes_per_individual(&worst.cfg),
+            worst.cfg.net.max_connections,
+            worst.cfg.net.max_hidden,
+            worst.name,
+            worst.cfg.evolve.population as f64 * bytes_per_individual(&worst.cfg) as f64 / 1e9,
+            available as f64 / 1e9
+        );
+    }
+    Ok(())
+}
+
+/// One row of `summary.csv`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRow {
+    pub cell: String,
+    pub mode: String,
+    pub population: u32,
+    pub team_size: u32,
+    pub seed: u64,
+    pub generations: u32,
+    /// The best fitness of the last generation.
+    pub final_best: f64,
+    /// The best fitness of any generation.
+    pub best_ever: f64,
+    pub first_win_win: Option<u32>,
+    pub graduations: u32,
+    /// The best genome's tournament against the knowledge-based controller.
+    pub kb_games: u32,
+    pub kb_wins: u32,
+    pub kb_losses: u32,
+    pub kb_draws: u32,
+}
+
+pub const SUMMARY_HEADER: &str = "cell,mode,population,team_size,seed,generations,final_best,best_ever,first_win_win,graduations,kb_games,kb_wins,kb_losses,kb_draws";
+
+impl SummaryRow {
+    pub fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.cell,
+            self.mode,
+            self.population,
+            self.team_size,
+            self.seed,
+            self.generations,
+            self.final_best,
+            self.best_ever,
+            self.first_win_win.map(|g| g.to_string()).unwrap_or_default(),
+            self.graduations,
+            self.kb_games,
+            self.kb_wins,
+            self.kb_losses,
+            self.kb_draws
+        )
+    }
+
+    pub fn record(&self) -> Record {
+        let n = self.kb_games;
+        let w = crate::eval::wilson;
+        Record {
+            label: self.cell.clone(),
+            games: n,
+            wins: self.kb_wins,
+            losses: self.kb_losses,
+            draws: self.kb_draws,
+            wins_ci: w(self.kb_wins, n, 1.96),
+            losses_ci: w(self.kb_losses, n, 1.96),
+            draws_ci: w(self.kb_draws, n, 1.96),
+        }
+    }
+}
+
+/// Parse a `summary.csv`.
+pub fn parse_summary(text: &str, path: &Path) -> Result<Vec<SummaryRow>> {
+    let mut lines = text.lines();
+    if lines.next() != Some(SUMMARY_HEADER) {
+        bail!("{}: not a sweep summary.csv (the first line must be {SUMMARY_HEADER:?})", path.display());
+    }
+    lines
+        .enumerate()
+        .map(|(i, l)| {
+            let f: Vec<&str> = l.split(',').collect();
+            let bad = || anyhow::anyhow!("{}:{}: malformed row {l:?}", path.display(), i + 2);
+            if f.len() != 14 {
+                return Err(bad());
+            }
+            let u = |k: usize| f[k].parse::<u32>().map_err(|_| bad());
+            let x = |k: usize| f[k].parse::<f64>().map_err(|_| bad());
+            Ok(SummaryRow {
+                cell: f[0].to_string(),
+                mode: f[1].to_string(),
+                population: u(2)?,
+                team_size: u(3)?,
+                seed: f[4].parse().map_err(|_| bad())?,
+                generations: u(5)?,
+                final_best: x(6)?,
+                best_ever: x(7)?,
+                first_win_win: if f[8].is_empty() { None } else { Some(u(8)?) },
+                graduations: u(9)?,
+                kb_games: u(10)?,
+                kb_wins: u(11)?,
+                kb_losses: u(12)?,
+                kb_draws: u(13)?,
+            })
+        })
+        .collect()
+}
+
+/// Write `summary.csv` and `summary.png` (the cells' records against kb, grouped bars with 95%
+/// intervals) into `dir`, atomically.
+pub fn write_summary(dir: &Path, rows: &[SummaryRow], title: &str) -> Result<()> {
+    let mut text = format!("{SUMMARY_HEADER}\n");
+    for r in rows {
+        text += &r.csv();
+        text.push('\n');
+    }
+    crate::report::write_atomic(&dir.join("summary.csv"), text.as_bytes())?;
+    let records: Vec<Record> = rows.iter().filter(|r| r.kb_games > 0).map(SummaryRow::record).collect();
+    let svg = crate::plot::tournament_svg(title, "kb", &records);
+    crate::report::write_picture(&dir.join("summary.png"), &svg)
+}
+
+/// What `sweep.json` in a sweep directory holds: the sweep and the shard it runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Manifest {
+    pub format: String,
+    pub fingerprint: String,
+    pub shard: Option<Shard>,
+    pub cells: Vec<String>,
+    pub sweep: Sweep,
+}
+
+pub const MANIFEST_FORMAT: &str = "ctf-evo sweep v1";
+
+impl Manifest {
+    pub fn load(path: &Path) -> Result<Manifest> {
+        let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
+        let m: Manifest = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: not a sweep manifest: {e}", path.display()))?;
+        if m.format != MANIFEST_FORMAT {
+            bail!("{}: format {:?}, expected {MANIFEST_FORMAT:?}", path.display(), m.format);
+        }
+        Ok(m)
+    }
+}
+
+/// Join the summaries of the shards in `dirs` (each a sweep directory of the same sweep) into one, in
+/// cell order; a duplicated cell or a different sweep is an error, missing cells are listed.
+pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<SummaryRow>, Vec<String>)> {
+    if dirs.is_empty() {
+        bail!("--merge needs at least one sweep directory");
+    }
+    let mut first: Option<Manifest> = None;
+    let mut rows: Vec<SummaryRow> = Vec::new();
+    for d in dirs {
+        let m = Manifest::load(&d.join("sweep.json"))?;
+        if let Some(f) = &first {
+            if f.fingerprint != m.fingerprint {
+                bail!("{}: a different sweep ({}) from {} ({})", d.display(), m.fingerprint, dirs[0].display(), f.fingerprint);
+            }
+        }
+        let p = d.join("summary.csv");
+        let text = std::fs::read_to_string(&p).with_context(|| format!("{}: cannot read (has this shard finished?)", p.display()))?;
+        for r in parse_summary(&text, &p)? {
+            if rows.iter().any(|x| x.cell == r.cell) {
+                bail!("{}: cell {} is also in another shard", p.display(), r.cell);
+            }
+            rows.push(r);
+        }
+        first.get_or_insert(m);
+    }
+    let m = first.expect("one directory");
+    let all: Vec<String> = m.sweep.cells()?.into_iter().map(|c| c.name).collect();
+    rows.sort_by_key(|r| all.iter().position(|n| *n == r.cell).unwrap_or(usize::MAX));
+    let missing = all.into_iter().filter(|n| !rows.iter().any(|r| &r.cell == n)).collect();
+    Ok((Manifest { shard: None, cells: rows.iter().map(|r| r.cell.clone()).collect(), ..m }, rows, missing))
+}
+
+/// How a sweep run ended.
+pub struct SweepOutcome {
+    pub interrupted: bool,
+    pub rows: Vec<SummaryRow>,
+    pub seconds: f64,
+    pub host_seconds: f64,
+    pub robot_steps: u64,
+}
+
+/// Run (or, with `resume`, continue) the cells of `sweep` kept by `shard` in `out`: `sweep.json`,
+/// `cells/<name>/` per cell, and when every cell is done the tournament and `summary.csv`/`.png`.
+pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progress: bool, interrupt: &std::sync::atomic::AtomicBool, backend: &dyn crate::backend::Backend) -> Result<SweepOutcome> {
+    use crate::evolve::run::{run_together, Open, RunDir};
+    let cells: Vec<Cell> = sweep.cells()?.into_iter().filter(|c| shard.is_none_or(|s| s.keeps(c.index))).collect();
+    if cells.is_empty() {
+        bail!("shard {} of {} holds no cells: the sweep has only {} cells", shard.map_or(0, |s| s.k), shard.map_or(0, |s| s.n), sweep.cells()?.len());
+    }
+    if let Some(avail) = available_memory() {
+        check_memory(&cells, avail)?;
+    }
+    let manifest = Manifest { format: MANIFEST_FORMAT.into(), fingerprint: sweep.fingerprint(), shard, cells: cells.iter().map(|c| c.name.clone()).collect(), sweep: sweep.clone() };
+    let mpath = out.join("sweep.json");
+    if mpath.exists() {
+        if !resume {
+            bail!("{} already holds a sweep: continue it with --resume, or choose another --out", out.display());
+        }
+        let old = Manifest::load(&mpath)?;
+        if old.fingerprint != manifest.fingerprint || old.shard != manifest.shard {
+            bail!("{}: holds a different sweep or shard (fingerprint {}, shard {:?}; this one {}, {:?}); the files were left as they are", mpath.display(), old.fingerprint, old.shard, manifest.fingerprint, manifest.shard);
+        }
+    } else if resume {
+        bail!("{}: no sweep to resume", mpath.display());
+    }
+    std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
+    crate::report::write_atomic(&mpath, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
+    let dirs = cells.iter().map(|c| RunDir::open(&c.cfg, &out.join("cells").join(&c.name), if resume { Open::ResumeOrNew } else { Open::New })).collect::<Result<Vec<_>>>()?;
+    let t0 = std::time::Instant::now();
+    let runs = run_together(dirs, progress, interrupt, backend)?;
+    let robot_steps = runs.iter().map(|r| r.robot_steps).sum();
+    let host_seconds = runs.first().map_or(0.0, |r| r.host_seconds);
+    if runs.iter().any(|r| r.interrupted) {
+        return Ok(SweepOutcome { interrupted: true, rows: Vec::new(), seconds: t0.elapsed().as_secs_f64(), host_seconds, robot_steps });
+    }
+    // every cell's final record, from its generations.csv (a resumed cell holds the earlier rows too)
+    let mut rows: Vec<SummaryRow> = Vec::new();
+    for (c, r) in cells.iter().zip(&runs) {
+        let p = out.join("cells").join(&c.name).join("generations.csv");
+        let text = std::fs::read_to_string(&p).with_context(|| format!("{}: cannot read", p.display()))?;
+        let gens = crate::evolve::run::parse_csv(&text, &p)?;
+        let e = &c.cfg.evolve;
+        rows.push(SummaryRow {
+            cell: c.name.clone(),
+            mode: e.mode.clone(),
+            population: e.population,
+            team_size: c.cfg.game.team_size,
+            seed: e.seed,
+            generations: r.generations,
+            final_best: gens.last().map_or(f64::NAN, |g| g.best),
+            best_ever: r.best_fitness.unwrap_or(f64::NAN),
+            first_win_win: r.first_win_win,
+            graduations: r.graduations,
+            kb_games: 0,
+            kb_wins: 0,
+            kb_losses: 0,
+            kb_draws: 0,
+        });
+    }
+    // the tournaments, one batch per team size
+    let games = sweep.axes.tournament_games as usize;
+    if games > 0 {
+        let world = crate::world::evaluation_world();
+        let mut sizes: Vec<u32> = cells.iter().map(|c| c.cfg.game.team_size).collect();
+        sizes.dedup();
+        sizes.sort_unstable();
+        sizes.dedup();
+        for k in sizes {
+            let idx: Vec<usize> = (0..cells.len()).filter(|&i| cells[i].cfg.game.team_size == k && runs[i].best.is_some()).collect();
+            let Some(&first) = idx.first() else { continue };
+            let ctrls: Vec<(String, crate::game::Controller)> = idx.iter().map(|&i| (cells[i].name.clone(), crate::game::Controller::Net(runs[i].best.clone().expect("best")))).collect();
+            let recs = crate::eval::tournament(&cells[first].cfg, &world, &ctrls, &crate::game::Controller::Kb, games, 240, backend)?;
+            for (&i, rec) in idx.iter().zip(recs) {
+                (rows[i].kb_games, rows[i].kb_wins, rows[i].kb_losses, rows[i].kb_draws) = (rec.games, rec.wins, rec.losses, rec.draws);
+            }
+        }
+    }
+    let title = match shard {
+        Some(s) => format!("Sweep shard {}/{}: each cell's best against kb, {games} games", s.k, s.n),
+        None => format!("Sweep: each cell's best against kb, {games} games"),
+    };
+    write_summary(out, &rows, &title)?;
+    Ok(SweepOutcome { interrupted: false, rows, seconds: t0.elapsed().as_secs_f64(), host_seconds, robot_steps })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn seeds_parse_as_lists_and_inclusive_ranges() {
+        assert_eq!(parse_seeds("1..4").unwrap(), vec![1, 2, 3, 4]);
+        assert_eq!(parse_seeds("3, 5,8").unwrap(), vec![3, 5, 8]);
+        assert!(parse_seeds("4..1").is_err());
+        assert!(parse_seeds("a..3").is_err());
+    }
+
+    #[test]
+    fn shards_split_the_cells_round_robin_and_cover_them_once() {
+        let s: Vec<Shard> = (1..=3).map(|k| Shard::parse(&format!("{k}/3")).unwrap()).collect();
+        for i in 0..10 {
+            assert_eq!(s.iter().filter(|sh| sh.keeps(i)).count(), 1);
+        }
+        assert!(s[0].keeps(0) && s[0].keeps(3) && s[1].keeps(1));
+        for bad in ["0/3", "4/3", "1", "a/b", "1/0"] {
+            assert!(Shard::parse(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn cells_are_the_product_of_the_axes() {
+        let mut sw = Sweep { axes: Axes::default(), base: Config::default() };
+        let cells = sw.cells().unwrap();
+        assert_eq!(cells.len(), 8);
+        assert_eq!(cells[0].name, "incremental-p40-t3-s1");
+        assert_eq!(cells[7].name, "all-in-one-p80-t3-s2");
+        assert_eq!(cells[7].cfg.evolve.population, 80);
+        assert_eq!(cells[7].cfg.evolve.mode, "all-in-one");
+        sw.axes.populations = vec![41];
+        assert!(format!("{:#}", sw.cells().unwrap_err()).contains("sweep.populations"));
+        sw.axes.populations = vec![40, 40];
+        assert!(format!("{:#}", sw.cells().unwrap_err()).contains("twice"));
+    }
+
+    #[test]
+    fn memory_check_refuses_with_the_figure() {
+        let sw = Sweep { axes: Axes { populations: vec![100_000], ..Axes::default() }, base: Config::default() };
+        let cells = sw.cells().unwrap();
+        let per = bytes_per_individual(&cells[0].cfg);
+        assert!(per > 10_000 && per < 100_000, "{per}");
+        assert!(check_memory(&cells, u64::MAX).is_ok());
+        let e = format!("{:#}", check_memory(&cells, 1 << 30).unwrap_err());
+        assert!(e.contains(&format!("{per} B per individual")) && e.contains("GB"), "{e}");
+    }
+
+    #[test]
+    fn summary_rows_round_trip_through_csv() {
+        let r = SummaryRow {
+            cell: "incremental-p40-t3-s1".into(),
+            mode: "incremental".into(),
+            population: 40,
+            team_size: 3,
+            seed: 1,
+            generations: 5,
+            final_best: -0.25,
+            best_ever: 3.0,
+            first_win_win: Some(4),
+            graduations: 2,
+            kb_games: 240,
+            kb_wins: 30,
+            kb_losses: 90,
+            kb_draws: 120,
+        };
+        let text = format!("{SUMMARY_HEADER}\n{}\n{}\n", r.csv(), SummaryRow { first_win_win: None, ..r.clone() }.csv());
+        let back = parse_summary(&text, Path::new("s.csv")).unwrap();
+        assert_eq!(back[0], r);
+        assert_eq!(back[1].first_win_win, None);
+        assert!(parse_summary("cell\n", Path::new("s.csv")).is_err());
+    }
+}
