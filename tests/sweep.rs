@@ -140,6 +140,14 @@ fn shards_cover_the_sweep_and_merge_to_its_summary() {
 }
 
 #[test]
+fn the_example_sweep_file_loads() {
+    let f = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sweep-example.toml");
+    let cells = ok(&ctf(&["sweep", f, "--list"]));
+    assert_eq!(cells.lines().count(), 8, "{cells}");
+    assert!(cells.starts_with("incremental-p40-t3-s1\n"));
+}
+
+#[test]
 fn bad_sweeps_are_clear_errors_before_any_work() {
     let d = tmp("bad");
     std::fs::create_dir_all(&d).unwrap();
