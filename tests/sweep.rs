@@ -140,6 +140,21 @@ fn shards_cover_the_sweep_and_merge_to_its_summary() {
 }
 
 #[test]
+fn cells_of_different_team_sizes_each_play_their_own_game() {
+    let d = tmp("teams");
+    ok(&ctf(&["sweep", "--out", d.to_str().unwrap(), "--seeds", "1", "--mode", "all-in-one", "--pop", "4", "--team-sizes", "1,3", "--generations", "3", "--max-steps", "80", "--tournament-games", "4", "--quiet", "--backend", "cpu"]));
+    for k in ["1", "3"] {
+        let alone = tmp(&format!("teams-alone-{k}"));
+        ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", "all-in-one", "--pop", "4", "--team-size", k, "--generations", "3", "--max-steps", "80", "--quiet", "--backend", "cpu"]));
+        let cell = d.join("cells").join(format!("all-in-one-p4-t{k}-s1"));
+        assert_eq!(without_seconds(&cell.join("generations.csv")), without_seconds(&alone.join("generations.csv")), "team size {k}");
+        assert_eq!(std::fs::read(cell.join("checkpoint.json")).unwrap(), std::fs::read(alone.join("checkpoint.json")).unwrap(), "team size {k}");
+        std::fs::remove_dir_all(alone).ok();
+    }
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
 fn the_example_sweep_file_loads() {
     let f = concat!(env!("CARGO_MANIFEST_DIR"), "/docs/sweep-example.toml");
     let cells = ok(&ctf(&["sweep", f, "--list"]));

@@ -293,7 +293,7 @@ pub fn step_together(evos: &mut [&mut Evolution], backend: &dyn Backend) -> Resu
     let games: Vec<(Vec<GameSpec>, Vec<(usize, usize)>)> = evos.par_iter().map(|e| e.pairing()).collect();
     let mut outcomes: Vec<Vec<Outcome>> = vec![Vec::new(); evos.len()];
     // evolutions that play the same game (team size, rules, sensing, network caps) share a batch
-    let key = |e: &Evolution| toml::to_string(&(&e.cfg.game, &e.cfg.sense, &e.cfg.net)).unwrap_or_default();
+    let key = |e: &Evolution| serde_json::to_string(&(&e.cfg.game, &e.cfg.sense, &e.cfg.net)).expect("configs serialize");
     let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
     for (i, e) in evos.iter().enumerate() {
         let k = key(e);
