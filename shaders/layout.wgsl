@@ -85,6 +85,11 @@ struct Dispatch {
     n_robots: u32,
     games_per_row: u32,
     robots_per_row: u32,
+    sectors_per_row: u32,
+    // 0: `think` senses (one invocation per robot); 1: `sense_sectors` sensed, `think` reads `readings`
+    sector_layout: u32,
+    pad0: u32,
+    pad1: u32,
 }
 
 @group(0) @binding(0) var<storage, read> params: Params;
@@ -104,6 +109,8 @@ struct Dispatch {
 @group(0) @binding(12) var<storage, read_write> props: array<vec4<i32>>;
 // Per game, its outcome record (written by `summarize` after the last step).
 @group(0) @binding(13) var<storage, read_write> summary: array<Outcome>;
+// Per robot, this step's 150 readings, in the per-sector layout only (written by `sense_sectors`).
+@group(0) @binding(14) var<storage, read_write> readings: array<i32>;
 
 const SIN_AT: u32 = 4096u;
 const SQUASH_AT: u32 = 8192u;

@@ -149,3 +149,74 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
         (*vals)[s] = select(0, ((range - b) * params.inv_range) >> 16u, b < range);
     }
 }
+
+// The other layout (CTF_GPU_SENSE=sector): robot `me`'s five readings in one sector, one invocation per
+// (robot, sector), written to readings[robot * 150 + class * 30 + sector]. 30 times the invocations of
+// `sense`, neighbouring lanes marching neighbouring rays: slower on llvmpipe (an invocation costs ~25 ns
+// there even when empty), meant for hardware GPUs, where it has not been measured yet. Same readings:
+// the same culls, the same march and circle tests, the same minima.
+fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
+    let k = params.team_size;
+    let n = 2u * k;
+    let team = me / k;
+    let range = params.range;
+    let w = worlds[g.world];
+    let rb = robots[rbase + me];
+    let px = rb.x >> 6u;
+    let py = rb.y >> 6u;
+    let hk = trig_index(rb.heading);
+    let hc = tables[hk];
+    let hs = tables[SIN_AT + hk];
+    var best = array<i32, 5>(range, range, range, range, range);
+    let rps = params.rays_per_sector;
+    var ray_dx: array<i32, 4>;
+    var ray_dy: array<i32, 4>;
+    var ray_wall: array<i32, 4>;
+    for (var q = 0u; q < rps; q = q + 1u) {
+        let dk = trig_index(rb.heading + ray_offsets[sector * rps + q]);
+        ray_dx[q] = tables[dk];
+        ray_dy[q] = tables[SIN_AT + dk];
+        ray_wall[q] = march(w, px, py, ray_dx[q], ray_dy[q], range);
+        best[0] = min(best[0], ray_wall[q]);
+    }
+    for (var j = 0u; j < n + 2u; j = j + 1u) {
+        var cx: i32;
+        var cy: i32;
+        var r: i32;
+        var cls: u32;
+        if (j < n) {
+            if (j == me) {
+                continue;
+            }
+            cx = robots[rbase + j].x >> 6u;
+            cy = robots[rbase + j].y >> 6u;
+            r = params.robot_radius;
+            cls = select(2u, 1u, (j >= k) == (team == 1u));
+        } else {
+            let side = select(1u - team, team, j == n);
+            cx = g.goal_x[side] >> 6u;
+            cy = g.goal_y[side] >> 6u;
+            r = params.goal_radius;
+            cls = select(4u, 3u, j == n);
+        }
+        let wx = cx - px;
+        let wy = cy - py;
+        let reach = range + r;
+        if (abs(wx) >= reach || abs(wy) >= reach || wx * wx + wy * wy >= reach * reach) {
+            continue;
+        }
+        if (((wx * hc + wy * hs) >> 14u) <= -r) {
+            continue;
+        }
+        for (var q = 0u; q < rps; q = q + 1u) {
+            let tc = circle_hit(wx, wy, r, ray_dx[q], ray_dy[q]);
+            if (tc >= 0 && tc < ray_wall[q]) {
+                best[cls] = min(best[cls], tc);
+            }
+        }
+    }
+    for (var c = 0u; c < 5u; c = c + 1u) {
+        let b = best[c];
+        readings[out + c * SECTORS + sector] = select(0, ((range - b) * params.inv_range) >> 16u, b < range);
+    }
+}

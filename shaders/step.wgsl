@@ -6,6 +6,24 @@
 // llvmpipe's limit of 65,535 loop iterations per shader invocation (beyond it llvmpipe silently ends
 // loops early): a whole 8 v 8 step of capped networks in one invocation crossed it.
 
+// The per-sector layout's sensing pass, before `think`: one invocation per (robot, sector).
+@compute @workgroup_size(64)
+fn sense_sectors(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let t = gid.x + gid.y * disp.sectors_per_row;
+    if (t >= disp.n_robots * SECTORS) {
+        return;
+    }
+    let r = t / SECTORS;
+    let n = 2u * params.team_size;
+    let gi = r / n;
+    let g = games[gi];
+    let i = r % n;
+    if (g.outcome != 0u || g.controller[i / params.team_size] == 0u) {
+        return;
+    }
+    sense_sector(g, gi * n, i, t % SECTORS, r * 150u);
+}
+
 @compute @workgroup_size(64)
 fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     let r = gid.x + gid.y * disp.robots_per_row;
@@ -27,7 +45,13 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     var sat = 0;
     if (ctrl != 0u) {
         var vals: array<i32, 409>;
-        sense(g, rbase, i, &vals);
+        if (disp.sector_layout == 1u) {
+            for (var s = 0u; s < 150u; s = s + 1u) {
+                vals[s] = readings[r * 150u + s];
+            }
+        } else {
+            sense(g, rbase, i, &vals);
+        }
         vals[150] = 4096;
         if (ctrl == 1u) {
             m = kb(&vals);

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{all_worlds, assert_same, conformance, mixed};
-use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
+use ctf_evo::backend::{cpu::CpuBackend, gpu::{GpuBackend, SenseLayout}, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
@@ -48,6 +48,23 @@ fn conformance_suite_on_the_gpu() {
     // 8 × 256 = 2,048 games: every world, team sizes 1 to 8, mixed controllers, to the end and in chunks
     let Some(g) = gpu() else { return };
     assert!(conformance(&g, 256, 300) >= 2000);
+}
+
+#[test]
+fn the_per_sector_sensing_layout_conforms_too() {
+    // CTF_GPU_SENSE=sector: sensing in a pass of its own, one invocation per (robot, sector)
+    let Some(g) = gpu() else { return };
+    let g = g.with_sense_layout(SenseLayout::Sector);
+    assert!(g.adapter().ends_with("sensing per sector"));
+    let cpu = CpuBackend::new(Some(1)).unwrap();
+    let mut a = mixed(3, 12, 1000, 77);
+    let mut b = a.clone();
+    for step in 1..=60 {
+        cpu.play_steps(&mut a, 1).unwrap();
+        g.play_steps(&mut b, 1).unwrap();
+        assert_same(&a, &b, &format!("per-sector layout, after step {step}"));
+    }
+    assert!(conformance(&g, 48, 200) >= 384);
 }
 
 #[test]

@@ -33,6 +33,9 @@ struct Dispatch {
     n_robots: u32,
     games_per_row: u32,
     robots_per_row: u32,
+    sectors_per_row: u32,
+    sector_layout: u32,
+    pad: [u32; 2],
 }
 
 pub struct GpuBackend {
@@ -41,23 +44,35 @@ pub struct GpuBackend {
     think: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
     summarize: wgpu::ComputePipeline,
+    sense_sectors: wgpu::ComputePipeline,
+    layout_of_sensing: SenseLayout,
     layout: wgpu::BindGroupLayout,
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
     tables: wgpu::Buffer,
 }
 
+/// How the step senses: in `think`, one invocation per robot (the default), or in a pass of its own
+/// with one invocation per (robot, sector) (`CTF_GPU_SENSE=sector`). Both give the same readings (the
+/// conformance suite runs both); which is faster depends on the device.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum SenseLayout {
+    Robot,
+    Sector,
+}
+
 /// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (3 games, 4 robots, 8 activations
-/// written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves, 13 the outcome records.
+/// written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves, 13 the outcome records,
+/// 14 the readings of the per-sector layout.
 fn layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
-    (0..14u32)
+    (0..15u32)
         .map(|b| wgpu::BindGroupLayoutEntry {
             binding: b,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: if b == 11 {
                 wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }
             } else {
-                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13) }, has_dynamic_offset: false, min_binding_size: None }
+                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13 | 14) }, has_dynamic_offset: false, min_binding_size: None }
             },
             count: None,
         })
@@ -107,8 +122,8 @@ impl GpuBackend {
             trace: wgpu::Trace::Off,
         }))
         .with_context(|| format!("cannot open the GPU {} ({:?})", info.name, info.backend))?;
-        if limits.max_storage_buffers_per_shader_stage < 12 {
-            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 12", info.name, limits.max_storage_buffers_per_shader_stage);
+        if limits.max_storage_buffers_per_shader_stage < 14 {
+            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 14", info.name, limits.max_storage_buffers_per_shader_stage);
         }
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let source: String = SHADER_FILES.iter().map(|(_, s)| *s).collect::<Vec<_>>().join("\n");
@@ -125,7 +140,7 @@ impl GpuBackend {
                 cache: None,
             })
         };
-        let (think, resolve, summarize) = (make("think"), make("resolve"), make("summarize"));
+        let (think, resolve, summarize, sense_sectors) = (make("think"), make("resolve"), make("summarize"), make("sense_sectors"));
         if let Some(e) = pollster::block_on(scope.pop()) {
             bail!("the step shader does not build on {}: {e}", info.name);
         }
@@ -135,8 +150,13 @@ impl GpuBackend {
         all.extend(&t.sin);
         all.extend(&t.squash);
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, think, resolve, summarize, layout, info, limits, tables };
+        let backend = GpuBackend { device, queue, think, resolve, summarize, sense_sectors, layout_of_sensing: SenseLayout::Robot, layout, info, limits, tables };
         // a smaller binding limit than the device's, to test splitting and failures from the command line
+        let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
+            Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
+            Ok("robot") | Err(_) => backend,
+            Ok(other) => bail!("CTF_GPU_SENSE={other:?}: expected robot or sector"),
+        };
         match std::env::var("CTF_GPU_MAX_BINDING") {
             Ok(v) => {
                 let bytes: u64 = v.parse().map_err(|_| anyhow::anyhow!("CTF_GPU_MAX_BINDING={v:?} is not a number of bytes"))?;
@@ -148,7 +168,8 @@ impl GpuBackend {
 
     /// Adapter name and graphics backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
     pub fn adapter(&self) -> String {
-        format!("{} ({:?}, {:?})", self.info.name, self.info.backend, self.info.device_type)
+        let layout = if self.layout_of_sensing == SenseLayout::Sector { ", sensing per sector" } else { "" };
+        format!("{} ({:?}, {:?}){layout}", self.info.name, self.info.backend, self.info.device_type)
     }
 
     fn storage(&self, label: &str, bytes: &[u8], read_back: bool) -> wgpu::Buffer {
@@ -242,6 +263,12 @@ impl GpuBackend {
         self.split(batch)
     }
 
+    /// Sense per robot inside `think`, or per (robot, sector) in a pass of its own.
+    pub fn with_sense_layout(mut self, layout: SenseLayout) -> GpuBackend {
+        self.layout_of_sensing = layout;
+        self
+    }
+
     /// Pretend the device binds at most `bytes` per storage buffer (tests of batch splitting).
     pub fn with_max_binding(mut self, bytes: u64) -> GpuBackend {
         self.limits.max_storage_buffer_binding_size = bytes.min(self.limits.max_storage_buffer_binding_size);
@@ -257,7 +284,9 @@ impl GpuBackend {
     pub fn split(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
         use crate::game::CTRL_NET;
         let max = self.max_binding();
-        let per_game = (batch.robots_per_game() as u64 * 40).max(64); // robots (40 B each) or header
+        // robots (40 B each; 600 B of readings in the per-sector layout) or header
+        let per_robot = if self.layout_of_sensing == SenseLayout::Sector { 600 } else { 40 };
+        let per_game = (batch.robots_per_game() as u64 * per_robot).max(64);
         let mut parts = Vec::new();
         let (mut start, mut acts, mut nets) = (0usize, 0u64, 0u64);
         let mut seen: std::collections::HashSet<u32> = Default::default();
@@ -322,7 +351,9 @@ impl GpuBackend {
         let n_robots = batch.robots.len() as u32;
         let (gx, gy, games_per_row) = grid(n, wg_max);
         let (rx, ry, robots_per_row) = grid(n_robots, wg_max);
-        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row };
+        let sector = self.layout_of_sensing == SenseLayout::Sector;
+        let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
+        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, sector_layout: sector as u32, pad: [0; 2] };
         let ubuf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("dispatch"), contents: bytemuck::bytes_of(&d), usage: wgpu::BufferUsages::UNIFORM });
         let props = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("props"), size: (n_robots as u64 * 16).max(16), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         let mut entries: Vec<wgpu::BindGroupEntry> = bufs.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() }).collect();
@@ -331,6 +362,9 @@ impl GpuBackend {
         entries.push(wgpu::BindGroupEntry { binding: 12, resource: props.as_entire_binding() });
         let summary = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("summary"), size: n as u64 * 32, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
         entries.push(wgpu::BindGroupEntry { binding: 13, resource: summary.as_entire_binding() });
+        let readings_size = if sector { n_robots as u64 * 600 } else { 16 };
+        let readings = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readings"), size: readings_size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        entries.push(wgpu::BindGroupEntry { binding: 14, resource: readings.as_entire_binding() });
         let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("batch"), layout: &self.layout, entries: &entries });
         let mut done = 0;
         loop {
@@ -340,6 +374,10 @@ impl GpuBackend {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
                 pass.set_bind_group(0, &bg, &[]);
                 for _ in 0..STEPS_PER_SUBMIT.min(total - done) {
+                    if sector {
+                        pass.set_pipeline(&self.sense_sectors);
+                        pass.dispatch_workgroups(sx, sy, 1);
+                    }
                     pass.set_pipeline(&self.think);
                     pass.dispatch_workgroups(rx, ry, 1);
                     pass.set_pipeline(&self.resolve);
