@@ -68,6 +68,21 @@ fn the_per_sector_sensing_layout_conforms_too() {
 }
 
 #[test]
+fn a_lost_device_is_a_clear_error_and_the_batch_is_untouched() {
+    let Some(g) = gpu() else { return };
+    let mut b = mixed(3, 8, 200, 5);
+    let before = b.clone();
+    g.play_steps(&mut b, 10).unwrap();
+    let after_ten = b.clone();
+    g.lose_device();
+    let e = g.play(&mut b).expect_err("played on a destroyed device");
+    let msg = format!("{e:#}");
+    assert!(msg.contains("was lost") && msg.contains("no result was kept"), "{msg}");
+    assert_same(&after_ten, &b, "a failed call changed the batch");
+    assert!(format!("{:#}", g.play_outcomes(before).unwrap_err()).contains("was lost"));
+}
+
+#[test]
 fn chunks_of_steps_equal_one_run() {
     let Some(g) = gpu() else { return };
     let mut a = mixed(3, 64, 500, 9);

@@ -46,6 +46,8 @@ pub struct GpuBackend {
     summarize: wgpu::ComputePipeline,
     sense_sectors: wgpu::ComputePipeline,
     layout_of_sensing: SenseLayout,
+    /// Set by the device-lost callback: why the device was lost.
+    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
     layout: wgpu::BindGroupLayout,
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
@@ -144,13 +146,18 @@ impl GpuBackend {
         if let Some(e) = pollster::block_on(scope.pop()) {
             bail!("the step shader does not build on {}: {e}", info.name);
         }
+        let lost = std::sync::Arc::new(std::sync::Mutex::new(None));
+        let flag = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            *flag.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("{reason:?}: {message}"));
+        });
         let t = tables();
         let mut all: Vec<i32> = Vec::with_capacity(t.cos.len() + t.sin.len() + t.squash.len());
         all.extend(&t.cos);
         all.extend(&t.sin);
         all.extend(&t.squash);
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, think, resolve, summarize, sense_sectors, layout_of_sensing: SenseLayout::Robot, layout, info, limits, tables };
+        let backend = GpuBackend { device, queue, think, resolve, summarize, sense_sectors, layout_of_sensing: SenseLayout::Robot, lost, layout, info, limits, tables };
         // a smaller binding limit than the device's, to test splitting and failures from the command line
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
@@ -180,7 +187,15 @@ impl GpuBackend {
         if read_back {
             usage |= wgpu::BufferUsages::COPY_SRC;
         }
-        self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some(label), contents, usage })
+        self.upload(label, contents, usage)
+    }
+
+    /// A buffer holding `contents` (a multiple of 4 bytes). Written through the queue rather than mapped
+    /// at creation: on a lost device wgpu's `create_buffer_init` panics, this reports an error.
+    fn upload(&self, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        let buf = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: contents.len() as u64, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        self.queue.write_buffer(&buf, 0, contents);
+        buf
     }
 
     /// Copy several buffers (`(buffer, bytes)`, sizes multiples of 4) into one staging buffer with one
@@ -263,6 +278,12 @@ impl GpuBackend {
         self.split(batch)
     }
 
+    /// Destroy the device, as a driver reset or a lost GPU would: every later call must fail clearly
+    /// (tests of fault handling; nothing else calls it).
+    pub fn lose_device(&self) {
+        self.device.destroy();
+    }
+
     /// Sense per robot inside `think`, or per (robot, sector) in a pass of its own.
     pub fn with_sense_layout(mut self, layout: SenseLayout) -> GpuBackend {
         self.layout_of_sensing = layout;
@@ -319,7 +340,16 @@ impl GpuBackend {
 
     /// Play up to `steps` steps of a batch that fits the device's bindings and read back what `want`
     /// says (the outcome records, for [`Readback::Outcomes`]).
+    /// An error if the device has been lost (a driver reset, a removed GPU, [`GpuBackend::lose_device`]).
+    fn check_device(&self) -> Result<()> {
+        if let Some(why) = self.lost.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
+            bail!("the GPU {} was lost ({why}); no result was kept", self.info.name);
+        }
+        Ok(())
+    }
+
     fn play_part(&self, batch: &mut Batch, steps: u32, want: Readback) -> Result<Vec<Outcome>> {
+        self.check_device()?;
         let n = batch.games.len() as u32;
         let remaining = batch.games.iter().filter(|g| g.outcome == RUNNING).map(|g| batch.params.max_steps.saturating_sub(g.step)).max().unwrap_or(0);
         let total = steps.min(remaining);
@@ -354,7 +384,7 @@ impl GpuBackend {
         let sector = self.layout_of_sensing == SenseLayout::Sector;
         let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
         let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, sector_layout: sector as u32, pad: [0; 2] };
-        let ubuf = self.device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("dispatch"), contents: bytemuck::bytes_of(&d), usage: wgpu::BufferUsages::UNIFORM });
+        let ubuf = self.upload("dispatch", bytemuck::bytes_of(&d), wgpu::BufferUsages::UNIFORM);
         let props = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("props"), size: (n_robots as u64 * 16).max(16), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         let mut entries: Vec<wgpu::BindGroupEntry> = bufs.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() }).collect();
         entries.push(wgpu::BindGroupEntry { binding: 10, resource: self.tables.as_entire_binding() });
@@ -397,9 +427,12 @@ impl GpuBackend {
         // the buffers as created: an empty array got 16 bytes
         let size = |k: usize| arrays[k].1.len().max(16) as u64;
         let back = match want {
-            Readback::State => self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))])?,
-            Readback::Outcomes => self.read(&[(&summary, n as u64 * 32)])?,
+            Readback::State => self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))]),
+            Readback::Outcomes => self.read(&[(&summary, n as u64 * 32)]),
         };
+        // a device lost during the call explains any failure better than the failure itself
+        self.check_device()?;
+        let back = back?;
         if let Some(e) = pollster::block_on(oom.pop()) {
             bail!("GPU out of memory on {}: {e}; no result was kept", self.info.name);
         }
