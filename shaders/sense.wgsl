@@ -58,12 +58,43 @@ fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> i32 {
     return select(-1, t, b > 0 && abs(cr) < r);
 }
 
+// Circle j of robot me's view (robots 0..2k, then its own goal, then the opponent's) as (wx, wy, r,
+// class) relative to the robot, class -1 when it is out of range or behind the robot (mirrors the CPU's
+// `consider`). j == me is not asked.
+fn seen_circle(g: Game, rbase: u32, me: u32, j: u32, px: i32, py: i32, hc: i32, hs: i32) -> vec4<i32> {
+    let k = params.team_size;
+    let n = 2u * k;
+    let team = me / k;
+    var cx: i32;
+    var cy: i32;
+    var r: i32;
+    var cls: i32;
+    if (j < n) {
+        cx = robots[rbase + j].x >> 6u;
+        cy = robots[rbase + j].y >> 6u;
+        r = params.robot_radius;
+        cls = select(2, 1, (j >= k) == (team == 1u));
+    } else {
+        let side = select(1u - team, team, j == n);
+        cx = g.goal_x[side] >> 6u;
+        cy = g.goal_y[side] >> 6u;
+        r = params.goal_radius;
+        cls = select(4, 3, j == n);
+    }
+    let wx = cx - px;
+    let wy = cy - py;
+    let reach = params.range + r;
+    let out = abs(wx) >= reach || abs(wy) >= reach || wx * wx + wy * wy >= reach * reach;
+    // behind the robot's lateral line by more than r: outside the 180° field of view
+    let behind = ((wx * hc + wy * hs) >> 14u) <= -r;
+    return vec4<i32>(wx, wy, r, select(cls, -1, out || behind));
+}
+
 // Fill vals[0..150] with robot `me`'s readings (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
 // 4 opponent goal; reading index class * 30 + sector).
 fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
     let k = params.team_size;
     let n = 2u * k;
-    let team = me / k;
     let range = params.range;
     let w = worlds[g.world];
     let rb = robots[rbase + me];
@@ -79,38 +110,17 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
     var cclass: array<u32, 18>;
     var ns = 0u;
     for (var j = 0u; j < n + 2u; j = j + 1u) {
-        var cx: i32;
-        var cy: i32;
-        var r: i32;
-        var cls: u32;
-        if (j < n) {
-            if (j == me) {
-                continue;
-            }
-            cx = robots[rbase + j].x >> 6u;
-            cy = robots[rbase + j].y >> 6u;
-            r = params.robot_radius;
-            cls = select(2u, 1u, (j >= k) == (team == 1u));
-        } else if (j == n) {
-            cx = g.goal_x[team] >> 6u;
-            cy = g.goal_y[team] >> 6u;
-            r = params.goal_radius;
-            cls = 3u;
-        } else {
-            cx = g.goal_x[1u - team] >> 6u;
-            cy = g.goal_y[1u - team] >> 6u;
-            r = params.goal_radius;
-            cls = 4u;
-        }
-        let wx = cx - px;
-        let wy = cy - py;
-        let reach = range + r;
-        if (abs(wx) >= reach || abs(wy) >= reach || wx * wx + wy * wy >= reach * reach) {
+        if (j == me) {
             continue;
         }
-        if (((wx * hc + wy * hs) >> 14u) <= -r) {
+        let c = seen_circle(g, rbase, me, j, px, py, hc, hs);
+        if (c.w < 0) {
             continue;
         }
+        let wx = c.x;
+        let wy = c.y;
+        let r = c.z;
+        let cls = u32(c.w);
         cwx[ns] = wx;
         cwy[ns] = wy;
         cr[ns] = r;
@@ -158,7 +168,6 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
 fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
     let k = params.team_size;
     let n = 2u * k;
-    let team = me / k;
     let range = params.range;
     let w = worlds[g.world];
     let rb = robots[rbase + me];
@@ -180,34 +189,17 @@ fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
         best[0] = min(best[0], ray_wall[q]);
     }
     for (var j = 0u; j < n + 2u; j = j + 1u) {
-        var cx: i32;
-        var cy: i32;
-        var r: i32;
-        var cls: u32;
-        if (j < n) {
-            if (j == me) {
-                continue;
-            }
-            cx = robots[rbase + j].x >> 6u;
-            cy = robots[rbase + j].y >> 6u;
-            r = params.robot_radius;
-            cls = select(2u, 1u, (j >= k) == (team == 1u));
-        } else {
-            let side = select(1u - team, team, j == n);
-            cx = g.goal_x[side] >> 6u;
-            cy = g.goal_y[side] >> 6u;
-            r = params.goal_radius;
-            cls = select(4u, 3u, j == n);
-        }
-        let wx = cx - px;
-        let wy = cy - py;
-        let reach = range + r;
-        if (abs(wx) >= reach || abs(wy) >= reach || wx * wx + wy * wy >= reach * reach) {
+        if (j == me) {
             continue;
         }
-        if (((wx * hc + wy * hs) >> 14u) <= -r) {
+        let c = seen_circle(g, rbase, me, j, px, py, hc, hs);
+        if (c.w < 0) {
             continue;
         }
+        let wx = c.x;
+        let wy = c.y;
+        let r = c.z;
+        let cls = u32(c.w);
         for (var q = 0u; q < rps; q = q + 1u) {
             let tc = circle_hit(wx, wy, r, ray_dx[q], ray_dy[q]);
             if (tc >= 0 && tc < ray_wall[q]) {
