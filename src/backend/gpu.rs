@@ -2,7 +2,9 @@
 //! adapter with the integer formats and tables of the CPU reference, so the results are identical bit
 //! for bit (tests/gpu.rs holds it to the CPU, step by step and game by game). Each step is two
 //! dispatches, `think` (one invocation per robot: sense, controller, proposed move) and `resolve` (one per
-//! game: the rules); the state stays on the device for all the steps of a call and is read back once.
+//! game: the rules), with a `sense_sectors` pass before them in the per-sector layout; the state stays on
+//! the device for all the steps of a call, and at the end only the 32-byte outcome records are read back
+//! (`play_outcomes`) or, where the caller needs it, the whole state (`play_steps`).
 
 use super::Backend;
 use crate::fixed::tables;
