@@ -91,6 +91,24 @@ fn bench_json_reports_throughput() {
 }
 
 #[test]
+fn bench_measures_a_list_of_batch_sizes_into_csv_and_a_plot() {
+    let (csv, svg) = (tmp("curve.csv"), tmp("curve.svg"));
+    let b = json(&["bench", "--backend", "cpu", "--games", "2,5", "--max-steps", "40", "--repeats", "1", "--csv", csv.to_str().unwrap(), "--plot", svg.to_str().unwrap(), "--json"]);
+    let runs = b["runs"].as_array().unwrap();
+    assert_eq!(runs.len(), 2);
+    assert_eq!((runs[0]["games"].as_u64(), runs[1]["games"].as_u64()), (Some(2), Some(5)));
+    assert!(runs.iter().all(|r| r["robot_steps_per_s"].as_f64().unwrap() > 0.0 && r["outcome_hash"].as_str().unwrap().len() == 16));
+    let text = std::fs::read_to_string(&csv).unwrap();
+    assert_eq!(text.lines().count(), 3, "{text}");
+    assert!(text.starts_with("backend,games,team_size,connections,max_steps,robot_steps,robot_steps_per_s,games_per_s\n"));
+    let pic = std::fs::read_to_string(&svg).unwrap();
+    assert!(pic.starts_with("<svg") && pic.contains("games per batch") && pic.contains("polyline"));
+    // the same batch gives the same outcome hash in a list as alone
+    let one = json(&["bench", "--backend", "cpu", "--games", "5", "--max-steps", "40", "--repeats", "1", "--json"]);
+    assert_eq!(one["outcome_hash"], runs[1]["outcome_hash"]);
+}
+
+#[test]
 fn bad_input_is_a_clear_error() {
     let cfg = tmp("bad.toml");
     std::fs::write(&cfg, "[game]\nteam_size = 3\nwheel_sped = 0.1\n").unwrap();
