@@ -213,7 +213,12 @@ impl Sweep {
 
     /// A fingerprint of the sweep: shards and resumes must agree on it.
     pub fn fingerprint(&self) -> String {
-        let text = serde_json::to_string(self).unwrap_or_default();
+        // seeds as a list, so "1..2" and [1, 2] are the same sweep
+        let mut norm = self.clone();
+        if let Ok(list) = norm.axes.seeds.list() {
+            norm.axes.seeds = Seeds::List(list);
+        }
+        let text = serde_json::to_string(&norm).expect("a sweep serializes");
         format!("{:016x}", crate::fixed::fnv1a(text.as_bytes(), crate::fixed::FNV_OFFSET))
     }
 }
@@ -576,6 +581,15 @@ mod tests {
         assert!(format!("{:#}", sw.cells().unwrap_err()).contains("sweep.populations"));
         sw.axes.populations = vec![40, 40];
         assert!(format!("{:#}", sw.cells().unwrap_err()).contains("twice"));
+    }
+
+    #[test]
+    fn the_fingerprint_ignores_how_seeds_are_written_but_not_what_they_are() {
+        let a = Sweep { axes: Axes { seeds: Seeds::Range("1..3".into()), ..Axes::default() }, base: Config::default() };
+        let b = Sweep { axes: Axes { seeds: Seeds::List(vec![1, 2, 3]), ..Axes::default() }, base: Config::default() };
+        let c = Sweep { axes: Axes { seeds: Seeds::List(vec![1, 2]), ..Axes::default() }, base: Config::default() };
+        assert_eq!(a.fingerprint(), b.fingerprint());
+        assert_ne!(a.fingerprint(), c.fingerprint());
     }
 
     #[test]
