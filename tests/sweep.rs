@@ -88,8 +88,8 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
 #[test]
 fn ctrl_c_checkpoints_every_cell_and_resume_ends_as_an_uninterrupted_sweep() {
     let (a, b) = (tmp("int-full"), tmp("int-split"));
-    ok(&sweep(&a, &["--generations", "60"]));
-    let mut args: Vec<String> = ["sweep", "--out", b.to_str().unwrap(), "--generations", "60"].iter().map(|s| s.to_string()).collect();
+    ok(&sweep(&a, &["--generations", "150"]));
+    let mut args: Vec<String> = ["sweep", "--out", b.to_str().unwrap(), "--generations", "150"].iter().map(|s| s.to_string()).collect();
     args.extend(SMALL.iter().map(|s| s.to_string()));
     let child = Command::new(env!("CARGO_BIN_EXE_ctf")).args(&args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
     let csv = b.join("cells").join(CELLS[7]).join("generations.csv");
@@ -103,8 +103,8 @@ fn ctrl_c_checkpoints_every_cell_and_resume_ends_as_an_uninterrupted_sweep() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("--resume"));
     assert!(!b.join("summary.csv").exists(), "an interrupted sweep wrote a summary");
     let rows = std::fs::read_to_string(&csv).unwrap().lines().count() - 1;
-    assert!(rows < 60, "the sweep finished before the interrupt reached it");
-    ok(&sweep(&b, &["--generations", "60", "--resume"]));
+    assert!(rows < 150, "the sweep finished before the interrupt reached it");
+    ok(&sweep(&b, &["--generations", "150", "--resume"]));
     assert_eq!(std::fs::read(a.join("summary.csv")).unwrap(), std::fs::read(b.join("summary.csv")).unwrap());
     for c in CELLS {
         let (x, y) = (a.join("cells").join(c), b.join("cells").join(c));
