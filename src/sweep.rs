@@ -523,7 +523,6 @@ pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progre
     if games > 0 {
         let world = crate::world::evaluation_world();
         let mut sizes: Vec<u32> = cells.iter().map(|c| c.cfg.game.team_size).collect();
-        sizes.dedup();
         sizes.sort_unstable();
         sizes.dedup();
         for k in sizes {
