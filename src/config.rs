@@ -126,7 +126,8 @@ impl Default for FitnessConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EvolveConfig {
-    /// Population size (even, at least 4).
+    /// Population size (even, at least 4). 400, not the 40 first chosen: at 40 no run's best beat kb; at
+    /// 400 two of four do (docs/REPRODUCTION.md), at about 7 minutes a run on 2 cores.
     pub population: u32,
     pub generations: u32,
     /// "incremental" (worlds 01 → 07, then again) or "all-in-one" (world 07 throughout).
@@ -146,12 +147,16 @@ pub struct EvolveConfig {
     /// Reciprocal pairs each pair of individuals plays per generation, each on its own start. 1 is the
     /// paper's tournament; more integrate fitness over more games (its proposed further work).
     pub pairs_per_generation: u32,
+    /// At the end of a run, every member of the final population (and the fittest genome so far) plays
+    /// this many games against the knowledge-based controller in world 07 (a validation set of starts,
+    /// not the evaluation world's); the best record is written as `champion.json`. 0: no champion.
+    pub champion_games: u32,
 }
 
 impl Default for EvolveConfig {
     fn default() -> Self {
         EvolveConfig {
-            population: 40,
+            population: 400,
             generations: 300,
             mode: "incremental".into(),
             seed: 1,
@@ -161,6 +166,7 @@ impl Default for EvolveConfig {
             initial_connections: 20,
             maze_layouts: 1,
             pairs_per_generation: 1,
+            champion_games: 120,
         }
     }
 }
@@ -248,6 +254,7 @@ impl Config {
         check("evolve.initial_hidden_max", e.initial_hidden_max as f64, 0.0, self.net.max_hidden as f64)?;
         check("evolve.initial_connections", e.initial_connections as f64, 2.0, self.net.max_connections as f64)?;
         check("evolve.pairs_per_generation", e.pairs_per_generation as f64, 1.0, 100.0)?;
+        check("evolve.champion_games", e.champion_games as f64, 0.0, 100_000.0)?;
         check("evolve.maze_layouts", e.maze_layouts as f64, 1.0, crate::world::maze_layouts().len() as f64)?;
         Ok(())
     }

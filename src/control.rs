@@ -9,9 +9,9 @@
 use crate::fixed::VAL_ONE;
 use crate::sense::{OPPONENT, OPPONENT_GOAL, SECTORS, TEAMMATE, WALL};
 
-/// Proximity (Q12) ahead above which the controller turns on the spot: 0.75 is 3 units at range 12.
+/// Proximity (Q12) ahead above which the controller turns on the spot: 11/12 is 1 unit at range 12.
 pub const KB_BLOCKED: i32 = VAL_ONE * 11 / 12;
-/// The central sectors that count as "ahead" (±18° of the heading).
+/// The central sectors that count as "ahead": 14 of the 30 six-degree sectors, ±42° of the heading.
 const AHEAD: std::ops::Range<usize> = 8..22;
 
 /// Sector offset from the heading, in units of half a sector: -29 (far negative side) ..= 29.

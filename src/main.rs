@@ -112,6 +112,9 @@ struct EvolveArgs {
     /// Checkpoint every N generations.
     #[arg(long)]
     checkpoint_every: Option<u32>,
+    /// Validation games per candidate against kb in world 07 that pick champion.json at the end (0: none).
+    #[arg(long)]
+    champion_games: Option<u32>,
     /// No progress bar.
     #[arg(long)]
     quiet: bool,
@@ -524,6 +527,9 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     if let Some(c) = a.checkpoint_every {
         cfg.evolve.checkpoint_every = c;
     }
+    if let Some(c) = a.champion_games {
+        cfg.evolve.champion_games = c;
+    }
     cfg.validate().context("invalid parameters")?;
     let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode, cfg.evolve.seed)));
     let backend = a.common.backend()?;
@@ -542,6 +548,18 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
         s.first_win_win.map_or("none".into(), |g| format!("at generation {g}")),
         s.graduations
     );
+    if let Some((c, _)) = &s.champion {
+        println!(
+            "champion ({}): {} wins, {} losses, {} draws in {} validation games against kb in {} -> {}",
+            c.candidate,
+            c.wins,
+            c.losses,
+            c.draws,
+            c.games,
+            c.world,
+            out.join("champion.json").display()
+        );
+    }
     if s.interrupted {
         eprintln!("interrupted: checkpoint written; continue with `ctf evolve --resume --out {}` (and the same options)", out.display());
         std::process::exit(130);

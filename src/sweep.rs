@@ -526,9 +526,11 @@ pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progre
         sizes.sort_unstable();
         sizes.dedup();
         for k in sizes {
-            let idx: Vec<usize> = (0..cells.len()).filter(|&i| cells[i].cfg.game.team_size == k && runs[i].best.is_some()).collect();
+            // each cell's champion (its validation pick), or its best genome where it has none
+            let pick = |i: usize| runs[i].champion.as_ref().map(|c| c.1.clone()).or_else(|| runs[i].best.clone());
+            let idx: Vec<usize> = (0..cells.len()).filter(|&i| cells[i].cfg.game.team_size == k && pick(i).is_some()).collect();
             let Some(&first) = idx.first() else { continue };
-            let ctrls: Vec<(String, crate::game::Controller)> = idx.iter().map(|&i| (cells[i].name.clone(), crate::game::Controller::Net(runs[i].best.clone().expect("best")))).collect();
+            let ctrls: Vec<(String, crate::game::Controller)> = idx.iter().map(|&i| (cells[i].name.clone(), crate::game::Controller::Net(pick(i).expect("picked")))).collect();
             let recs = crate::eval::tournament(&cells[first].cfg, &world, &ctrls, &crate::game::Controller::Kb, games, 240, backend)?;
             for (&i, rec) in idx.iter().zip(recs) {
                 (rows[i].kb_games, rows[i].kb_wins, rows[i].kb_losses, rows[i].kb_draws) = (rec.games, rec.wins, rec.losses, rec.draws);

@@ -293,3 +293,64 @@ fn several_pairs_per_generation_and_several_maze_layouts() {
     assert_eq!(e.stage_worlds().len(), 1);
     assert!(e.pairing().0.iter().all(|s| s.world == 0));
 }
+
+#[test]
+fn the_champion_is_the_best_validation_record_among_the_final_population_and_best() {
+    use ctf_evo::evolve::run::{pick_champion, CHAMPION_SEED, CHAMPION_WORLD};
+    let mut cfg = small_cfg();
+    cfg.evolve.champion_games = 10;
+    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let backend = CpuBackend::new(None).unwrap();
+    for _ in 0..3 {
+        e.step(&backend).unwrap();
+    }
+    let (c, g) = pick_champion(&e, &backend).unwrap().expect("a champion");
+    // every candidate's record, played independently
+    let mut cands: Vec<(String, Controller)> = e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), Controller::Net(g.clone()))).collect();
+    cands.push(("best".into(), Controller::Net(e.best.as_ref().unwrap().genome.clone())));
+    let recs = ctf_evo::eval::tournament(&cfg, &e.worlds[CHAMPION_WORLD], &cands, &Controller::Kb, 10, CHAMPION_SEED, &backend).unwrap();
+    let score = |r: &ctf_evo::eval::Record| (r.wins as i64 - r.losses as i64, r.wins);
+    let top = recs.iter().map(score).max().unwrap();
+    let first = recs.iter().position(|r| score(r) == top).unwrap();
+    assert_eq!(c.candidate, cands[first].0, "the earliest of the best records");
+    assert_eq!((c.wins, c.losses, c.draws, c.games), (recs[first].wins, recs[first].losses, recs[first].draws, 10));
+    assert_eq!((c.generation, c.world.as_str(), c.seed), (3, "07-maze", CHAMPION_SEED));
+    let Controller::Net(want) = &cands[first].1 else { unreachable!() };
+    assert_eq!(&*g, &**want);
+    // none when switched off
+    cfg.evolve.champion_games = 0;
+    e.cfg = cfg;
+    assert!(pick_champion(&e, &backend).unwrap().is_none());
+}
+
+#[test]
+fn evolve_writes_the_champion_and_a_continued_run_picks_it_again() {
+    let d = tmp("champion");
+    ok(&evolve(&d, &["--generations", "2", "--champion-games", "6"]));
+    let run = |d: &Path| -> Value { serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap() };
+    let c = run(&d)["champion"].clone();
+    assert_eq!(c["generation"], 2);
+    assert_eq!(c["games"], 6);
+    let champion = std::fs::read(d.join("champion.json")).unwrap();
+    // it is a genome file that tournament plays
+    ok(&ctf(&["tournament", "--controller", d.join("champion.json").to_str().unwrap(), "--games", "2", "--max-steps", "50", "--backend", "cpu"]));
+    // resuming the finished run plays nothing and keeps the champion
+    ok(&evolve(&d, &["--generations", "2", "--champion-games", "6", "--resume"]));
+    assert_eq!(std::fs::read(d.join("champion.json")).unwrap(), champion);
+    assert_eq!(run(&d)["champion"], c);
+    // continuing to more generations picks the champion of the new last generation
+    ok(&evolve(&d, &["--generations", "4", "--champion-games", "6", "--resume"]));
+    assert_eq!(run(&d)["champion"]["generation"], 4);
+    // the same as a run that went to 4 at once
+    let e = tmp("champion-straight");
+    ok(&evolve(&e, &["--generations", "4", "--champion-games", "6"]));
+    assert_eq!(std::fs::read(d.join("champion.json")).unwrap(), std::fs::read(e.join("champion.json")).unwrap());
+    assert_eq!(run(&d)["champion"], run(&e)["champion"]);
+    // with --champion-games 0 there is none
+    let f = tmp("no-champion");
+    ok(&evolve(&f, &["--generations", "1", "--champion-games", "0"]));
+    assert!(!f.join("champion.json").exists() && run(&f)["champion"].is_null());
+    for x in [d, e, f] {
+        std::fs::remove_dir_all(x).ok();
+    }
+}

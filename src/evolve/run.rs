@@ -5,12 +5,15 @@
 //! - `best.json`: the fittest genome so far (a genome file for `play` and `tournament`);
 //! - `checkpoint.json`: the state after the last checkpointed generation (atomic);
 //! - `training.svg`, `training.png`: the Figure 5 panels;
-//! - `run.json`: a summary (best fitness and where, first win-win, graduations).
+//! - `run.json`: a summary (best fitness and where, first win-win, graduations, the champion's record);
+//! - `champion.json`: at the end, the member of the final population (or the fittest genome so far)
+//!   with the best record in a validation tournament against kb in world 07 ([`pick_champion`]).
 //!
 //! Resuming truncates `generations.csv` to the checkpoint's generation and continues; every row but the
 //! `seconds` column is then identical to an uninterrupted run's.
 
 use super::{checkpoint, step_together, Evolution, GenerationStats};
+use crate::game::Controller;
 use crate::net::Genome;
 use std::sync::Arc;
 use std::time::Instant;
@@ -83,6 +86,54 @@ pub struct RunSummary {
     pub host_seconds: f64,
     /// The fittest genome so far.
     pub best: Option<Arc<Genome>>,
+    /// The validation tournament's pick at the end of the run (none when `evolve.champion_games` is 0
+    /// or the run did not finish).
+    pub champion: Option<(Champion, Arc<Genome>)>,
+}
+
+/// The seed of the validation starts (the evaluation tournament's are seed 240 in `eval-maze`).
+pub const CHAMPION_SEED: u64 = 7;
+/// The validation world: the training world 07-maze, whatever the schedule.
+pub const CHAMPION_WORLD: usize = 6;
+
+/// Which candidate won the validation tournament, and its record there.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct Champion {
+    /// The generation the candidates were taken from (the run's last).
+    pub generation: u32,
+    /// `population[i]` (rank order of the last selection: survivors first) or `best`.
+    pub candidate: String,
+    pub world: String,
+    pub seed: u64,
+    pub games: u32,
+    pub wins: u32,
+    pub losses: u32,
+    pub draws: u32,
+}
+
+/// The run's champion. `best.json` is the fittest individual of one generation: two games against one
+/// peer, often won by a lucky start. Here every member of the final population and the fittest genome
+/// so far play `evolve.champion_games` games against the knowledge-based controller on a validation set
+/// of starts in world 07 (seed [`CHAMPION_SEED`], colours alternating), and the best record — most wins
+/// minus losses, then most wins, then the earlier candidate — is the champion. The evaluation tournament
+/// (`eval-maze`, seed 240) is never used to choose. All candidates play in one batch.
+pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Champion, Arc<Genome>)>> {
+    let games = e.cfg.evolve.champion_games as usize;
+    if games == 0 || e.population.is_empty() {
+        return Ok(None);
+    }
+    let mut cands: Vec<(String, Arc<Genome>)> = e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), g.clone())).collect();
+    if let Some(b) = &e.best {
+        cands.push(("best".into(), b.genome.clone()));
+    }
+    let ctrls: Vec<(String, Controller)> = cands.iter().map(|(l, g)| (l.clone(), Controller::Net(g.clone()))).collect();
+    let world = &e.worlds[CHAMPION_WORLD];
+    let recs = crate::eval::tournament(&e.cfg, world, &ctrls, &Controller::Kb, games, CHAMPION_SEED, backend)?;
+    let score = |r: &crate::eval::Record| (r.wins as i64 - r.losses as i64, r.wins);
+    // max_by keeps the last of equals: scan in reverse so the earliest candidate wins ties
+    let (i, r) = recs.iter().enumerate().rev().max_by(|a, b| score(a.1).cmp(&score(b.1))).expect("candidates");
+    let c = Champion { generation: e.generation, candidate: cands[i].0.clone(), world: world.name.clone(), seed: CHAMPION_SEED, games: r.games, wins: r.wins, losses: r.losses, draws: r.draws };
+    Ok(Some((c, cands[i].1.clone())))
 }
 
 struct Paths {
@@ -91,6 +142,7 @@ struct Paths {
     best: PathBuf,
     config: PathBuf,
     summary: PathBuf,
+    champion: PathBuf,
 }
 
 impl Paths {
@@ -101,6 +153,7 @@ impl Paths {
             best: dir.join("best.json"),
             config: dir.join("config.toml"),
             summary: dir.join("run.json"),
+            champion: dir.join("champion.json"),
         }
     }
 }
@@ -123,6 +176,8 @@ pub struct RunDir {
     pub evolution: Evolution,
     rows: Vec<GenerationStats>,
     csv: std::fs::File,
+    /// The champion of the evolution's current generation, if picked.
+    champion: Option<(Champion, Arc<Genome>)>,
 }
 
 impl RunDir {
@@ -167,8 +222,9 @@ impl RunDir {
             (e, Vec::new())
         };
         write_atomic(&p.config, toml::to_string(cfg)?.as_bytes())?;
+        let champion = if resume { load_champion(&p, &e)? } else { None };
         let csv = std::fs::OpenOptions::new().append(true).open(&p.csv).with_context(|| format!("{}: cannot append", p.csv.display()))?;
-        Ok(RunDir { dir: dir.to_path_buf(), p, evolution: e, rows, csv })
+        Ok(RunDir { dir: dir.to_path_buf(), p, evolution: e, rows, csv, champion })
     }
 
     pub fn finished(&self) -> bool {
@@ -202,9 +258,38 @@ impl RunDir {
             "best": e.best.as_ref().map(|b| serde_json::json!({"fitness": b.fitness, "generation": b.generation, "world": e.worlds[b.world].name})),
             "first_win_win": e.first_win_win, "graduations": e.graduations,
             "current_world": e.worlds[e.world].name,
+            "champion": self.champion.as_ref().map(|c| &c.0),
         });
+        // a champion of an earlier generation (a finished run continued) is not this run's any more
+        match &self.champion {
+            Some((c, g)) if c.generation == e.generation => g.save(&p.champion)?,
+            _ if p.champion.exists() => std::fs::remove_file(&p.champion).with_context(|| format!("{}: cannot remove the stale champion", p.champion.display()))?,
+            _ => {}
+        }
         write_atomic(&p.summary, serde_json::to_string_pretty(&summary)?.as_bytes())
     }
+
+    /// Pick the champion of a finished run unless it is already picked for this generation.
+    fn crown(&mut self, backend: &dyn Backend) -> Result<()> {
+        if self.finished() && !self.champion.as_ref().is_some_and(|c| c.0.generation == self.evolution.generation) {
+            self.champion = pick_champion(&self.evolution, backend)?;
+        }
+        Ok(())
+    }
+}
+
+/// The champion recorded in `run.json` with its `champion.json`, if both belong to the checkpoint's
+/// generation (a champion of an earlier generation is dropped and picked again at the end).
+fn load_champion(p: &Paths, e: &Evolution) -> Result<Option<(Champion, Arc<Genome>)>> {
+    let Ok(text) = std::fs::read_to_string(&p.summary) else { return Ok(None) };
+    let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not a run summary", p.summary.display()))?;
+    let Some(c) = v.get("champion").filter(|c| !c.is_null()) else { return Ok(None) };
+    let c: Champion = serde_json::from_value(c.clone()).with_context(|| format!("{}: malformed champion record", p.summary.display()))?;
+    if c.generation != e.generation || !p.champion.exists() {
+        return Ok(None);
+    }
+    let g = Genome::load(&p.champion, &e.cfg.net)?;
+    Ok(Some((c, Arc::new(g))))
 }
 
 /// Run (or resume) an evolution in `opts.out` until `cfg.evolve.generations` or an interrupt.
@@ -255,7 +340,8 @@ pub fn run_together(mut dirs: Vec<RunDir>, progress: bool, interrupt: &AtomicBoo
         host_s += timing.host_s + t_files.elapsed().as_secs_f64();
     }
     bar.finish_and_clear();
-    for d in &dirs {
+    for d in dirs.iter_mut() {
+        d.crown(backend)?;
         d.write_outputs(&name)?;
     }
     let seconds = t0.elapsed().as_secs_f64();
@@ -274,6 +360,7 @@ pub fn run_together(mut dirs: Vec<RunDir>, progress: bool, interrupt: &AtomicBoo
                 seconds,
                 host_seconds: host_s,
                 best: e.best.as_ref().map(|b| b.genome.clone()),
+                champion: d.champion.clone(),
             }
         })
         .collect())
