@@ -66,7 +66,7 @@ struct SweepArgs {
     /// Generations of every cell.
     #[arg(long)]
     generations: Option<u32>,
-    /// Games of each cell's best against kb at the end (0: none).
+    /// Games of each cell's champion (or best genome) against kb at the end (0: none).
     #[arg(long)]
     tournament_games: Option<u32>,
     /// Sweep directory (default runs/sweep).
@@ -449,7 +449,7 @@ fn cmd_sweep(a: SweepArgs) -> Result<()> {
         std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create", a.out.display()))?;
         report::write_atomic(&a.out.join("sweep.json"), serde_json::to_string_pretty(&m)?.as_bytes())?;
         let games = rows.first().map_or(0, |r| r.kb_games);
-        sweep::write_summary(&a.out, &rows, &format!("Sweep (merged): each cell's best against kb, {games} games"))?;
+        sweep::write_summary(&a.out, &rows, &format!("Sweep (merged): each cell's champion against kb, {games} games"))?;
         println!("merged {} cells from {} shards into {}", rows.len(), dirs.len(), a.out.join("summary.csv").display());
         if !missing.is_empty() {
             bail!("{} cells of the sweep are in none of the shards: {}", missing.len(), missing.join(", "));

@@ -538,8 +538,8 @@ pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progre
         }
     }
     let title = match shard {
-        Some(s) => format!("Sweep shard {}/{}: each cell's best against kb, {games} games", s.k, s.n),
-        None => format!("Sweep: each cell's best against kb, {games} games"),
+        Some(s) => format!("Sweep shard {}/{}: each cell's champion against kb, {games} games", s.k, s.n),
+        None => format!("Sweep: each cell's champion against kb, {games} games"),
     };
     write_summary(out, &rows, &title)?;
     Ok(SweepOutcome { interrupted: false, rows, seconds: t0.elapsed().as_secs_f64(), host_seconds, robot_steps })

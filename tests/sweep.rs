@@ -60,13 +60,13 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
         assert_eq!((f[10], w + l + dr), ("8", 8), "tournament of {name}");
     }
     assert!(d.join("summary.png").exists() && d.join("sweep.json").exists());
-    // two cells against `ctf evolve` alone: the same generations (but the seconds), best genome and checkpoint
+    // two cells against `ctf evolve` alone: the same generations (but the seconds), best genome, checkpoint and champion
     for (mode, pop, seed) in [("incremental", "6", "2"), ("all-in-one", "4", "1")] {
         let alone = tmp(&format!("alone-{mode}-{pop}-{seed}"));
         ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", mode, "--pop", pop, "--seed", seed, "--generations", "4", "--max-steps", "80", "--quiet", "--backend", "cpu"]));
         let cell = d.join("cells").join(format!("{mode}-p{pop}-t3-s{seed}"));
         assert_eq!(without_seconds(&cell.join("generations.csv")), without_seconds(&alone.join("generations.csv")), "{mode} p{pop} s{seed}");
-        for f in ["best.json", "checkpoint.json"] {
+        for f in ["best.json", "checkpoint.json", "champion.json"] {
             assert_eq!(std::fs::read(cell.join(f)).unwrap(), std::fs::read(alone.join(f)).unwrap(), "{f} of {mode} p{pop} s{seed}");
         }
         std::fs::remove_dir_all(alone).ok();
