@@ -179,13 +179,14 @@ pub fn tournament_svg(title: &str, opponent: &str, records: &[Record]) -> String
     s
 }
 
-/// A chart label for a controller: a run's `…/NAME/best.json` is NAME, another genome file its stem.
+/// A chart label for a controller: a run's `…/NAME/best.json` or `…/NAME/champion.json` is NAME, another
+/// genome file its stem.
 pub fn short_label(label: &str) -> String {
     let p = std::path::Path::new(label);
     if p.extension().is_some_and(|e| e == "json") {
         let stem = p.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         match p.parent().and_then(|d| d.file_name()) {
-            Some(dir) if stem == "best" => return dir.to_string_lossy().into_owned(),
+            Some(dir) if stem == "best" || stem == "champion" => return dir.to_string_lossy().into_owned(),
             _ => return stem,
         }
     }
@@ -203,7 +204,8 @@ mod tests {
     #[test]
     fn labels_are_short() {
         assert_eq!(short_label("runs/reproduction/all-in-one-2/best.json"), "all-in-one-2");
-        assert_eq!(short_label("genomes/champion.json"), "champion");
+        assert_eq!(short_label("runs/reproduction/incremental-1/champion.json"), "incremental-1");
+        assert_eq!(short_label("genomes/kb-beater.json"), "kb-beater");
         assert_eq!(short_label("random:3"), "random:3");
     }
 
