@@ -1,5 +1,6 @@
-// Mirrors src/sense.rs (`sense_with(.., cull: false)`: every ray tested against every circle, which
-// gives the same readings as the CPU's culled search, tested in tests/sensing.rs).
+// Mirrors src/sense.rs: `sense` searches each circle's rays around its bearing as the CPU does;
+// `sense_sector` tests every ray of its sector against every circle (the CPU's `cull: false`, which gives
+// the same readings, tested in tests/sensing.rs).
 
 fn cell_index(w: WorldHeader, x: i32, y: i32) -> i32 {
     return i32(w.cell_offset) + (y + 1) * i32(w.stride) + x + 1;
@@ -56,6 +57,27 @@ fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> i32 {
     let cr = (wx * dy - wy * dx) >> 14u;
     let t = max(b - isqrt(max(r * r - cr * cr, 0)), 0);
     return select(-1, t, b > 0 && abs(cr) < r);
+}
+
+// Mirrors sense::approx_atan2: atan2(y, x) in binary-angle units (65536 a turn), error below 0.3°. Only
+// chooses where the search for a circle's rays starts, never a result. |x|, |y| < 2^15 here.
+fn approx_atan2(y: i32, x: i32) -> i32 {
+    if (x == 0 && y == 0) {
+        return 0;
+    }
+    let ax = abs(x);
+    let ay = abs(y);
+    let mn = min(ax, ay);
+    let mx = max(ax, ay);
+    let z = (mn << 12u) / mx;
+    var a = ((8192 * z) >> 12u) + ((2848 * ((z * (4096 - z)) >> 12u)) >> 12u);
+    if (ay > ax) {
+        a = 16384 - a;
+    }
+    if (x < 0) {
+        a = 32768 - a;
+    }
+    return select(a, -a, y < 0);
 }
 
 // Circle j of robot me's view (robots 0..2k, then its own goal, then the opponent's) as (wx, wy, r,
@@ -132,10 +154,16 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
     for (var s = 0u; s < 150u; s = s + 1u) {
         (*vals)[s] = range;
     }
-    // the sector of ray i is i / rays_per_sector, counted rather than divided
+    // every ray's wall distance first (the sector of ray i is i / rays_per_sector, counted rather than
+    // divided), then each circle against the rays near its bearing only, as the CPU's culled search
+    let n_rays = params.n_rays;
+    var ray_dx: array<i32, 120>;
+    var ray_dy: array<i32, 120>;
+    var ray_tw: array<i32, 120>;
+    var ray_sector: array<u32, 120>;
     var sector = 0u;
     var in_sector = 0u;
-    for (var i = 0u; i < params.n_rays; i = i + 1u) {
+    for (var i = 0u; i < n_rays; i = i + 1u) {
         if (in_sector == params.rays_per_sector) {
             sector = sector + 1u;
             in_sector = 0u;
@@ -145,11 +173,48 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
         let dx = tables[dk];
         let dy = tables[SIN_AT + dk];
         let tw = march(w, px, py, dx, dy, range);
+        ray_dx[i] = dx;
+        ray_dy[i] = dy;
+        ray_tw[i] = tw;
+        ray_sector[i] = sector;
         (*vals)[sector] = min((*vals)[sector], tw);
-        for (var c = 0u; c < ns; c = c + 1u) {
-            let tc = circle_hit(cwx[c], cwy[c], cr[c], dx, dy);
-            if (tc >= 0 && tc < tw) {
-                let slot = cclass[c] * SECTORS + sector;
+    }
+    for (var c = 0u; c < ns; c = c + 1u) {
+        let wx = cwx[c];
+        let wy = cwy[c];
+        let r = cr[c];
+        let base = cclass[c] * SECTORS;
+        // the rays that meet a circle are one run of consecutive rays around its bearing: find one near
+        // the estimated bearing, then extend the run both ways until a ray misses (mirrors the CPU)
+        let rel = ((approx_atan2(wy, wx) - rb.heading + 32768) & 0xffff) - 32768;
+        let centre = clamp(((rel + 16384) * i32(n_rays)) >> 15u, 0, i32(n_rays) - 1);
+        var j = -1;
+        for (var i = max(centre - 2, 0); i <= min(centre + 2, i32(n_rays) - 1); i = i + 1) {
+            if (circle_hit(wx, wy, r, ray_dx[i], ray_dy[i]) >= 0) {
+                j = i;
+                break;
+            }
+        }
+        if (j < 0) {
+            continue;
+        }
+        for (var i = j; i >= 0; i = i - 1) {
+            let tc = circle_hit(wx, wy, r, ray_dx[i], ray_dy[i]);
+            if (tc < 0) {
+                break;
+            }
+            if (tc < ray_tw[i]) {
+                let slot = base + ray_sector[i];
+                (*vals)[slot] = min((*vals)[slot], tc);
+            }
+        }
+        for (var i = j + 1; i < i32(n_rays); i = i + 1) {
+            let tc = circle_hit(wx, wy, r, ray_dx[i], ray_dy[i]);
+            if (tc < 0) {
+                break;
+            }
+            if (tc < ray_tw[i]) {
+                let slot = base + ray_sector[i];
                 (*vals)[slot] = min((*vals)[slot], tc);
             }
         }
