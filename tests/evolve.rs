@@ -317,6 +317,9 @@ fn the_champion_is_the_best_validation_record_among_the_final_population_and_bes
     assert_eq!((c.generation, c.world.as_str(), c.seed), (3, "07-maze", CHAMPION_SEED));
     let Controller::Net(want) = &cands[first].1 else { unreachable!() };
     assert_eq!(&*g, &**want);
+    // played in batches of one candidate each: the same pick
+    let (c1, g1) = ctf_evo::evolve::run::pick_champion_batched(&e, &backend, 7).unwrap().expect("a champion");
+    assert_eq!((c1, &*g1), (c.clone(), &*g));
     // none when switched off
     cfg.evolve.champion_games = 0;
     e.cfg = cfg;

@@ -95,6 +95,8 @@ pub struct RunSummary {
 pub const CHAMPION_SEED: u64 = 7;
 /// The validation world: the training world 07-maze, whatever the schedule.
 pub const CHAMPION_WORLD: usize = 6;
+/// At most this many validation games per batch (plus one candidate's when a candidate has more).
+pub const CHAMPION_BATCH_GAMES: usize = 65_536;
 
 /// Which candidate won the validation tournament, and its record there.
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -116,8 +118,14 @@ pub struct Champion {
 /// so far play `evolve.champion_games` games against the knowledge-based controller on a validation set
 /// of starts in world 07 (seed [`CHAMPION_SEED`], colours alternating), and the best record — most wins
 /// minus losses, then most wins, then the earlier candidate — is the champion. The evaluation tournament
-/// (`eval-maze`, seed 240) is never used to choose. All candidates play in one batch.
+/// (`eval-maze`, seed 240) is never used to choose. Candidates play in batches of up to
+/// [`CHAMPION_BATCH_GAMES`] games.
 pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Champion, Arc<Genome>)>> {
+    pick_champion_batched(e, backend, CHAMPION_BATCH_GAMES)
+}
+
+/// [`pick_champion`] with at most `batch_games` games per batch (at least one candidate's).
+pub fn pick_champion_batched(e: &Evolution, backend: &dyn Backend, batch_games: usize) -> Result<Option<(Champion, Arc<Genome>)>> {
     let games = e.cfg.evolve.champion_games as usize;
     if games == 0 || e.population.is_empty() {
         return Ok(None);
@@ -128,7 +136,13 @@ pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Cha
     }
     let ctrls: Vec<(String, Controller)> = cands.iter().map(|(l, g)| (l.clone(), Controller::Net(g.clone()))).collect();
     let world = &e.worlds[CHAMPION_WORLD];
-    let recs = crate::eval::tournament(&e.cfg, world, &ctrls, &Controller::Kb, games, CHAMPION_SEED, backend)?;
+    // in batches of at most `batch_games` games, so a population of 100,000 does not build one
+    // batch of 12 million (a game's result does not depend on its batch)
+    let per = (batch_games / games).max(1);
+    let mut recs = Vec::with_capacity(ctrls.len());
+    for chunk in ctrls.chunks(per) {
+        recs.extend(crate::eval::tournament(&e.cfg, world, chunk, &Controller::Kb, games, CHAMPION_SEED, backend)?);
+    }
     let score = |r: &crate::eval::Record| (r.wins as i64 - r.losses as i64, r.wins);
     // max_by keeps the last of equals: scan in reverse so the earliest candidate wins ties
     let (i, r) = recs.iter().enumerate().rev().max_by(|a, b| score(a.1).cmp(&score(b.1))).expect("candidates");
