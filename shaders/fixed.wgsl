@@ -8,8 +8,8 @@ fn squash(sum: i32) -> i32 {
     let s = clamp(sum, -32768, 32767);
     let i = u32((s >> 4u) + 2048);
     let frac = s & 15;
-    let lo = tables[SQUASH_AT + i];
-    let hi = tables[SQUASH_AT + i + 1u];
+    let lo = tab(SQUASH_AT + i);
+    let hi = tab(SQUASH_AT + i + 1u);
     return lo + (((hi - lo) * frac) >> 4u);
 }
 

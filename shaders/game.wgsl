@@ -7,7 +7,7 @@ fn circle_hits_wall(w: WorldHeader, cx: i32, cy: i32, r: i32) -> bool {
     let y1 = (cy + r) >> 10u;
     for (var gy = y0; gy <= y1; gy = gy + 1) {
         for (var gx = x0; gx <= x1; gx = gx + 1) {
-            if (cells[cell_index(w, gx, gy)] != 0u) {
+            if (cell(u32(cell_index(w, gx, gy))) != 0u) {
                 let dx = cx - clamp(cx, gx << 10u, (gx + 1) << 10u);
                 let dy = cy - clamp(cy, gy << 10u, (gy + 1) << 10u);
                 if (dx * dx + dy * dy < r * r) {
@@ -30,8 +30,8 @@ fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
     let vr = (right * params.wheel_speed) >> 12u;
     let v = (vl + vr) >> 1u;
     let k = trig_index(r.heading);
-    let nx = r.x + ((v * tables[k]) >> 14u);
-    let ny = r.y + ((v * tables[SIN_AT + k]) >> 14u);
+    let nx = r.x + ((v * tab(k)) >> 14u);
+    let ny = r.y + ((v * tab(SIN_AT + k)) >> 14u);
     let nh = (r.heading + (((vr - vl) * params.rot_mul) >> 16u)) & 65535;
     return vec3<i32>(nx, ny, nh);
 }

@@ -63,11 +63,6 @@ struct NetHeader {
     pad1: u32,
 }
 
-struct Conn {
-    src: u32,
-    weight: i32,
-}
-
 // src/game.rs `Outcome`: what is read back of a played game.
 struct Outcome {
     outcome: u32,
@@ -94,16 +89,22 @@ struct Dispatch {
 
 @group(0) @binding(0) var<storage, read> params: Params;
 @group(0) @binding(1) var<storage, read> worlds: array<WorldHeader>;
-@group(0) @binding(2) var<storage, read> cells: array<u32>;
+// binding 2, the cells: lookup_storage.wgsl or lookup_uniform.wgsl
 @group(0) @binding(3) var<storage, read_write> games: array<Game>;
 @group(0) @binding(4) var<storage, read_write> robots: array<Robot>;
 @group(0) @binding(5) var<storage, read> nets: array<NetHeader>;
 @group(0) @binding(6) var<storage, read> neurons: array<vec2<u32>>;
-@group(0) @binding(7) var<storage, read> conns: array<Conn>;
+// (src, weight) of src/net.rs `Conn`, read as one vector: one load instead of two (a storage load is a
+// loop over the SIMD lanes on llvmpipe)
+@group(0) @binding(7) var<storage, read> conns: array<vec2<i32>>;
 @group(0) @binding(8) var<storage, read_write> acts: array<i32>;
-@group(0) @binding(9) var<storage, read> ray_offsets: array<i32>;
-// cos[4096] (Q14), sin[4096] (Q14), squash[4097] (Q12): src/fixed.rs's tables, uploaded.
-@group(0) @binding(10) var<storage, read> tables: array<i32>;
+// The ray directions relative to the heading (at most 120 rays): a uniform buffer on every adapter, as
+// all lanes read the same ray at the same time.
+@group(0) @binding(9) var<uniform> ray_offsets_u: array<vec4<i32>, 30>;
+fn ray_offset(i: u32) -> i32 {
+    return ray_offsets_u[i >> 2u][i & 3u];
+}
+// binding 10, src/fixed.rs's tables: lookup_storage.wgsl or lookup_uniform.wgsl
 @group(0) @binding(11) var<uniform> disp: Dispatch;
 // Per robot, this step's proposed pose (x, y, heading) and whether its network saturated.
 @group(0) @binding(12) var<storage, read_write> props: array<vec4<i32>>;

@@ -10,7 +10,7 @@ fn eval_net(idx: u32, vals: ptr<function, array<i32, 409>>) -> vec3<i32> {
         var sum = 0;
         for (var c = range.x; c < range.y; c = c + 1u) {
             let cn = conns[c];
-            sum = sum + ((cn.weight * (*vals)[cn.src]) >> 12u);
+            sum = sum + ((cn.y * (*vals)[cn.x]) >> 12u);
         }
         if (n < hidden) {
             (*vals)[N_INPUTS + n] = squash(sum);

@@ -4,8 +4,8 @@
 
 mod common;
 
-use common::{all_worlds, assert_same, conformance, mixed};
-use ctf_evo::backend::{cpu::CpuBackend, gpu::{GpuBackend, SenseLayout}, Backend};
+use common::{all_worlds, assert_same, conformance, mixed, mixed_specs};
+use ctf_evo::backend::{cpu::CpuBackend, gpu::{GpuBackend, LookupMemory, SenseLayout}, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
@@ -65,6 +65,76 @@ fn the_per_sector_sensing_layout_conforms_too() {
         assert_same(&a, &b, &format!("per-sector layout, after step {step}"));
     }
     assert!(conformance(&g, 48, 200) >= 384);
+}
+
+#[test]
+fn both_lookup_layouts_conform() {
+    // storage buffers (the hardware default) and uniform buffers (the software one): whichever the
+    // adapter picked is also run by the whole suite above
+    for m in [LookupMemory::Storage, LookupMemory::Uniform] {
+        let Some(g) = gpu() else { return };
+        let g = g.with_lookup_memory(m).unwrap();
+        assert_eq!(g.adapter().contains("lookups in uniform buffers"), m == LookupMemory::Uniform, "{}", g.adapter());
+        let cpu = CpuBackend::new(Some(1)).unwrap();
+        let mut a = mixed(3, 12, 1000, 78);
+        let mut b = a.clone();
+        assert_eq!(g.lookups_for(&b), m);
+        for step in 1..=60 {
+            cpu.play_steps(&mut a, 1).unwrap();
+            g.play_steps(&mut b, 1).unwrap();
+            assert_same(&a, &b, &format!("lookups {m:?}, after step {step}"));
+        }
+        assert!(conformance(&g, 48, 200) >= 384);
+    }
+}
+
+#[test]
+fn every_sensor_setting_conforms() {
+    // 1 to 4 rays per sector (30 to 120 rays: 30 and 90 end in a half group of the four-ray walk) and
+    // short, default and long ranges, in both lookup layouts
+    for m in [LookupMemory::Storage, LookupMemory::Uniform] {
+        let Some(g) = gpu() else { return };
+        let g = g.with_lookup_memory(m).unwrap();
+        let cpu = CpuBackend::new(Some(1)).unwrap();
+        let worlds = all_worlds();
+        for (rps, range) in [(1u32, 12.0), (2, 5.0), (3, 12.0), (4, 30.0), (3, 2.5)] {
+            let (mut cfg, specs) = mixed_specs(3, 24, 400, 40 + rps as u64, worlds.len());
+            cfg.sense.rays_per_sector = rps;
+            cfg.sense.range = range;
+            let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+            let (mut a, mut b) = (batch.clone(), batch.clone());
+            for step in 1..=40 {
+                cpu.play_steps(&mut a, 1).unwrap();
+                g.play_steps(&mut b, 1).unwrap();
+                assert_same(&a, &b, &format!("{m:?}, {rps} rays per sector, range {range}, after step {step}"));
+            }
+            cpu.play(&mut a).unwrap();
+            let want = a.outcomes();
+            assert_eq!(g.play_outcomes(batch).unwrap(), want, "{m:?}, {rps} rays per sector, range {range}: outcome records");
+        }
+    }
+}
+
+#[test]
+fn cells_beyond_the_uniform_buffer_fall_back_to_storage() {
+    let Some(g) = gpu() else { return };
+    // pretend the uniform buffer holds 1,000 cells: one world fits, all eight do not
+    let g = g.with_lookup_memory(LookupMemory::Uniform).unwrap().with_uniform_cells(1000);
+    let worlds = all_worlds();
+    let (cfg, specs) = mixed_specs(2, 48, 300, 6, 1);
+    let one = Batch::new(&cfg, &worlds[6..7], &specs).unwrap();
+    let all = mixed(2, 48, 300, 6);
+    assert!(one.cells.len() <= 1000 && all.cells.len() > 1000, "{} and {} cells", one.cells.len(), all.cells.len());
+    assert_eq!(g.lookups_for(&one), LookupMemory::Uniform);
+    assert_eq!(g.lookups_for(&all), LookupMemory::Storage);
+    let cpu = CpuBackend::new(Some(1)).unwrap();
+    for (name, batch) in [("one world", one), ("all worlds", all)] {
+        let (mut a, mut b) = (batch.clone(), batch.clone());
+        cpu.play(&mut a).unwrap();
+        g.play(&mut b).unwrap();
+        assert_same(&a, &b, name);
+        assert_eq!(g.play_outcomes(batch).unwrap(), a.outcomes(), "{name}: outcome records");
+    }
 }
 
 #[test]
@@ -226,8 +296,9 @@ fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
     assert!(run(&whole, "8", "cpu", false, None).status.success());
     assert!(run(&faulty, "4", "cpu", false, None).status.success());
     let before = std::fs::read(faulty.join("checkpoint.json")).unwrap();
-    // a device that cannot bind even one game's arrays: a clear error, nothing written as if complete
-    let out = run(&faulty, "8", "gpu", true, Some("1000"));
+    // a device that cannot bind even one game's arrays (100 bytes; a game of 3 v 3 has 240 of robots): a
+    // clear error, nothing written as if complete
+    let out = run(&faulty, "8", "gpu", true, Some("100"));
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("binds"), "{err}");

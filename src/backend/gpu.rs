@@ -11,6 +11,7 @@ use crate::fixed::tables;
 use crate::game::{Batch, Outcome, RUNNING};
 use anyhow::{bail, Context, Result};
 use bytemuck::{Pod, Zeroable};
+use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
 /// The shader: the files of `shaders/` in dependency order (WGSL has no includes).
@@ -23,6 +24,12 @@ pub const SHADER_FILES: [(&str, &str); 7] = [
     ("game.wgsl", include_str!("../../shaders/game.wgsl")),
     ("step.wgsl", include_str!("../../shaders/step.wgsl")),
 ];
+
+/// The two ways of binding the read-only lookups (cells, binding 2; tables, binding 10), see [`LookupMemory`].
+pub const LOOKUP_STORAGE: (&str, &str) = ("lookup_storage.wgsl", include_str!("../../shaders/lookup_storage.wgsl"));
+pub const LOOKUP_UNIFORM: (&str, &str) = ("lookup_uniform.wgsl", include_str!("../../shaders/lookup_uniform.wgsl"));
+/// Cells the uniform buffer of lookup_uniform.wgsl holds: 4096 elements of 16 bytes, one bit per cell.
+pub const UNIFORM_CELLS: usize = 4096 * 128;
 
 /// Steps per queue submission.
 const STEPS_PER_SUBMIT: u32 = 50;
@@ -40,17 +47,28 @@ struct Dispatch {
     pad: [u32; 2],
 }
 
-pub struct GpuBackend {
-    device: wgpu::Device,
-    queue: wgpu::Queue,
+/// The compiled step for one way of binding the cells.
+struct Pipelines {
+    layout: wgpu::BindGroupLayout,
     think: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
     summarize: wgpu::ComputePipeline,
     sense_sectors: wgpu::ComputePipeline,
+}
+
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// The step as compiled for `lookups`.
+    pipes: Arc<Pipelines>,
+    lookups: LookupMemory,
+    /// Batches whose cells do not fit the uniform buffer: the storage variant, compiled when first needed.
+    fallback: Mutex<Option<Arc<Pipelines>>>,
+    /// Cells at most in the uniform buffer (UNIFORM_CELLS; less in tests of the fallback).
+    uniform_cells: usize,
     layout_of_sensing: SenseLayout,
     /// Set by the device-lost callback: why the device was lost.
-    lost: std::sync::Arc<std::sync::Mutex<Option<String>>>,
-    layout: wgpu::BindGroupLayout,
+    lost: Arc<Mutex<Option<String>>>,
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
     tables: wgpu::Buffer,
@@ -65,15 +83,28 @@ pub enum SenseLayout {
     Sector,
 }
 
-/// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (3 games, 4 robots, 8 activations
-/// written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves, 13 the outcome records,
-/// 14 the readings of the per-sector layout.
-fn layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
+/// Where the shaders read the read-only lookups, the worlds' cells (binding 2) and the trig and squash
+/// tables (binding 10). `Storage`: storage buffers, one u32 per cell, for hardware GPUs (lanes reading
+/// different addresses of a uniform buffer wait for each other on many of them). `Uniform`: uniform
+/// buffers, one bit per cell in 64 KiB, for software adapters: on llvmpipe a storage load is a loop over
+/// the SIMD lanes and a uniform load one gather (docs/PERFORMANCE.md). A batch with more than
+/// [`UNIFORM_CELLS`] cells falls back to `Storage`. The default follows the adapter;
+/// `CTF_GPU_LOOKUP=storage|uniform` chooses. Both give the same results (tests/gpu.rs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum LookupMemory {
+    Storage,
+    Uniform,
+}
+
+/// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (2 the cells, 3 games, 4 robots,
+/// 8 activations written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves, 13 the outcome
+/// records, 14 the readings of the per-sector layout.
+fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
     (0..15u32)
         .map(|b| wgpu::BindGroupLayoutEntry {
             binding: b,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: if b == 11 {
+            ty: if b == 9 || b == 11 || (matches!(b, 2 | 10) && lookups == LookupMemory::Uniform) {
                 wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }
             } else {
                 wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13 | 14) }, has_dynamic_offset: false, min_binding_size: None }
@@ -81,6 +112,44 @@ fn layout_entries() -> Vec<wgpu::BindGroupLayoutEntry> {
             count: None,
         })
         .collect()
+}
+
+/// Compile the step with the lookups bound as `lookups` says.
+fn build(device: &wgpu::Device, info: &wgpu::AdapterInfo, lookups: LookupMemory) -> Result<Pipelines> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let lookup_file = if lookups == LookupMemory::Uniform { LOOKUP_UNIFORM } else { LOOKUP_STORAGE };
+    let mut files: Vec<&str> = SHADER_FILES.iter().map(|(_, s)| *s).collect();
+    files.insert(1, lookup_file.1);
+    let source = files.join("\n");
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("step"), source: wgpu::ShaderSource::Wgsl(source.into()) });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("batch"), entries: &layout_entries(lookups) });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("step"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+    let make = |entry: &str| {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    };
+    let (think, resolve, summarize, sense_sectors) = (make("think"), make("resolve"), make("summarize"), make("sense_sectors"));
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        bail!("the step shader does not build on {}: {e}", info.name);
+    }
+    Ok(Pipelines { layout, think, resolve, summarize, sense_sectors })
+}
+
+/// One bit per cell, in the 4096 × 16 bytes of lookup_uniform.wgsl (the caller checked that they fit).
+fn cell_bits(cells: &[u32]) -> Vec<u32> {
+    let mut bits = vec![0u32; UNIFORM_CELLS / 32];
+    for (i, &c) in cells.iter().enumerate() {
+        if c != 0 {
+            bits[i / 32] |= 1 << (i % 32);
+        }
+    }
+    bits
 }
 
 /// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
@@ -129,26 +198,17 @@ impl GpuBackend {
         if limits.max_storage_buffers_per_shader_stage < 14 {
             bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 14", info.name, limits.max_storage_buffers_per_shader_stage);
         }
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let source: String = SHADER_FILES.iter().map(|(_, s)| *s).collect::<Vec<_>>().join("\n");
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("step"), source: wgpu::ShaderSource::Wgsl(source.into()) });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("batch"), entries: &layout_entries() });
-        let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("step"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
-        let make = |entry: &str| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pl),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
+        let lookups = match std::env::var("CTF_GPU_LOOKUP").as_deref() {
+            Ok("storage") => LookupMemory::Storage,
+            Ok("uniform") => LookupMemory::Uniform,
+            Ok(other) => bail!("CTF_GPU_LOOKUP={other:?}: expected storage or uniform"),
+            Err(_) if info.device_type == wgpu::DeviceType::Cpu => LookupMemory::Uniform,
+            Err(_) => LookupMemory::Storage,
         };
-        let (think, resolve, summarize, sense_sectors) = (make("think"), make("resolve"), make("summarize"), make("sense_sectors"));
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            bail!("the step shader does not build on {}: {e}", info.name);
-        }
-        let lost = std::sync::Arc::new(std::sync::Mutex::new(None));
+        // both uniform buffers are 64 KiB at most (the tables 48 KiB)
+        let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_CELLS / 8) as u64 { LookupMemory::Storage } else { lookups };
+        let pipes = Arc::new(build(&device, &info, lookups)?);
+        let lost = Arc::new(Mutex::new(None));
         let flag = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
             *flag.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("{reason:?}: {message}"));
@@ -158,8 +218,10 @@ impl GpuBackend {
         all.extend(&t.cos);
         all.extend(&t.sin);
         all.extend(&t.squash);
-        let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, think, resolve, summarize, sense_sectors, layout_of_sensing: SenseLayout::Robot, lost, layout, info, limits, tables };
+        // whole 16-byte elements for the uniform binding; bound as storage by the other layout
+        all.resize(all.len().next_multiple_of(4), 0);
+        let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE });
+        let backend = GpuBackend { device, queue, pipes, lookups, fallback: Mutex::new(None), uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables };
         // a smaller binding limit than the device's, to test splitting and failures from the command line
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
@@ -175,10 +237,50 @@ impl GpuBackend {
         }
     }
 
-    /// Adapter name and graphics backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan)".
+    /// Adapter name and graphics backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu), lookups
+    /// in uniform buffers", and the layouts where they are not the hardware default.
     pub fn adapter(&self) -> String {
+        let lookups = if self.lookups == LookupMemory::Uniform { ", lookups in uniform buffers" } else { "" };
         let layout = if self.layout_of_sensing == SenseLayout::Sector { ", sensing per sector" } else { "" };
-        format!("{} ({:?}, {:?}){layout}", self.info.name, self.info.backend, self.info.device_type)
+        format!("{} ({:?}, {:?}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
+    }
+
+    /// Bind the lookups as `lookups` says (recompiles the step).
+    pub fn with_lookup_memory(mut self, lookups: LookupMemory) -> Result<GpuBackend> {
+        if lookups != self.lookups {
+            self.pipes = Arc::new(build(&self.device, &self.info, lookups)?);
+            self.lookups = lookups;
+            *self.fallback.lock().unwrap_or_else(|p| p.into_inner()) = None;
+        }
+        Ok(self)
+    }
+
+    /// Pretend the uniform buffer holds at most `n` cells (tests of the fallback to storage).
+    pub fn with_uniform_cells(mut self, n: usize) -> GpuBackend {
+        self.uniform_cells = n.min(UNIFORM_CELLS);
+        self
+    }
+
+    /// How this batch's lookups are bound: this backend's layout, or storage where its cells do not fit
+    /// the uniform buffer.
+    pub fn lookups_for(&self, batch: &Batch) -> LookupMemory {
+        if self.lookups == LookupMemory::Storage || batch.cells.len() <= self.uniform_cells {
+            self.lookups
+        } else {
+            LookupMemory::Storage
+        }
+    }
+
+    /// How this batch's lookups are bound, and the step compiled for that.
+    fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
+        if self.lookups_for(batch) == self.lookups {
+            return Ok((self.pipes.clone(), self.lookups));
+        }
+        let mut f = self.fallback.lock().unwrap_or_else(|p| p.into_inner());
+        if f.is_none() {
+            *f = Some(Arc::new(build(&self.device, &self.info, LookupMemory::Storage)?));
+        }
+        Ok((f.as_ref().expect("just built").clone(), LookupMemory::Storage))
     }
 
     fn storage(&self, label: &str, bytes: &[u8], read_back: bool) -> wgpu::Buffer {
@@ -273,7 +375,9 @@ impl GpuBackend {
     /// The sub-batches that each fit the device's bindings (see [`GpuBackend::split`]).
     fn parts(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
         let max = self.max_binding();
-        let fixed = [std::mem::size_of_val(batch.cells.as_slice()), std::mem::size_of_val(batch.worlds.as_slice())];
+        let in_uniform = self.lookups_for(batch) == LookupMemory::Uniform;
+        let cells = if in_uniform { 0 } else { std::mem::size_of_val(batch.cells.as_slice()) };
+        let fixed = [cells, std::mem::size_of_val(batch.worlds.as_slice())];
         if fixed.iter().any(|&b| b as u64 > max) {
             bail!("the worlds of this batch need {} bytes in one binding; {} binds at most {max}", fixed[0], self.info.name);
         }
@@ -359,26 +463,42 @@ impl GpuBackend {
             return Ok(Vec::new());
         }
         let max_binding = self.max_binding();
+        let (pipes, lookups) = self.pipelines_for(batch)?;
+        // the uniform layout binds the cells as bits
+        let bits = if lookups == LookupMemory::Uniform { cell_bits(&batch.cells) } else { Vec::new() };
+        let cells: &[u8] = if lookups == LookupMemory::Uniform { bytemuck::cast_slice(&bits) } else { bytemuck::cast_slice(&batch.cells) };
+        // the uniform array of layout.wgsl: MAX_RAYS entries (config limits rays_per_sector to 4)
+        if batch.ray_offsets.len() > crate::sense::MAX_RAYS {
+            bail!("{} rays per robot; the GPU step holds at most {}", batch.ray_offsets.len(), crate::sense::MAX_RAYS);
+        }
+        let mut rays_padded = batch.ray_offsets.clone();
+        rays_padded.resize(crate::sense::MAX_RAYS, 0);
         let arrays: [(&str, &[u8]); 10] = [
             ("params", bytemuck::bytes_of(&batch.params)),
             ("worlds", bytemuck::cast_slice(&batch.worlds)),
-            ("cells", bytemuck::cast_slice(&batch.cells)),
+            ("cells", cells),
             ("games", bytemuck::cast_slice(&batch.games)),
             ("robots", bytemuck::cast_slice(&batch.robots)),
             ("nets", bytemuck::cast_slice(&batch.nets.headers)),
             ("neurons", bytemuck::cast_slice(&batch.nets.neurons)),
             ("conns", bytemuck::cast_slice(&batch.nets.conns)),
             ("activations", bytemuck::cast_slice(&batch.activations)),
-            ("ray_offsets", bytemuck::cast_slice(&batch.ray_offsets)),
+            ("ray_offsets", bytemuck::cast_slice(&rays_padded)),
         ];
-        for (name, bytes) in &arrays {
-            if bytes.len() as u64 > max_binding {
+        for (i, (name, bytes)) in arrays.iter().enumerate() {
+            // (the uniform cells are 64 KiB, always within the uniform limit checked when opening)
+            if bytes.len() as u64 > max_binding && !(i == 2 && lookups == LookupMemory::Uniform) {
                 bail!("batch too large for {}: its {name} array is {} bytes, the device binds at most {max_binding}; play fewer games per batch", self.info.name, bytes.len());
             }
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let bufs: Vec<wgpu::Buffer> = arrays.iter().enumerate().map(|(i, (name, bytes))| self.storage(name, bytes, matches!(i, 3 | 4 | 8))).collect();
+        let uniform = |i: usize| i == 9 || (i == 2 && lookups == LookupMemory::Uniform);
+        let bufs: Vec<wgpu::Buffer> = arrays
+            .iter()
+            .enumerate()
+            .map(|(i, (name, bytes))| if uniform(i) { self.upload(name, bytes, wgpu::BufferUsages::UNIFORM) } else { self.storage(name, bytes, matches!(i, 3 | 4 | 8)) })
+            .collect();
         let wg_max = self.limits.max_compute_workgroups_per_dimension;
         let n_robots = batch.robots.len() as u32;
         let (gx, gy, games_per_row) = grid(n, wg_max);
@@ -397,7 +517,7 @@ impl GpuBackend {
         let readings_size = if sector { n_robots as u64 * 600 } else { 16 };
         let readings = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readings"), size: readings_size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         entries.push(wgpu::BindGroupEntry { binding: 14, resource: readings.as_entire_binding() });
-        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("batch"), layout: &self.layout, entries: &entries });
+        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("batch"), layout: &pipes.layout, entries: &entries });
         let mut done = 0;
         loop {
             let last = total - done <= STEPS_PER_SUBMIT;
@@ -407,17 +527,17 @@ impl GpuBackend {
                 pass.set_bind_group(0, &bg, &[]);
                 for _ in 0..STEPS_PER_SUBMIT.min(total - done) {
                     if sector {
-                        pass.set_pipeline(&self.sense_sectors);
+                        pass.set_pipeline(&pipes.sense_sectors);
                         pass.dispatch_workgroups(sx, sy, 1);
                     }
-                    pass.set_pipeline(&self.think);
+                    pass.set_pipeline(&pipes.think);
                     pass.dispatch_workgroups(rx, ry, 1);
-                    pass.set_pipeline(&self.resolve);
+                    pass.set_pipeline(&pipes.resolve);
                     pass.dispatch_workgroups(gx, gy, 1);
                     done += 1;
                 }
                 if last && want == Readback::Outcomes {
-                    pass.set_pipeline(&self.summarize);
+                    pass.set_pipeline(&pipes.summarize);
                     pass.dispatch_workgroups(gx, gy, 1);
                 }
             }

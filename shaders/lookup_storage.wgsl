@@ -1,0 +1,15 @@
+// The read-only lookups in storage buffers: the worlds' cells one u32 per cell (1 = wall), src/game.rs's
+// packed array as it is, and src/fixed.rs's tables. The layout for hardware GPUs, where storage loads are
+// cached and lanes that read different addresses do not wait for each other (a uniform buffer read at
+// addresses that differ across lanes is serialised on many GPUs).
+@group(0) @binding(2) var<storage, read> cells: array<u32>;
+// cos[4096] (Q14), sin[4096] (Q14), squash[4097] (Q12)
+@group(0) @binding(10) var<storage, read> tables: array<i32>;
+
+fn cell(i: u32) -> u32 {
+    return cells[i];
+}
+
+fn tab(i: u32) -> i32 {
+    return tables[i];
+}
