@@ -97,8 +97,9 @@ pub enum LookupMemory {
 }
 
 /// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (2 the cells, 3 games, 4 robots,
-/// 8 activations written), 10 the tables, 11 the dispatch sizes, 12 the proposed moves, 13 the outcome
-/// records, 14 the readings of the per-sector layout.
+/// 8 activations written, 9 the ray offsets, a uniform buffer), 10 the tables, 11 the dispatch sizes (a
+/// uniform buffer), 12 the proposed moves, 13 the outcome records, 14 the readings of the per-sector
+/// layout; 2 and 10 are uniform buffers in the uniform lookup layout, storage buffers otherwise.
 fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
     (0..15u32)
         .map(|b| wgpu::BindGroupLayoutEntry {
@@ -195,8 +196,10 @@ impl GpuBackend {
             trace: wgpu::Trace::Off,
         }))
         .with_context(|| format!("cannot open the GPU {} ({:?})", info.name, info.backend))?;
-        if limits.max_storage_buffers_per_shader_stage < 14 {
-            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 14", info.name, limits.max_storage_buffers_per_shader_stage);
+        // 13 with the lookups in storage buffers (11 with them in uniform buffers; the storage layout is
+        // also the fallback for large worlds)
+        if limits.max_storage_buffers_per_shader_stage < 13 {
+            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 13", info.name, limits.max_storage_buffers_per_shader_stage);
         }
         let lookups = match std::env::var("CTF_GPU_LOOKUP").as_deref() {
             Ok("storage") => LookupMemory::Storage,
