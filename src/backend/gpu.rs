@@ -47,7 +47,7 @@ struct Dispatch {
     pad: [u32; 2],
 }
 
-/// The compiled step for one way of binding the cells.
+/// The compiled step for one way of binding the lookups (cells and tables).
 struct Pipelines {
     layout: wgpu::BindGroupLayout,
     think: wgpu::ComputePipeline,
