@@ -267,27 +267,29 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
         }
         // down from j (j included), then up from j + 1: two loops, not one over both directions, which
         // measured ~2 % slower on lavapipe (0.433 against 0.442 M robot-steps/s, medians of 3)
+        let cc = vec4<i32>(wx, wy, r, i32(base));
         for (var i = j; i >= 0; i = i - 1) {
-            let tc = circle_hit_packed(wx, wy, r, ray_d[i]);
-            if (tc < 0) {
+            if (!circle_ray(cc, i, ray_d[i], ray_tw[i], per_sector, range, inv_range, vals)) {
                 break;
-            }
-            if (tc < ray_tw[i]) {
-                let slot = base + u32(f32(i) / per_sector);
-                (*vals)[slot] = max((*vals)[slot], reading(tc, range, inv_range));
             }
         }
         for (var i = j + 1; i < i32(n_rays); i = i + 1) {
-            let tc = circle_hit_packed(wx, wy, r, ray_d[i]);
-            if (tc < 0) {
+            if (!circle_ray(cc, i, ray_d[i], ray_tw[i], per_sector, range, inv_range, vals)) {
                 break;
-            }
-            if (tc < ray_tw[i]) {
-                let slot = base + u32(f32(i) / per_sector);
-                (*vals)[slot] = max((*vals)[slot], reading(tc, range, inv_range));
             }
         }
     }
+}
+
+// Ray i (packed direction d, wall at tw) against circle c = (wx, wy, r, class · 30): false where it
+// misses, which ends the circle's run; a hit nearer than the wall raises its (class, sector) reading.
+fn circle_ray(c: vec4<i32>, i: i32, d: i32, tw: i32, per_sector: f32, range: i32, inv_range: i32, vals: ptr<function, array<i32, 409>>) -> bool {
+    let tc = circle_hit_packed(c.x, c.y, c.z, d);
+    if (tc >= 0 && tc < tw) {
+        let slot = u32(c.w) + u32(f32(i) / per_sector);
+        (*vals)[slot] = max((*vals)[slot], reading(tc, range, inv_range));
+    }
+    return tc >= 0;
 }
 
 // One ray's wall distance into the sector being swept, st = (sector, its rays so far, nearest wall):

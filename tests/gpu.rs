@@ -28,18 +28,24 @@ fn gpu() -> Option<GpuBackend> {
     }
 }
 
+/// Play `batch` `steps` steps on the CPU and on `g` one step at a time, the whole state equal after each;
+/// returns the CPU's batch.
+fn same_every_step(g: &GpuBackend, batch: Batch, steps: u32, what: &str) -> Batch {
+    let cpu = CpuBackend::new(Some(1)).unwrap();
+    let (mut a, mut b) = (batch.clone(), batch);
+    for step in 1..=steps {
+        cpu.play_steps(&mut a, 1).unwrap();
+        g.play_steps(&mut b, 1).unwrap();
+        assert_same(&a, &b, &format!("{what}, after step {step}"));
+    }
+    a
+}
+
 #[test]
 fn every_step_is_identical_on_a_few_games() {
     let Some(g) = gpu() else { return };
-    let cpu = CpuBackend::new(Some(1)).unwrap();
     for k in [1u32, 3, 8] {
-        let mut a = mixed(k, 12, 1000, 100 + k as u64);
-        let mut b = a.clone();
-        for step in 1..=150 {
-            cpu.play_steps(&mut a, 1).unwrap();
-            g.play_steps(&mut b, 1).unwrap();
-            assert_same(&a, &b, &format!("team size {k}, after step {step}"));
-        }
+        same_every_step(&g, mixed(k, 12, 1000, 100 + k as u64), 150, &format!("team size {k}"));
     }
 }
 
@@ -56,14 +62,7 @@ fn the_per_sector_sensing_layout_conforms_too() {
     let Some(g) = gpu() else { return };
     let g = g.with_sense_layout(SenseLayout::Sector);
     assert!(g.adapter().ends_with("sensing per sector"));
-    let cpu = CpuBackend::new(Some(1)).unwrap();
-    let mut a = mixed(3, 12, 1000, 77);
-    let mut b = a.clone();
-    for step in 1..=60 {
-        cpu.play_steps(&mut a, 1).unwrap();
-        g.play_steps(&mut b, 1).unwrap();
-        assert_same(&a, &b, &format!("per-sector layout, after step {step}"));
-    }
+    same_every_step(&g, mixed(3, 12, 1000, 77), 60, "per-sector layout");
     assert!(conformance(&g, 48, 200) >= 384);
 }
 
@@ -75,15 +74,9 @@ fn both_lookup_layouts_conform() {
         let Some(g) = gpu() else { return };
         let g = g.with_lookup_memory(m).unwrap();
         assert_eq!(g.adapter().contains("lookups in uniform buffers"), m == LookupMemory::Uniform, "{}", g.adapter());
-        let cpu = CpuBackend::new(Some(1)).unwrap();
-        let mut a = mixed(3, 12, 1000, 78);
-        let mut b = a.clone();
-        assert_eq!(g.lookups_for(&b), m);
-        for step in 1..=60 {
-            cpu.play_steps(&mut a, 1).unwrap();
-            g.play_steps(&mut b, 1).unwrap();
-            assert_same(&a, &b, &format!("lookups {m:?}, after step {step}"));
-        }
+        let batch = mixed(3, 12, 1000, 78);
+        assert_eq!(g.lookups_for(&batch), m);
+        same_every_step(&g, batch, 60, &format!("lookups {m:?}"));
         assert!(conformance(&g, 48, 200) >= 384);
     }
 }
@@ -102,12 +95,7 @@ fn every_sensor_setting_conforms() {
             cfg.sense.rays_per_sector = rps;
             cfg.sense.range = range;
             let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
-            let (mut a, mut b) = (batch.clone(), batch.clone());
-            for step in 1..=40 {
-                cpu.play_steps(&mut a, 1).unwrap();
-                g.play_steps(&mut b, 1).unwrap();
-                assert_same(&a, &b, &format!("{m:?}, {rps} rays per sector, range {range}, after step {step}"));
-            }
+            let mut a = same_every_step(&g, batch.clone(), 40, &format!("{m:?}, {rps} rays per sector, range {range}"));
             cpu.play(&mut a).unwrap();
             let want = a.outcomes();
             assert_eq!(g.play_outcomes(batch).unwrap(), want, "{m:?}, {rps} rays per sector, range {range}: outcome records");
