@@ -32,43 +32,29 @@ fn march(w: WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 
     var sy = select(py - (cy << 10u), ((cy + 1) << 10u) - py, dy > 0);
     let lim_x = range * ax;
     let lim_y = range * ay;
-    // The CPU's test `sx·|dy| <= sy·|dx|` (x is crossed next, ties to x) as one running difference
-    // e = sx·|dy| - sy·|dx|, moved by a constant per step: |e| < 2^29 since sx, sy <= range + 1024 < 2^15.
-    var e = sx * ay - sy * ax;
-    let de_x = ay << 10u;
-    let de_y = ax << 10u;
-    let no_x = ax == 0;
-    let only_x = ay == 0;
-    // the CPU's two branches as one, with selects: SIMD lanes that take different axes then share one
-    // load instead of running both branches masked; the division once, after the walk
-    var s = 0;
-    var a = 1;
-    var hit = false;
+    // the CPU's two branches as one, with selects: SIMD lanes that take different axes then share
+    // one gather instead of running both branches masked
     loop {
-        let take_x = !no_x && (only_x || e <= 0);
-        s = select(sy, sx, take_x);
+        let take_x = ax != 0 && (ay == 0 || sx * ay <= sy * ax);
+        let s = select(sy, sx, take_x);
         if ((s << 14u) >= select(lim_y, lim_x, take_x)) {
-            break;
+            return range;
         }
         at = at + select(step_y, step_x, take_x);
         if (cell(u32(at)) != 0u) {
-            hit = true;
-            a = select(ay, ax, take_x);
-            break;
+            return exact_div(s << 14u, select(ay, ax, take_x));
         }
         sx = sx + select(0, 1024, take_x);
         sy = sy + select(1024, 0, take_x);
-        e = e + select(-de_y, de_x, take_x);
     }
-    // (the wall border stops every ray inside the array)
-    return select(range, exact_div(s << 14u, a), hit);
+    return range; // not reached: the wall border stops every ray
 }
 
-// Four rays at once, each exactly as `march`: a SIMD lane then has four independent walks in flight
-// (their loads and multiplies overlap, where one walk waits on each load), and adjacent rays of one
-// robot have similar lengths, so few steps are wasted on the shorter ones. A finished ray stays where it
-// is (its cell is a valid index). Measured on llvmpipe: one ray at a time 0.65, two 0.80, four 0.83 M
-// robot-steps/s.
+// Four rays at once, each giving exactly what `march` gives: a SIMD lane then has four independent
+// walks in flight (their loads and multiplies overlap, where one walk waits on each load), and adjacent
+// rays of one robot have similar lengths, so few steps are wasted on the shorter ones. Measured on
+// llvmpipe (1,000 games): one ray at a time 0.65, two 0.80, four 0.83, four with this lean state 0.99 M
+// robot-steps/s (docs/PERFORMANCE.md). `sense_sector` keeps the one-ray `march`.
 fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range: i32) -> vec4<i32> {
     let cx = px >> 10u;
     let cy = py >> 10u;
@@ -83,8 +69,10 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // a crossing at s lies beyond the range when s·2^14 >= range·|d|, i.e. s >= ceil(range·|d| / 2^14)
     let mx = (range * ax + 16383) >> vec4<u32>(14u);
     let my = (range * ay + 16383) >> vec4<u32>(14u);
-    // e as in `march`; e = 1 for |dx| = 0 keeps x from being taken (it never changes then), and for
-    // |dy| = 0, e = -sy·|dx| <= 0 takes x every step, as the CPU's two special cases
+    // The CPU's test `sx·|dy| <= sy·|dx|` (x is crossed next, ties to x) as one running difference
+    // e = sx·|dy| - sy·|dx|, moved by a constant per step (|e| < 2^29, docs/NUMERICS.md). e = 1 for
+    // |dx| = 0 keeps x from being taken (it never changes then), and for |dy| = 0, e = -sy·|dx| <= 0
+    // takes x every step: the CPU's two special cases.
     var e = select(sx * ay - sy * ax, vec4<i32>(1), ax == zero);
     let de_x = ay * 1024;
     let de_y = ax * 1024;
@@ -124,6 +112,7 @@ fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> i32 {
     return select(-1, t, b > 0 && abs(cr) < r);
 }
 
+// circle_hit for a direction packed as (dx << 16) | (dy & 0xffff)
 fn circle_hit_packed(wx: i32, wy: i32, r: i32, d: i32) -> i32 {
     return circle_hit(wx, wy, r, d >> 16u, (d << 16u) >> 16u);
 }

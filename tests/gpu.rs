@@ -28,6 +28,11 @@ fn gpu() -> Option<GpuBackend> {
     }
 }
 
+/// The GPU with its lookups bound as `m` says (None, having said so, without an adapter).
+fn gpu_with(m: LookupMemory) -> Option<GpuBackend> {
+    gpu().map(|g| g.with_lookup_memory(m).unwrap())
+}
+
 /// Play `batch` `steps` steps on the CPU and on `g` one step at a time, the whole state equal after each;
 /// returns the CPU's batch.
 fn same_every_step(g: &GpuBackend, batch: Batch, steps: u32, what: &str) -> Batch {
@@ -71,8 +76,7 @@ fn both_lookup_layouts_conform() {
     // storage buffers (the hardware default) and uniform buffers (the software one): whichever the
     // adapter picked is also run by the whole suite above
     for m in [LookupMemory::Storage, LookupMemory::Uniform] {
-        let Some(g) = gpu() else { return };
-        let g = g.with_lookup_memory(m).unwrap();
+        let Some(g) = gpu_with(m) else { return };
         assert_eq!(g.adapter().contains("lookups in uniform buffers"), m == LookupMemory::Uniform, "{}", g.adapter());
         let batch = mixed(3, 12, 1000, 78);
         assert_eq!(g.lookups_for(&batch), m);
@@ -86,8 +90,7 @@ fn every_sensor_setting_conforms() {
     // 1 to 4 rays per sector (30 to 120 rays: 30 and 90 end in a half group of the four-ray walk) and
     // short, default and long ranges, in both lookup layouts
     for m in [LookupMemory::Storage, LookupMemory::Uniform] {
-        let Some(g) = gpu() else { return };
-        let g = g.with_lookup_memory(m).unwrap();
+        let Some(g) = gpu_with(m) else { return };
         let cpu = CpuBackend::new(Some(1)).unwrap();
         let worlds = all_worlds();
         for (rps, range) in [(1u32, 12.0), (2, 5.0), (3, 12.0), (4, 30.0), (3, 2.5)] {
@@ -105,9 +108,9 @@ fn every_sensor_setting_conforms() {
 
 #[test]
 fn cells_beyond_the_uniform_buffer_fall_back_to_storage() {
-    let Some(g) = gpu() else { return };
     // pretend the uniform buffer holds 1,000 cells: one world fits, all eight do not
-    let g = g.with_lookup_memory(LookupMemory::Uniform).unwrap().with_uniform_cells(1000);
+    let Some(g) = gpu_with(LookupMemory::Uniform) else { return };
+    let g = g.with_uniform_cells(1000);
     let worlds = all_worlds();
     let (cfg, specs) = mixed_specs(2, 48, 300, 6, 1);
     let one = Batch::new(&cfg, &worlds[6..7], &specs).unwrap();
