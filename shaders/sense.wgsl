@@ -112,186 +112,138 @@ fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> i32 {
     return select(-1, t, b > 0 && abs(cr) < r);
 }
 
-// circle_hit for a direction packed as (dx << 16) | (dy & 0xffff)
-fn circle_hit_packed(wx: i32, wy: i32, r: i32, d: i32) -> i32 {
-    return circle_hit(wx, wy, r, d >> 16u, (d << 16u) >> 16u);
+// circle_hit for four rays at once against circle c = (wx, wy, r, r·r), NO_HIT where a ray misses. The
+// square root in f32, exact: with |cr| clamped to r, every value and product is an integer below 2^18,
+// which f32 holds exactly, and the floor is corrected as in isqrt.
+const NO_HIT: i32 = 0x7fffffff;
+fn circle_hit4(c: vec4<i32>, dx: vec4<i32>, dy: vec4<i32>) -> vec4<i32> {
+    let sh = vec4<u32>(14u);
+    let b = (c.x * dx + c.y * dy) >> sh;
+    let cr = (c.x * dy - c.y * dx) >> sh;
+    let crf = vec4<f32>(min(abs(cr), vec4<i32>(c.z)));
+    let v = vec4<f32>(f32(c.w)) - crf * crf;
+    var q = floor(sqrt(v));
+    q = select(q, q - 1.0, q * q > v);
+    q = select(q, q + 1.0, (q + 1.0) * (q + 1.0) <= v);
+    let t = max(b - vec4<i32>(q), vec4<i32>(0));
+    return select(vec4<i32>(NO_HIT), t, b > vec4<i32>(0) & abs(cr) < vec4<i32>(c.z));
 }
 
-// Mirrors sense::approx_atan2: atan2(y, x) in binary-angle units (65536 a turn), error below 0.3°. Only
-// chooses where the search for a circle's rays starts, never a result. |x|, |y| < 2^15 here.
-fn approx_atan2(y: i32, x: i32) -> i32 {
-    if (x == 0 && y == 0) {
-        return 0;
-    }
-    let ax = abs(x);
-    let ay = abs(y);
-    let mn = min(ax, ay);
-    let mx = max(ax, ay);
-    // (mn << 12) < 2^27 and z <= 4096: exact_div's bounds; no vector integer division
-    let z = exact_div(mn << 12u, mx);
-    var a = ((8192 * z) >> 12u) + ((2848 * ((z * (4096 - z)) >> 12u)) >> 12u);
-    if (ay > ax) {
-        a = 16384 - a;
-    }
-    if (x < 0) {
-        a = 32768 - a;
-    }
-    return select(a, -a, y < 0);
-}
-
-// Circle j of robot me's view (robots 0..2k, then its own goal, then the opponent's) as (wx, wy, r,
-// class) relative to the robot, class -1 when it is out of range or behind the robot (mirrors the CPU's
-// `consider`). j == me is not asked.
-fn seen_circle(g: Game, rbase: u32, me: u32, j: u32, px: i32, py: i32, hc: i32, hs: i32, k: u32, radii: vec2<i32>, range: i32) -> vec4<i32> {
-    let n = 2u * k;
-    let team = me / k;
+// The circle of slot `q` of robot me's view as (wx, wy, r, r·r) relative to the robot, r = 0 (never
+// hit) when it is out of range or behind the robot (the CPU's `consider`). The 2k + 1 slots, each of one
+// class whatever the robot: its k - 1 teammates (me skipped), the k opponents, its own goal, the
+// opponent goal. A slot's class is then a constant of the unrolled code (SLOT_CLASS).
+fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs: i32) -> vec4<i32> {
+    let team = me / TEAM_SIZE;
     var cx: i32;
     var cy: i32;
     var r: i32;
-    var cls: i32;
-    if (j < n) {
+    if (q < 2u * TEAM_SIZE - 1u) {
+        var j: u32;
+        if (q < TEAM_SIZE - 1u) {
+            j = team * TEAM_SIZE + q + select(0u, 1u, q >= me % TEAM_SIZE);
+        } else {
+            j = (1u - team) * TEAM_SIZE + q - (TEAM_SIZE - 1u);
+        }
         cx = robots[rbase + j].x >> 6u;
         cy = robots[rbase + j].y >> 6u;
-        r = radii.x;
-        cls = select(2, 1, (j >= k) == (team == 1u));
+        r = params.robot_radius;
     } else {
-        let side = select(1u - team, team, j == n);
+        let side = select(1u - team, team, q == 2u * TEAM_SIZE - 1u);
         cx = g.goal_x[side] >> 6u;
         cy = g.goal_y[side] >> 6u;
-        r = radii.y;
-        cls = select(4, 3, j == n);
+        r = params.goal_radius;
     }
     let wx = cx - px;
     let wy = cy - py;
-    let reach = range + r;
+    let reach = params.range + r;
     let out = abs(wx) >= reach || abs(wy) >= reach || wx * wx + wy * wy >= reach * reach;
     // behind the robot's lateral line by more than r: outside the 180° field of view
     let behind = ((wx * hc + wy * hs) >> 14u) <= -r;
-    return vec4<i32>(wx, wy, r, select(cls, -1, out || behind));
+    let seen = select(r, 0, out || behind);
+    return vec4<i32>(wx, wy, seen, seen * seen);
+}
+
+// The reading class of slot q (see seen_slot): 1 teammate, 2 opponent, 3 own goal, 4 opponent goal.
+fn slot_class(q: u32) -> u32 {
+    if (q + 1u < TEAM_SIZE) {
+        return 1u;
+    }
+    if (q + 1u < 2u * TEAM_SIZE) {
+        return 2u;
+    }
+    return select(4u, 3u, q + 1u == 2u * TEAM_SIZE);
 }
 
 // Fill vals[0..150] with robot `me`'s readings (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
-// 4 opponent goal; reading index class * 30 + sector).
+// 4 opponent goal; reading index class * 30 + sector). The CPU's `cull: false` form: the circles that
+// survive its first cull (in range, not behind) are tested against every ray, four rays at a time, as
+// soon as march4 has their walls, the rays' directions still in registers. The CPU's culled search along
+// each circle's run of rays gives the same readings (tests/sensing.rs) but costs far more on SIMD lanes,
+// where its loops run as long as the longest run among the lanes.
+//
+// Unrolled for the batch's shape (src/backend/gpu.rs `specialise`: TEAM_SIZE, N_RAYS, RAYS_PER_SECTOR
+// are constants, and each `//@each` line is repeated): every index into the private arrays is then a
+// constant, and the slots stay in registers. Private arrays indexed at run time are memory on llvmpipe,
+// read and written one SIMD lane at a time, and local memory on GPUs.
 fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
-    let k = params.team_size;
-    let n = 2u * k;
-    let range = params.range;
-    let radii = vec2<i32>(params.robot_radius, params.goal_radius);
-    let inv_range = params.inv_range;
-    let w = worlds[g.world];
     let rb = robots[rbase + me];
     let px = rb.x >> 6u;
     let py = rb.y >> 6u;
     let hk = trig_index(rb.heading);
     let hc = tab(hk);
     let hs = tab(SIN_AT + hk);
-
-    // vals[0..150] arrives zeroed (think's fresh array): a reading of 0 is "nothing in range". A reading
-    // falls as the distance grows, so the reading of the nearest hit is the largest of the hits'
-    // readings: each sector's wall reading is written once, circle hits keep the maximum, and the CPU's
-    // minimum distances converted at the end give the same numbers without a pass over all 150.
-    // Every ray's wall distance first, then each circle against the rays near its bearing only, as the
-    // CPU's culled search (circles in the same order: robots, own goal, opponent goal).
-    let n_rays = params.n_rays;
-    // each ray's direction packed in one word (|dx|, |dy| <= 2^14 fit 16 signed bits): one store per
-    // ray instead of two, and private arrays are memory on llvmpipe
-    var ray_d: array<i32, 120>;
-    var ray_tw: array<i32, 120>;
-    let rps = params.rays_per_sector;
-    // rays four at a time; st gathers the sector being swept (see wall_ray). n_rays = 30 · rps is even:
-    // 30 or 90 rays leave two in the last group, and its other two walk the last ray again, unused.
-    var st = vec3<i32>(0, 0, range);
-    let irps = i32(rps);
-    for (var i = 0u; i < n_rays; i = i + 4u) {
-        let j = min(vec4<u32>(i, i + 1u, i + 2u, i + 3u), vec4<u32>(n_rays - 1u));
-        let dk = vec4<u32>(trig_index(rb.heading + ray_offset(j.x)), trig_index(rb.heading + ray_offset(j.y)), trig_index(rb.heading + ray_offset(j.z)), trig_index(rb.heading + ray_offset(j.w)));
-        let dx = vec4<i32>(tab(dk.x), tab(dk.y), tab(dk.z), tab(dk.w));
-        let dy = vec4<i32>(tab(SIN_AT + dk.x), tab(SIN_AT + dk.y), tab(SIN_AT + dk.z), tab(SIN_AT + dk.w));
-        let tw = march4(w, px, py, dx, dy, range);
-        let d = (dx << vec4<u32>(16u)) | (dy & vec4<i32>(0xffff));
-        ray_d[i] = d.x;
-        ray_d[i + 1u] = d.y;
-        ray_tw[i] = tw.x;
-        ray_tw[i + 1u] = tw.y;
-        wall_ray(tw.x, &st, vals, irps, range, inv_range);
-        wall_ray(tw.y, &st, vals, irps, range, inv_range);
-        if (i + 2u < n_rays) {
-            ray_d[i + 2u] = d.z;
-            ray_d[i + 3u] = d.w;
-            ray_tw[i + 2u] = tw.z;
-            ray_tw[i + 3u] = tw.w;
-            wall_ray(tw.z, &st, vals, irps, range, inv_range);
-            wall_ray(tw.w, &st, vals, irps, range, inv_range);
-        }
-    }
-    // the sector of ray i is i / rps: an f32 quotient of integers below 2^24 is correctly rounded, so
-    // exact at multiples of rps and at least 1/rps short of the next integer elsewhere
-    let per_sector = f32(rps);
-    // each circle as it is found, not gathered into arrays first: private arrays are memory on llvmpipe
-    for (var jc = 0u; jc < n + 2u; jc = jc + 1u) {
-        if (jc == me) {
-            continue;
-        }
-        let c = seen_circle(g, rbase, me, jc, px, py, hc, hs, k, radii, range);
-        if (c.w < 0) {
-            continue;
-        }
-        let wx = c.x;
-        let wy = c.y;
-        let r = c.z;
-        let base = u32(c.w) * SECTORS;
-        // the rays that meet a circle are one run of consecutive rays around its bearing: find one near
-        // the estimated bearing, then extend the run both ways until a ray misses (mirrors the CPU)
-        let rel = ((approx_atan2(wy, wx) - rb.heading + 32768) & 0xffff) - 32768;
-        let centre = clamp(((rel + 16384) * i32(n_rays)) >> 15u, 0, i32(n_rays) - 1);
-        var j = -1;
-        for (var i = max(centre - 2, 0); i <= min(centre + 2, i32(n_rays) - 1); i = i + 1) {
-            if (circle_hit_packed(wx, wy, r, ray_d[i]) >= 0) {
-                j = i;
-                break;
-            }
-        }
-        if (j < 0) {
-            continue;
-        }
-        // down from j (j included), then up from j + 1: two loops, not one over both directions, which
-        // measured ~2 % slower on lavapipe (0.433 against 0.442 M robot-steps/s, medians of 3)
-        let cc = vec4<i32>(wx, wy, r, i32(base));
-        for (var i = j; i >= 0; i = i - 1) {
-            if (!circle_ray(cc, i, ray_d[i], ray_tw[i], per_sector, range, inv_range, vals)) {
-                break;
-            }
-        }
-        for (var i = j + 1; i < i32(n_rays); i = i + 1) {
-            if (!circle_ray(cc, i, ray_d[i], ray_tw[i], per_sector, range, inv_range, vals)) {
-                break;
-            }
-        }
-    }
+    var slot: array<vec4<i32>, 17>;
+    //@each slot slot[$q] = seen_slot(g, rbase, me, $qu, px, py, hc, hs);
+    // the nearest wall and circle of each class in the sector being swept
+    var near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+    let w = worlds[g.world];
+    //@each group ray_group($iu, w, rb.heading, px, py, &slot, &near, vals);
 }
 
-// Ray i (packed direction d, wall at tw) against circle c = (wx, wy, r, class · 30): false where it
-// misses, which ends the circle's run; a hit nearer than the wall raises its (class, sector) reading.
-fn circle_ray(c: vec4<i32>, i: i32, d: i32, tw: i32, per_sector: f32, range: i32, inv_range: i32, vals: ptr<function, array<i32, 409>>) -> bool {
-    let tc = circle_hit_packed(c.x, c.y, c.z, d);
-    if (tc >= 0 && tc < tw) {
-        let slot = u32(c.w) + u32(f32(i) / per_sector);
-        (*vals)[slot] = max((*vals)[slot], reading(tc, range, inv_range));
-    }
-    return tc >= 0;
+// Rays i to i + 3 (those below N_RAYS): their walls, their circle hits, and their sectors' readings.
+// 30 or 90 rays leave two rays in the last group; its other two walk the last ray again, unused.
+fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, near: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 409>>) {
+    let j = min(vec4<u32>(i, i + 1u, i + 2u, i + 3u), vec4<u32>(N_RAYS - 1u));
+    let dk = vec4<u32>(trig_index(heading + ray_offset(j.x)), trig_index(heading + ray_offset(j.y)), trig_index(heading + ray_offset(j.z)), trig_index(heading + ray_offset(j.w)));
+    let dx = vec4<i32>(tab(dk.x), tab(dk.y), tab(dk.z), tab(dk.w));
+    let dy = vec4<i32>(tab(SIN_AT + dk.x), tab(SIN_AT + dk.y), tab(SIN_AT + dk.z), tab(SIN_AT + dk.w));
+    let tw = march4(w, px, py, dx, dy, params.range);
+    // per ray, the nearest circle of each class (hidden behind the wall or not: see sweep_ray)
+    var c = array<vec4<i32>, 5>(tw, vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT));
+    //@each slot c[$class] = min(c[$class], circle_hit4((*slot)[$q], dx, dy));
+    sweep_ray(i, tw.x, vec4<i32>(c[1].x, c[2].x, c[3].x, c[4].x), near, vals);
+    sweep_ray(i + 1u, tw.y, vec4<i32>(c[1].y, c[2].y, c[3].y, c[4].y), near, vals);
+    sweep_ray(i + 2u, tw.z, vec4<i32>(c[1].z, c[2].z, c[3].z, c[4].z), near, vals);
+    sweep_ray(i + 3u, tw.w, vec4<i32>(c[1].w, c[2].w, c[3].w, c[4].w), near, vals);
 }
 
-// One ray's wall distance into the sector being swept, st = (sector, its rays so far, nearest wall):
-// the sector's reading is written once, when its last ray is in (rays come in order, rps to a sector).
-fn wall_ray(tw: i32, st: ptr<function, vec3<i32>>, vals: ptr<function, array<i32, 409>>, rps: i32, range: i32, inv_range: i32) {
-    var s = *st;
-    s.z = min(s.z, tw);
-    s.y = s.y + 1;
-    if (s.y == rps) {
-        (*vals)[u32(s.x)] = reading(s.z, range, inv_range);
-        s = vec3<i32>(s.x + 1, 0, range);
+// Ray `ray` (wall at tw, nearest circle of classes 1 to 4 in c) into its sector's minima; after the
+// sector's last ray, its five readings. A circle counts only in front of the wall: the nearest circle
+// nearer than the wall is the nearest of all circles when that one is nearer than the wall, and there
+// is none otherwise, so one comparison per class and ray does. `ray` is a constant (unrolled), so all
+// of this folds to straight code.
+fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>, near: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 409>>) {
+    if (ray >= N_RAYS) {
+        return;
     }
-    *st = s;
+    let seen = select(vec4<i32>(NO_HIT), c, c < vec4<i32>(tw));
+    (*near)[0] = min((*near)[0], tw);
+    (*near)[1] = min((*near)[1], seen.x);
+    (*near)[2] = min((*near)[2], seen.y);
+    (*near)[3] = min((*near)[3], seen.z);
+    (*near)[4] = min((*near)[4], seen.w);
+    if ((ray + 1u) % RAYS_PER_SECTOR == 0u) {
+        let s = ray / RAYS_PER_SECTOR;
+        let range = params.range;
+        let inv_range = params.inv_range;
+        (*vals)[s] = reading((*near)[0], range, inv_range);
+        (*vals)[SECTORS + s] = reading((*near)[1], range, inv_range);
+        (*vals)[2u * SECTORS + s] = reading((*near)[2], range, inv_range);
+        (*vals)[3u * SECTORS + s] = reading((*near)[3], range, inv_range);
+        (*vals)[4u * SECTORS + s] = reading((*near)[4], range, inv_range);
+        *near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+    }
 }
 
 // Mirrors the CPU's conversion (src/sense.rs): (R - b)/R in Q12, 0 at or beyond the range.
@@ -305,10 +257,7 @@ fn reading(b: i32, range: i32, inv_range: i32) -> i32 {
 // there even when empty), meant for hardware GPUs, where it has not been measured yet. Same readings:
 // the same culls, the same march and circle tests, the same minima.
 fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
-    let k = params.team_size;
-    let n = 2u * k;
     let range = params.range;
-    let radii = vec2<i32>(params.robot_radius, params.goal_radius);
     let inv_range = params.inv_range;
     let w = worlds[g.world];
     let rb = robots[rbase + me];
@@ -329,21 +278,12 @@ fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
         ray_wall[q] = march(w, px, py, ray_dx[q], ray_dy[q], range);
         best[0] = min(best[0], ray_wall[q]);
     }
-    for (var j = 0u; j < n + 2u; j = j + 1u) {
-        if (j == me) {
-            continue;
-        }
-        let c = seen_circle(g, rbase, me, j, px, py, hc, hs, k, radii, range);
-        if (c.w < 0) {
-            continue;
-        }
-        let wx = c.x;
-        let wy = c.y;
-        let r = c.z;
-        let cls = u32(c.w);
-        for (var q = 0u; q < rps; q = q + 1u) {
-            let tc = circle_hit(wx, wy, r, ray_dx[q], ray_dy[q]);
-            if (tc >= 0 && tc < ray_wall[q]) {
+    for (var q = 0u; q < 2u * TEAM_SIZE + 1u; q = q + 1u) {
+        let c = seen_slot(g, rbase, me, q, px, py, hc, hs);
+        let cls = slot_class(q);
+        for (var u = 0u; u < rps; u = u + 1u) {
+            let tc = circle_hit(c.x, c.y, c.z, ray_dx[u], ray_dy[u]);
+            if (tc >= 0 && tc < ray_wall[u]) {
                 best[cls] = min(best[cls], tc);
             }
         }

@@ -386,6 +386,7 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
             for _ in 0..a.repeats {
                 let batch = ctf_evo::bench::workload(&cfg, games, a.connections, a.seed)?;
                 let per_game = batch.robots_per_game() as u64;
+                backend.prepare(&batch)?;
                 let t0 = Instant::now();
                 let outcomes = backend.play_outcomes(batch)?;
                 let s = t0.elapsed().as_secs_f64();

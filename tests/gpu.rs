@@ -10,19 +10,22 @@ use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
 use ctf_evo::rng::Rng;
-use std::sync::Arc;
+use std::sync::{Arc, OnceLock};
 
+/// The test binary's GPU: one device, whose clones share the steps compiled for each batch shape (an
+/// unrolled step takes a second or more to compile on lavapipe). None, having said why, without one.
 fn gpu() -> Option<GpuBackend> {
-    match GpuBackend::new(true) {
+    static SHARED: OnceLock<Result<GpuBackend, String>> = OnceLock::new();
+    match SHARED.get_or_init(|| GpuBackend::new(true).map_err(|e| format!("{e:#}"))) {
         Ok(g) => {
             eprintln!("GPU tests on {}", g.adapter());
-            Some(g)
+            Some(g.clone())
         }
         Err(e) => {
             if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") {
-                panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e:#}");
+                panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e}");
             }
-            eprintln!("\n*** SKIPPING GPU TEST: no GPU adapter ({e:#}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n");
+            eprintln!("\n*** SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n");
             None
         }
     }
@@ -130,7 +133,11 @@ fn cells_beyond_the_uniform_buffer_fall_back_to_storage() {
 
 #[test]
 fn a_lost_device_is_a_clear_error_and_the_batch_is_untouched() {
-    let Some(g) = gpu() else { return };
+    if gpu().is_none() {
+        return;
+    }
+    // a device of its own: the shared one must live on
+    let g = GpuBackend::new(true).unwrap();
     let mut b = mixed(3, 8, 200, 5);
     let before = b.clone();
     g.play_steps(&mut b, 10).unwrap();

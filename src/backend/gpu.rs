@@ -47,7 +47,61 @@ struct Dispatch {
     pad: [u32; 2],
 }
 
-/// The compiled step for one way of binding the lookups (cells and tables).
+/// What the step is compiled for besides the lookups: sensing is unrolled over the batch's circle
+/// slots (2k + 1 for teams of k) and its rays (shaders/sense.wgsl, [`specialise`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+struct Shape {
+    team_size: u32,
+    n_rays: u32,
+    rays_per_sector: u32,
+}
+
+impl Shape {
+    fn of(batch: &Batch) -> Shape {
+        let p = &batch.params;
+        Shape { team_size: p.team_size, n_rays: p.n_rays, rays_per_sector: p.rays_per_sector }
+    }
+}
+
+/// The shader source for `shape`: its constants first, then `source` with each line
+/// `//@each slot LINE` repeated for every circle slot (`$q` the slot, `$class` its reading class) and
+/// each `//@each group LINE` for every group of four rays (`$i` its first ray). Unrolled, every index
+/// into the private arrays of `sense` is a constant: on llvmpipe an array indexed at run time is memory
+/// read and written one SIMD lane at a time, on a GPU local memory (docs/PERFORMANCE.md).
+fn specialise(source: &str, shape: Shape) -> String {
+    let k = shape.team_size;
+    let mut out = format!("const TEAM_SIZE: u32 = {k}u;\nconst N_RAYS: u32 = {}u;\nconst RAYS_PER_SECTOR: u32 = {}u;\n", shape.n_rays, shape.rays_per_sector);
+    // the slots of shaders/sense.wgsl `seen_slot`: k - 1 teammates, k opponents, own goal, opponent goal
+    let class = |q: u32| match q {
+        q if q + 1 < k => crate::sense::TEAMMATE,
+        q if q + 1 < 2 * k => crate::sense::OPPONENT,
+        q if q + 1 == 2 * k => crate::sense::OWN_GOAL,
+        _ => crate::sense::OPPONENT_GOAL,
+    };
+    for line in source.lines() {
+        let body = line.trim_start();
+        if let Some(rest) = body.strip_prefix("//@each slot ") {
+            let indent = &line[..line.len() - body.len()];
+            for q in 0..2 * k + 1 {
+                out += &format!("{indent}{}\n", rest.replace("$q", &q.to_string()).replace("$class", &class(q).to_string()));
+            }
+        } else if let Some(rest) = body.strip_prefix("//@each group ") {
+            let indent = &line[..line.len() - body.len()];
+            for i in (0..shape.n_rays).step_by(4) {
+                out += &format!("{indent}{}\n", rest.replace("$i", &i.to_string()));
+            }
+        } else {
+            out += line;
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// One entry of the compiled steps: empty until the first batch of its key compiles it.
+type StepSlot = Arc<Mutex<Option<Arc<Pipelines>>>>;
+
+/// The compiled step for one way of binding the lookups (cells and tables) and one shape.
 struct Pipelines {
     layout: wgpu::BindGroupLayout,
     think: wgpu::ComputePipeline,
@@ -56,14 +110,16 @@ struct Pipelines {
     sense_sectors: wgpu::ComputePipeline,
 }
 
+/// A clone shares the device and the compiled steps (and loses the device with the original).
+#[derive(Clone)]
 pub struct GpuBackend {
     device: wgpu::Device,
     queue: wgpu::Queue,
-    /// The step as compiled for `lookups`.
-    pipes: Arc<Pipelines>,
+    /// The step compiled for each binding of the lookups and shape met so far (compiled when first
+    /// needed: an unrolled step takes a second or two on llvmpipe). Batches whose cells do not fit the
+    /// uniform buffer use the storage variant.
+    pipes: Arc<Mutex<std::collections::HashMap<(LookupMemory, Shape), StepSlot>>>,
     lookups: LookupMemory,
-    /// Batches whose cells do not fit the uniform buffer: the storage variant, compiled when first needed.
-    fallback: Mutex<Option<Arc<Pipelines>>>,
     /// Cells at most in the uniform buffer (UNIFORM_CELLS; less in tests of the fallback).
     uniform_cells: usize,
     layout_of_sensing: SenseLayout,
@@ -90,7 +146,7 @@ pub enum SenseLayout {
 /// the SIMD lanes and a uniform load one gather (docs/PERFORMANCE.md). A batch with more than
 /// [`UNIFORM_CELLS`] cells falls back to `Storage`. The default follows the adapter;
 /// `CTF_GPU_LOOKUP=storage|uniform` chooses. Both give the same results (tests/gpu.rs).
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LookupMemory {
     Storage,
     Uniform,
@@ -115,13 +171,13 @@ fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
         .collect()
 }
 
-/// Compile the step with the lookups bound as `lookups` says.
-fn build(device: &wgpu::Device, info: &wgpu::AdapterInfo, lookups: LookupMemory) -> Result<Pipelines> {
+/// Compile the step with the lookups bound as `lookups` says, for batches of `shape`.
+fn build(device: &wgpu::Device, info: &wgpu::AdapterInfo, lookups: LookupMemory, shape: Shape) -> Result<Pipelines> {
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let lookup_file = if lookups == LookupMemory::Uniform { LOOKUP_UNIFORM } else { LOOKUP_STORAGE };
     let mut files: Vec<&str> = SHADER_FILES.iter().map(|(_, s)| *s).collect();
     files.insert(1, lookup_file.1);
-    let source = files.join("\n");
+    let source = specialise(&files.join("\n"), shape);
     let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("step"), source: wgpu::ShaderSource::Wgsl(source.into()) });
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("batch"), entries: &layout_entries(lookups) });
     let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("step"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
@@ -210,7 +266,6 @@ impl GpuBackend {
         };
         // both uniform buffers are 64 KiB at most (the tables 48 KiB)
         let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_CELLS / 8) as u64 { LookupMemory::Storage } else { lookups };
-        let pipes = Arc::new(build(&device, &info, lookups)?);
         let lost = Arc::new(Mutex::new(None));
         let flag = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
@@ -224,7 +279,7 @@ impl GpuBackend {
         // whole 16-byte elements for the uniform binding; bound as storage by the other layout
         all.resize(all.len().next_multiple_of(4), 0);
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, pipes, lookups, fallback: Mutex::new(None), uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables };
+        let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables };
         // a smaller binding limit than the device's, to test splitting and failures from the command line
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
@@ -248,13 +303,9 @@ impl GpuBackend {
         format!("{} ({:?}, {:?}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
     }
 
-    /// Bind the lookups as `lookups` says (recompiles the step).
+    /// Bind the lookups as `lookups` says.
     pub fn with_lookup_memory(mut self, lookups: LookupMemory) -> Result<GpuBackend> {
-        if lookups != self.lookups {
-            self.pipes = Arc::new(build(&self.device, &self.info, lookups)?);
-            self.lookups = lookups;
-            *self.fallback.lock().unwrap_or_else(|p| p.into_inner()) = None;
-        }
+        self.lookups = lookups;
         Ok(self)
     }
 
@@ -276,14 +327,15 @@ impl GpuBackend {
 
     /// How this batch's lookups are bound, and the step compiled for that.
     fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
-        if self.lookups_for(batch) == self.lookups {
-            return Ok((self.pipes.clone(), self.lookups));
+        let key = (self.lookups_for(batch), Shape::of(batch));
+        // the map is held only to find the key's slot: threads compile different shapes at once, and
+        // wait for each other only on the same one
+        let slot = self.pipes.lock().unwrap_or_else(|p| p.into_inner()).entry(key).or_default().clone();
+        let mut slot = slot.lock().unwrap_or_else(|p| p.into_inner());
+        if slot.is_none() {
+            *slot = Some(Arc::new(build(&self.device, &self.info, key.0, key.1)?));
         }
-        let mut f = self.fallback.lock().unwrap_or_else(|p| p.into_inner());
-        if f.is_none() {
-            *f = Some(Arc::new(build(&self.device, &self.info, LookupMemory::Storage)?));
-        }
-        Ok((f.as_ref().expect("just built").clone(), LookupMemory::Storage))
+        Ok((slot.as_ref().expect("just built").clone(), key.0))
     }
 
     fn storage(&self, label: &str, bytes: &[u8], read_back: bool) -> wgpu::Buffer {
@@ -350,6 +402,10 @@ impl Backend for GpuBackend {
             batch.merge(r, &sub);
         }
         Ok(())
+    }
+
+    fn prepare(&self, batch: &Batch) -> Result<()> {
+        self.pipelines_for(batch).map(|_| ())
     }
 
     fn play_outcomes(&self, mut batch: Batch) -> Result<Vec<Outcome>> {

@@ -12,6 +12,11 @@ pub trait Backend: Send + Sync {
     fn name(&self) -> String;
     /// Play at most `steps` more steps of every running game of the batch, in place.
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()>;
+    /// Make ready whatever playing batches like `batch` needs (the GPU compiles its step for the batch's
+    /// shape), so that a benchmark's timed runs measure only the play.
+    fn prepare(&self, _batch: &Batch) -> Result<()> {
+        Ok(())
+    }
     /// Play every game of the batch to its end, in place.
     fn play(&self, batch: &mut Batch) -> Result<()> {
         self.play_steps(batch, u32::MAX)
