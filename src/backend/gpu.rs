@@ -405,7 +405,11 @@ impl Backend for GpuBackend {
     }
 
     fn prepare(&self, batch: &Batch) -> Result<()> {
-        self.pipelines_for(batch).map(|_| ())
+        // llvmpipe compiles a pipeline at its first dispatch: one step of one game, thrown away
+        if batch.games.is_empty() {
+            return Ok(());
+        }
+        self.play_part(&mut batch.sub_batch(0..1), 1, Readback::State).map(drop)
     }
 
     fn play_outcomes(&self, mut batch: Batch) -> Result<Vec<Outcome>> {
