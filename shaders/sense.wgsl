@@ -1,6 +1,7 @@
-// Mirrors src/sense.rs: `sense` searches each circle's rays around its bearing as the CPU does;
-// `sense_sector` tests every ray of its sector against every circle (the CPU's `cull: false`, which gives
-// the same readings, tested in tests/sensing.rs).
+// Mirrors src/sense.rs in its `cull: false` form (the same readings as the CPU's culled search, tested
+// in tests/sensing.rs): `sense` tests every seen circle against every ray of the robot, `sense_sector`
+// every ray of its sector. TEAM_SIZE, N_RAYS and RAYS_PER_SECTOR are constants that src/backend/gpu.rs
+// `specialise` puts before the shader, for the batch being played.
 
 fn cell_index(w: WorldHeader, x: i32, y: i32) -> i32 {
     return i32(w.cell_offset) + (y + 1) * i32(w.stride) + x + 1;

@@ -4,7 +4,8 @@
 //! dispatches, `think` (one invocation per robot: sense, controller, proposed move) and `resolve` (one per
 //! game: the rules), with a `sense_sectors` pass before them in the per-sector layout; the state stays on
 //! the device for all the steps of a call, and at the end only the 32-byte outcome records are read back
-//! (`play_outcomes`) or, where the caller needs it, the whole state (`play_steps`).
+//! (`play_outcomes`) or, where the caller needs it, the whole state (`play_steps`). The step is compiled
+//! for each batch shape (team size and rays, `specialise`) when a batch of that shape first comes.
 
 use super::Backend;
 use crate::fixed::tables;
