@@ -33,7 +33,7 @@ fn gpu() -> Option<GpuBackend> {
 
 /// The GPU with its lookups bound as `m` says (None, having said so, without an adapter).
 fn gpu_with(m: LookupMemory) -> Option<GpuBackend> {
-    gpu().map(|g| g.with_lookup_memory(m).unwrap())
+    gpu().map(|g| g.with_lookup_memory(m))
 }
 
 /// Play `batch` `steps` steps on the CPU and on `g` one step at a time, the whole state equal after each;

@@ -304,10 +304,10 @@ impl GpuBackend {
         format!("{} ({:?}, {:?}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
     }
 
-    /// Bind the lookups as `lookups` says.
-    pub fn with_lookup_memory(mut self, lookups: LookupMemory) -> Result<GpuBackend> {
+    /// Bind the lookups as `lookups` says (the step for it is compiled when first needed).
+    pub fn with_lookup_memory(mut self, lookups: LookupMemory) -> GpuBackend {
         self.lookups = lookups;
-        Ok(self)
+        self
     }
 
     /// Pretend the uniform buffer holds at most `n` cells (tests of the fallback to storage).
