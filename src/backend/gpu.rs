@@ -327,8 +327,20 @@ impl GpuBackend {
     }
 
     /// How this batch's lookups are bound, and the step compiled for that.
+    /// Compile the step for the default config's shape, so that a shader this adapter cannot build is
+    /// known before any batch is played (`--backend auto` then takes the CPU instead).
+    pub fn check_step_builds(&self) -> Result<()> {
+        let p = crate::config::Config::default().step_params();
+        self.pipelines(self.lookups, Shape { team_size: p.team_size, n_rays: p.n_rays, rays_per_sector: p.rays_per_sector }).map(drop)
+    }
+
     fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
-        let key = (self.lookups_for(batch), Shape::of(batch));
+        let lookups = self.lookups_for(batch);
+        Ok((self.pipelines(lookups, Shape::of(batch))?, lookups))
+    }
+
+    fn pipelines(&self, lookups: LookupMemory, shape: Shape) -> Result<Arc<Pipelines>> {
+        let key = (lookups, shape);
         // the map is held only to find the key's slot: threads compile different shapes at once, and
         // wait for each other only on the same one
         let slot = self.pipes.lock().unwrap_or_else(|p| p.into_inner()).entry(key).or_default().clone();
@@ -336,7 +348,7 @@ impl GpuBackend {
         if slot.is_none() {
             *slot = Some(Arc::new(build(&self.device, &self.info, key.0, key.1)?));
         }
-        Ok((slot.as_ref().expect("just built").clone(), key.0))
+        Ok(slot.as_ref().expect("just built").clone())
     }
 
     fn storage(&self, label: &str, bytes: &[u8], read_back: bool) -> wgpu::Buffer {
