@@ -650,3 +650,23 @@ impl GpuBackend {
         Ok(Vec::new())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specialise_repeats_the_marked_lines_for_the_shape() {
+        let src = "a\n    //@each slot s[$q] = $class;\n  //@each group g($iu);\nb\n";
+        // 1 v 1: no teammate, the opponent, own goal, opponent goal
+        let one = specialise(src, Shape { team_size: 1, n_rays: 30, rays_per_sector: 1 });
+        assert!(one.starts_with("const TEAM_SIZE: u32 = 1u;\nconst N_RAYS: u32 = 30u;\nconst RAYS_PER_SECTOR: u32 = 1u;\n"), "{one}");
+        assert!(one.ends_with("a\n    s[0] = 2;\n    s[1] = 3;\n    s[2] = 4;\n  g(0u);\n  g(4u);\n  g(8u);\n  g(12u);\n  g(16u);\n  g(20u);\n  g(24u);\n  g(28u);\nb\n"), "{one}");
+        // 3 v 3: two teammates, three opponents, the goals; 60 rays in 15 groups
+        let three = specialise(src, Shape { team_size: 3, n_rays: 60, rays_per_sector: 2 });
+        let slots: Vec<&str> = three.lines().filter(|l| l.contains("s[")).collect();
+        assert_eq!(slots, ["    s[0] = 1;", "    s[1] = 1;", "    s[2] = 2;", "    s[3] = 2;", "    s[4] = 2;", "    s[5] = 3;", "    s[6] = 4;"]);
+        assert_eq!(three.lines().filter(|l| l.contains("g(")).count(), 15);
+        assert!(!three.contains("//@each"));
+    }
+}
