@@ -133,7 +133,7 @@ fn circle_hit4(c: vec4<i32>, dx: vec4<i32>, dy: vec4<i32>) -> vec4<i32> {
 // The circle of slot `q` of robot me's view as (wx, wy, r, r·r) relative to the robot, r = 0 (never
 // hit) when it is out of range or behind the robot (the CPU's `consider`). The 2k + 1 slots, each of one
 // class whatever the robot: its k - 1 teammates (me skipped), the k opponents, its own goal, the
-// opponent goal. A slot's class is then a constant of the unrolled code (SLOT_CLASS).
+// opponent goal. A slot's class is then a constant of the unrolled code (`$class` in specialise).
 fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs: i32) -> vec4<i32> {
     let team = me / TEAM_SIZE;
     var cx: i32;
@@ -210,8 +210,9 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
     let dx = vec4<i32>(tab(dk.x), tab(dk.y), tab(dk.z), tab(dk.w));
     let dy = vec4<i32>(tab(SIN_AT + dk.x), tab(SIN_AT + dk.y), tab(SIN_AT + dk.z), tab(SIN_AT + dk.w));
     let tw = march4(w, px, py, dx, dy, params.range);
-    // per ray, the nearest circle of each class (hidden behind the wall or not: see sweep_ray)
-    var c = array<vec4<i32>, 5>(tw, vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT));
+    // per ray, the nearest circle of each class 1 to 4 (hidden behind the wall or not: see sweep_ray);
+    // c[0] (walls) unused, so that the index is the class
+    var c = array<vec4<i32>, 5>(vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT));
     //@each slot c[$class] = min(c[$class], circle_hit4((*slot)[$q], dx, dy));
     sweep_ray(i, tw.x, vec4<i32>(c[1].x, c[2].x, c[3].x, c[4].x), near, vals);
     sweep_ray(i + 1u, tw.y, vec4<i32>(c[1].y, c[2].y, c[3].y, c[4].y), near, vals);
