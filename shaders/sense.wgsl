@@ -21,41 +21,12 @@ fn exact_div(num: i32, den: i32) -> i32 {
     return q;
 }
 
-fn march(w: WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 {
-    let cx = px >> 10u;
-    let cy = py >> 10u;
-    let ax = abs(dx);
-    let ay = abs(dy);
-    let step_x = select(select(0, -1, dx < 0), 1, dx > 0);
-    let step_y = select(select(0, -1, dy < 0), 1, dy > 0) * i32(w.stride);
-    var at = cell_index(w, cx, cy);
-    var sx = select(px - (cx << 10u), ((cx + 1) << 10u) - px, dx > 0);
-    var sy = select(py - (cy << 10u), ((cy + 1) << 10u) - py, dy > 0);
-    let lim_x = range * ax;
-    let lim_y = range * ay;
-    // the CPU's two branches as one, with selects: SIMD lanes that take different axes then share
-    // one gather instead of running both branches masked
-    loop {
-        let take_x = ax != 0 && (ay == 0 || sx * ay <= sy * ax);
-        let s = select(sy, sx, take_x);
-        if ((s << 14u) >= select(lim_y, lim_x, take_x)) {
-            return range;
-        }
-        at = at + select(step_y, step_x, take_x);
-        if (cell(u32(at)) != 0u) {
-            return exact_div(s << 14u, select(ay, ax, take_x));
-        }
-        sx = sx + select(0, 1024, take_x);
-        sy = sy + select(1024, 0, take_x);
-    }
-    return range; // not reached: the wall border stops every ray
-}
-
-// Four rays at once, each giving exactly what `march` gives: a SIMD lane then has four independent
+// The CPU's `march` (src/sense.rs) for four rays at once, each giving exactly what it gives: a SIMD
+// lane then has four independent
 // walks in flight (their loads and multiplies overlap, where one walk waits on each load), and adjacent
 // rays of one robot have similar lengths, so few steps are wasted on the shorter ones. Measured on
 // llvmpipe (1,000 games): one ray at a time 0.65, two 0.80, four 0.83, four with this lean state 0.99 M
-// robot-steps/s (docs/PERFORMANCE.md). `sense_sector` keeps the one-ray `march`.
+// robot-steps/s (docs/PERFORMANCE.md). `sense_sector` walks its sector's (up to four) rays with it too.
 fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range: i32) -> vec4<i32> {
     let cx = px >> 10u;
     let cy = py >> 10u;
@@ -80,7 +51,7 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     var last_x = vec4<bool>(false);
     // Each step tests the cell the ray is in (the robot's own cell is never a wall) and, unless it is a
     // wall or the next crossing is beyond the range, crosses into the next one. A ray that stops stays
-    // where it is. Fewer values per ray than `march`, which keeps four rays in the registers.
+    // where it is. Fewer values per ray than the CPU's walk, which keeps four rays in the registers.
     loop {
         let take_x = e <= zero;
         let open = vec4<u32>(cell(u32(at.x)), cell(u32(at.y)), cell(u32(at.z)), cell(u32(at.w))) == vec4<u32>(0u);
@@ -104,18 +75,11 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     return select(vec4<i32>(range), t, wall);
 }
 
-// Distance to the circle ahead along the ray, or -1. Without branches, as march: |cr| < 31·1024, so
-// cr·cr < 2^30, and the square root is only used when r·r - cr·cr > 0.
-fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> i32 {
-    let b = (wx * dx + wy * dy) >> 14u;
-    let cr = (wx * dy - wy * dx) >> 14u;
-    let t = max(b - isqrt(max(r * r - cr * cr, 0)), 0);
-    return select(-1, t, b > 0 && abs(cr) < r);
-}
-
-// circle_hit for four rays at once against circle c = (wx, wy, r, r·r), NO_HIT where a ray misses. The
-// square root in f32, exact: with |cr| clamped to r, every value and product is an integer below 2^18,
-// which f32 holds exactly, and the floor is corrected as in isqrt.
+// The CPU's `circle_hit` for four rays at once against circle c = (wx, wy, r, r·r): the distance along
+// each ray to the circle ahead, NO_HIT where a ray misses it. The same b and cr; the square root in f32,
+// exact: with |cr| clamped to r, r·r - cr·cr, its root's floor q and q·q, (q + 1)·(q + 1) are integers
+// below 2^18 (r < 0.5 units), which f32 holds and multiplies exactly, and any sqrt within one unit of
+// the truth is corrected to the floor, so the result is src/fixed.rs `isqrt`'s on every adapter.
 const NO_HIT: i32 = 0x7fffffff;
 fn circle_hit4(c: vec4<i32>, dx: vec4<i32>, dy: vec4<i32>) -> vec4<i32> {
     let sh = vec4<u32>(14u);
@@ -165,17 +129,6 @@ fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs
     return vec4<i32>(wx, wy, seen, seen * seen);
 }
 
-// The reading class of slot q (see seen_slot): 1 teammate, 2 opponent, 3 own goal, 4 opponent goal.
-fn slot_class(q: u32) -> u32 {
-    if (q + 1u < TEAM_SIZE) {
-        return 1u;
-    }
-    if (q + 1u < 2u * TEAM_SIZE) {
-        return 2u;
-    }
-    return select(4u, 3u, q + 1u == 2u * TEAM_SIZE);
-}
-
 // Fill vals[0..150] with robot `me`'s readings (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
 // 4 opponent goal; reading index class * 30 + sector). The CPU's `cull: false` form: the circles that
 // survive its first cull (in range, not behind) are tested against every ray, four rays at a time, as
@@ -202,13 +155,20 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
     //@each group ray_group($iu, w, rb.heading, px, py, &slot, &near, vals);
 }
 
-// Rays i to i + 3 (those below N_RAYS): their walls, their circle hits, and their sectors' readings.
-// 30 or 90 rays leave two rays in the last group; its other two walk the last ray again, unused.
-fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, near: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 409>>) {
-    let j = min(vec4<u32>(i, i + 1u, i + 2u, i + 3u), vec4<u32>(N_RAYS - 1u));
+// The directions (Q14) of rays j: their cosines, then their sines.
+fn ray_dirs(heading: i32, j: vec4<u32>) -> array<vec4<i32>, 2> {
     let dk = vec4<u32>(trig_index(heading + ray_offset(j.x)), trig_index(heading + ray_offset(j.y)), trig_index(heading + ray_offset(j.z)), trig_index(heading + ray_offset(j.w)));
     let dx = vec4<i32>(tab(dk.x), tab(dk.y), tab(dk.z), tab(dk.w));
     let dy = vec4<i32>(tab(SIN_AT + dk.x), tab(SIN_AT + dk.y), tab(SIN_AT + dk.z), tab(SIN_AT + dk.w));
+    return array<vec4<i32>, 2>(dx, dy);
+}
+
+// Rays i to i + 3 (those below N_RAYS): their walls, their circle hits, and their sectors' readings.
+// 30 or 90 rays leave two rays in the last group; its other two walk the last ray again, unused.
+fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, near: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 409>>) {
+    let d = ray_dirs(heading, min(vec4<u32>(i, i + 1u, i + 2u, i + 3u), vec4<u32>(N_RAYS - 1u)));
+    let dx = d[0];
+    let dy = d[1];
     let tw = march4(w, px, py, dx, dy, params.range);
     // per ray, the nearest circle of each class 1 to 4 (hidden behind the wall or not: see sweep_ray);
     // c[0] (walls) unused, so that the index is the class
@@ -257,41 +217,28 @@ fn reading(b: i32, range: i32, inv_range: i32) -> i32 {
 // (robot, sector), written to readings[robot * 150 + class * 30 + sector]. 30 times the invocations of
 // `sense`, neighbouring lanes marching neighbouring rays: slower on llvmpipe (an invocation costs ~25 ns
 // there even when empty), meant for hardware GPUs, where it has not been measured yet. Same readings:
-// the same culls, the same march and circle tests, the same minima.
+// the same slots, the same march4 and circle_hit4, the same minima.
 fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
-    let range = params.range;
-    let inv_range = params.inv_range;
-    let w = worlds[g.world];
     let rb = robots[rbase + me];
     let px = rb.x >> 6u;
     let py = rb.y >> 6u;
     let hk = trig_index(rb.heading);
     let hc = tab(hk);
     let hs = tab(SIN_AT + hk);
-    var best = array<i32, 5>(range, range, range, range, range);
-    let rps = params.rays_per_sector;
-    var ray_dx: array<i32, 4>;
-    var ray_dy: array<i32, 4>;
-    var ray_wall: array<i32, 4>;
-    for (var q = 0u; q < rps; q = q + 1u) {
-        let dk = trig_index(rb.heading + ray_offset(sector * rps + q));
-        ray_dx[q] = tab(dk);
-        ray_dy[q] = tab(SIN_AT + dk);
-        ray_wall[q] = march(w, px, py, ray_dx[q], ray_dy[q], range);
-        best[0] = min(best[0], ray_wall[q]);
-    }
+    // the sector's rays, four at once: with fewer than four to a sector the last is walked again, which
+    // leaves every minimum as it is
+    let first = sector * RAYS_PER_SECTOR;
+    let d = ray_dirs(rb.heading, first + min(vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(RAYS_PER_SECTOR - 1u)));
+    let tw = march4(worlds[g.world], px, py, d[0], d[1], params.range);
+    var near = array<i32, 5>(min(min(tw.x, tw.y), min(tw.z, tw.w)), NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     for (var q = 0u; q < 2u * TEAM_SIZE + 1u; q = q + 1u) {
-        let c = seen_slot(g, rbase, me, q, px, py, hc, hs);
-        let cls = slot_class(q);
-        for (var u = 0u; u < rps; u = u + 1u) {
-            let tc = circle_hit(c.x, c.y, c.z, ray_dx[u], ray_dy[u]);
-            if (tc >= 0 && tc < ray_wall[u]) {
-                best[cls] = min(best[cls], tc);
-            }
-        }
+        let tc = circle_hit4(seen_slot(g, rbase, me, q, px, py, hc, hs), d[0], d[1]);
+        // in front of the wall only (see sweep_ray)
+        let seen = select(vec4<i32>(NO_HIT), tc, tc < tw);
+        let cls = SLOT_CLASS[q];
+        near[cls] = min(near[cls], min(min(seen.x, seen.y), min(seen.z, seen.w)));
     }
     for (var c = 0u; c < 5u; c = c + 1u) {
-        let b = best[c];
-        readings[out + c * SECTORS + sector] = reading(b, range, inv_range);
+        readings[out + c * SECTORS + sector] = reading(near[c], params.range, params.inv_range);
     }
 }

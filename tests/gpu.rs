@@ -72,6 +72,13 @@ fn the_per_sector_sensing_layout_conforms_too() {
     assert!(g.adapter().ends_with("sensing per sector"));
     same_every_step(&g, mixed(3, 12, 1000, 77), 60, "per-sector layout");
     assert!(conformance(&g, 48, 200) >= 384);
+    // 1, 3 and 4 rays per sector: a sector walks its rays as one group of four, the last repeated
+    let worlds = all_worlds();
+    for rps in [1u32, 3, 4] {
+        let (mut cfg, specs) = mixed_specs(3, 12, 400, 60 + rps as u64, worlds.len());
+        cfg.sense.rays_per_sector = rps;
+        same_every_step(&g, Batch::new(&cfg, &worlds, &specs).unwrap(), 30, &format!("per-sector layout, {rps} rays per sector"));
+    }
 }
 
 #[test]

@@ -58,20 +58,19 @@ struct Shape {
 }
 
 impl Shape {
-    fn of(batch: &Batch) -> Shape {
-        let p = &batch.params;
+    fn of(p: &crate::game::StepParams) -> Shape {
         Shape { team_size: p.team_size, n_rays: p.n_rays, rays_per_sector: p.rays_per_sector }
     }
 }
 
-/// The shader source for `shape`: its constants first, then `source` with each line
+/// The shader source for `shape`: its constants first (with SLOT_CLASS, each circle slot's reading
+/// class, for the per-sector layout's loop over the slots), then `source` with each line
 /// `//@each slot LINE` repeated for every circle slot (`$q` the slot, `$class` its reading class) and
 /// each `//@each group LINE` for every group of four rays (`$i` its first ray). Unrolled, every index
 /// into the private arrays of `sense` is a constant: on llvmpipe an array indexed at run time is memory
 /// read and written one SIMD lane at a time, on a GPU local memory (docs/PERFORMANCE.md).
 fn specialise(source: &str, shape: Shape) -> String {
     let k = shape.team_size;
-    let mut out = format!("const TEAM_SIZE: u32 = {k}u;\nconst N_RAYS: u32 = {}u;\nconst RAYS_PER_SECTOR: u32 = {}u;\n", shape.n_rays, shape.rays_per_sector);
     // the slots of shaders/sense.wgsl `seen_slot`: k - 1 teammates, k opponents, own goal, opponent goal
     let class = |q: u32| match q {
         q if q + 1 < k => crate::sense::TEAMMATE,
@@ -79,6 +78,14 @@ fn specialise(source: &str, shape: Shape) -> String {
         q if q + 1 == 2 * k => crate::sense::OWN_GOAL,
         _ => crate::sense::OPPONENT_GOAL,
     };
+    let classes: Vec<String> = (0..2 * k + 1).map(|q| format!("{}u", class(q))).collect();
+    let mut out = format!(
+        "const TEAM_SIZE: u32 = {k}u;\nconst N_RAYS: u32 = {}u;\nconst RAYS_PER_SECTOR: u32 = {}u;\nconst SLOT_CLASS = array<u32, {}>({});\n",
+        shape.n_rays,
+        shape.rays_per_sector,
+        classes.len(),
+        classes.join(", ")
+    );
     for line in source.lines() {
         let body = line.trim_start();
         if let Some(rest) = body.strip_prefix("//@each slot ") {
@@ -330,13 +337,12 @@ impl GpuBackend {
     /// Compile the step for the default config's shape, so that a shader this adapter cannot build is
     /// known before any batch is played (`--backend auto` then takes the CPU instead).
     pub fn check_step_builds(&self) -> Result<()> {
-        let p = crate::config::Config::default().step_params();
-        self.pipelines(self.lookups, Shape { team_size: p.team_size, n_rays: p.n_rays, rays_per_sector: p.rays_per_sector }).map(drop)
+        self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params())).map(drop)
     }
 
     fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
         let lookups = self.lookups_for(batch);
-        Ok((self.pipelines(lookups, Shape::of(batch))?, lookups))
+        Ok((self.pipelines(lookups, Shape::of(&batch.params))?, lookups))
     }
 
     fn pipelines(&self, lookups: LookupMemory, shape: Shape) -> Result<Arc<Pipelines>> {
@@ -660,13 +666,14 @@ mod tests {
         let src = "a\n    //@each slot s[$q] = $class;\n  //@each group g($iu);\nb\n";
         // 1 v 1: no teammate, the opponent, own goal, opponent goal
         let one = specialise(src, Shape { team_size: 1, n_rays: 30, rays_per_sector: 1 });
-        assert!(one.starts_with("const TEAM_SIZE: u32 = 1u;\nconst N_RAYS: u32 = 30u;\nconst RAYS_PER_SECTOR: u32 = 1u;\n"), "{one}");
+        assert!(one.starts_with("const TEAM_SIZE: u32 = 1u;\nconst N_RAYS: u32 = 30u;\nconst RAYS_PER_SECTOR: u32 = 1u;\nconst SLOT_CLASS = array<u32, 3>(2u, 3u, 4u);\n"), "{one}");
         assert!(one.ends_with("a\n    s[0] = 2;\n    s[1] = 3;\n    s[2] = 4;\n  g(0u);\n  g(4u);\n  g(8u);\n  g(12u);\n  g(16u);\n  g(20u);\n  g(24u);\n  g(28u);\nb\n"), "{one}");
         // 3 v 3: two teammates, three opponents, the goals; 60 rays in 15 groups
         let three = specialise(src, Shape { team_size: 3, n_rays: 60, rays_per_sector: 2 });
         let slots: Vec<&str> = three.lines().filter(|l| l.contains("s[")).collect();
         assert_eq!(slots, ["    s[0] = 1;", "    s[1] = 1;", "    s[2] = 2;", "    s[3] = 2;", "    s[4] = 2;", "    s[5] = 3;", "    s[6] = 4;"]);
         assert_eq!(three.lines().filter(|l| l.contains("g(")).count(), 15);
+        assert!(three.contains("const SLOT_CLASS = array<u32, 7>(1u, 1u, 2u, 2u, 2u, 3u, 4u);\n"), "{three}");
         assert!(!three.contains("//@each"));
     }
 }
