@@ -383,10 +383,12 @@ fn cmd_bench(a: BenchArgs) -> Result<()> {
         for &games in &a.games {
             bar.set_message(format!("{games} games on {}", backend.name()));
             let (mut rates, mut game_rates, mut robot_steps, mut hash) = (Vec::new(), Vec::new(), 0, String::new());
-            for _ in 0..a.repeats {
+            for rep in 0..a.repeats {
                 let batch = ctf_evo::bench::workload(&cfg, games, a.connections, a.seed)?;
                 let per_game = batch.robots_per_game() as u64;
-                backend.prepare(&batch)?;
+                if rep == 0 {
+                    backend.prepare(&batch)?;
+                }
                 let t0 = Instant::now();
                 let outcomes = backend.play_outcomes(batch)?;
                 let s = t0.elapsed().as_secs_f64();
