@@ -81,10 +81,9 @@ struct Dispatch {
     games_per_row: u32,
     robots_per_row: u32,
     sectors_per_row: u32,
-    // 0: `think` senses (one invocation per robot); 1: `sense_sectors` sensed, `think` reads `readings`
-    sector_layout: u32,
     pad0: u32,
     pad1: u32,
+    pad2: u32,
 }
 
 @group(0) @binding(0) var<storage, read> params: Params;

@@ -45,7 +45,10 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     var sat = 0;
     if (ctrl != 0u) {
         var vals: array<i32, 409>;
-        if (disp.sector_layout == 1u) {
+        // SECTOR_LAYOUT (from specialise): `sense_sectors` sensed, `think` reads its readings; compiled
+        // in, so that each layout's `think` holds only its own sensing (llvmpipe runs both sides of a
+        // branch, masked)
+        if (SECTOR_LAYOUT) {
             for (var s = 0u; s < 150u; s = s + 1u) {
                 vals[s] = readings[r * 150u + s];
             }

@@ -44,22 +44,23 @@ struct Dispatch {
     games_per_row: u32,
     robots_per_row: u32,
     sectors_per_row: u32,
-    sector_layout: u32,
-    pad: [u32; 2],
+    pad: [u32; 3],
 }
 
 /// What the step is compiled for besides the lookups: sensing is unrolled over the batch's circle
-/// slots (2k + 1 for teams of k) and its rays (shaders/sense.wgsl, [`specialise`]).
+/// slots (2k + 1 for teams of k) and its rays (shaders/sense.wgsl, [`specialise`]), and `think`
+/// holds only the sensing of its layout.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 struct Shape {
     team_size: u32,
     n_rays: u32,
     rays_per_sector: u32,
+    sensing: SenseLayout,
 }
 
 impl Shape {
-    fn of(p: &crate::game::StepParams) -> Shape {
-        Shape { team_size: p.team_size, n_rays: p.n_rays, rays_per_sector: p.rays_per_sector }
+    fn of(p: &crate::game::StepParams, sensing: SenseLayout) -> Shape {
+        Shape { team_size: p.team_size, n_rays: p.n_rays, rays_per_sector: p.rays_per_sector, sensing }
     }
 }
 
@@ -80,9 +81,10 @@ fn specialise(source: &str, shape: Shape) -> String {
     };
     let classes: Vec<String> = (0..2 * k + 1).map(|q| format!("{}u", class(q))).collect();
     let mut out = format!(
-        "const TEAM_SIZE: u32 = {k}u;\nconst N_RAYS: u32 = {}u;\nconst RAYS_PER_SECTOR: u32 = {}u;\nconst SLOT_CLASS = array<u32, {}>({});\n",
+        "const TEAM_SIZE: u32 = {k}u;\nconst N_RAYS: u32 = {}u;\nconst RAYS_PER_SECTOR: u32 = {}u;\nconst SECTOR_LAYOUT: bool = {};\nconst SLOT_CLASS = array<u32, {}>({});\n",
         shape.n_rays,
         shape.rays_per_sector,
+        shape.sensing == SenseLayout::Sector,
         classes.len(),
         classes.join(", ")
     );
@@ -141,7 +143,7 @@ pub struct GpuBackend {
 /// How the step senses: in `think`, one invocation per robot (the default), or in a pass of its own
 /// with one invocation per (robot, sector) (`CTF_GPU_SENSE=sector`). Both give the same readings (the
 /// conformance suite runs both); which is faster depends on the device.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum SenseLayout {
     Robot,
     Sector,
@@ -337,12 +339,12 @@ impl GpuBackend {
     /// Compile the step for the default config's shape, so that a shader this adapter cannot build is
     /// known before any batch is played (`--backend auto` then takes the CPU instead).
     pub fn check_step_builds(&self) -> Result<()> {
-        self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params())).map(drop)
+        self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params(), self.layout_of_sensing)).map(drop)
     }
 
     fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
         let lookups = self.lookups_for(batch);
-        Ok((self.pipelines(lookups, Shape::of(&batch.params))?, lookups))
+        Ok((self.pipelines(lookups, Shape::of(&batch.params, self.layout_of_sensing))?, lookups))
     }
 
     fn pipelines(&self, lookups: LookupMemory, shape: Shape) -> Result<Arc<Pipelines>> {
@@ -587,7 +589,7 @@ impl GpuBackend {
         let (rx, ry, robots_per_row) = grid(n_robots, wg_max);
         let sector = self.layout_of_sensing == SenseLayout::Sector;
         let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
-        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, sector_layout: sector as u32, pad: [0; 2] };
+        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, pad: [0; 3] };
         let ubuf = self.upload("dispatch", bytemuck::bytes_of(&d), wgpu::BufferUsages::UNIFORM);
         let props = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("props"), size: (n_robots as u64 * 16).max(16), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         let mut entries: Vec<wgpu::BindGroupEntry> = bufs.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() }).collect();
@@ -665,15 +667,16 @@ mod tests {
     fn specialise_repeats_the_marked_lines_for_the_shape() {
         let src = "a\n    //@each slot s[$q] = $class;\n  //@each group g($iu);\nb\n";
         // 1 v 1: no teammate, the opponent, own goal, opponent goal
-        let one = specialise(src, Shape { team_size: 1, n_rays: 30, rays_per_sector: 1 });
-        assert!(one.starts_with("const TEAM_SIZE: u32 = 1u;\nconst N_RAYS: u32 = 30u;\nconst RAYS_PER_SECTOR: u32 = 1u;\nconst SLOT_CLASS = array<u32, 3>(2u, 3u, 4u);\n"), "{one}");
+        let one = specialise(src, Shape { team_size: 1, n_rays: 30, rays_per_sector: 1, sensing: SenseLayout::Robot });
+        assert!(one.starts_with("const TEAM_SIZE: u32 = 1u;\nconst N_RAYS: u32 = 30u;\nconst RAYS_PER_SECTOR: u32 = 1u;\nconst SECTOR_LAYOUT: bool = false;\nconst SLOT_CLASS = array<u32, 3>(2u, 3u, 4u);\n"), "{one}");
         assert!(one.ends_with("a\n    s[0] = 2;\n    s[1] = 3;\n    s[2] = 4;\n  g(0u);\n  g(4u);\n  g(8u);\n  g(12u);\n  g(16u);\n  g(20u);\n  g(24u);\n  g(28u);\nb\n"), "{one}");
         // 3 v 3: two teammates, three opponents, the goals; 60 rays in 15 groups
-        let three = specialise(src, Shape { team_size: 3, n_rays: 60, rays_per_sector: 2 });
+        let three = specialise(src, Shape { team_size: 3, n_rays: 60, rays_per_sector: 2, sensing: SenseLayout::Sector });
         let slots: Vec<&str> = three.lines().filter(|l| l.contains("s[")).collect();
         assert_eq!(slots, ["    s[0] = 1;", "    s[1] = 1;", "    s[2] = 2;", "    s[3] = 2;", "    s[4] = 2;", "    s[5] = 3;", "    s[6] = 4;"]);
         assert_eq!(three.lines().filter(|l| l.contains("g(")).count(), 15);
         assert!(three.contains("const SLOT_CLASS = array<u32, 7>(1u, 1u, 2u, 2u, 2u, 3u, 4u);\n"), "{three}");
+        assert!(three.contains("const SECTOR_LAYOUT: bool = true;\n"), "{three}");
         assert!(!three.contains("//@each"));
     }
 }
