@@ -86,7 +86,9 @@ struct Dispatch {
     pad2: u32,
 }
 
-@group(0) @binding(0) var<storage, read> params: Params;
+// A uniform buffer: every lane reads the same parameter at the same time (on llvmpipe one scalar load,
+// where a storage load is a loop over the lanes)
+@group(0) @binding(0) var<uniform> params: Params;
 @group(0) @binding(1) var<storage, read> worlds: array<WorldHeader>;
 // binding 2, the cells: lookup_storage.wgsl or lookup_uniform.wgsl
 @group(0) @binding(3) var<storage, read_write> games: array<Game>;

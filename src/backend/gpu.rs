@@ -162,8 +162,8 @@ pub enum LookupMemory {
     Uniform,
 }
 
-/// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (2 the cells, 3 games, 4 robots,
-/// 8 activations written, 9 the ray offsets, a uniform buffer), 10 the tables, 11 the dispatch sizes (a
+/// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (0 the parameters, a uniform buffer, 2 the
+/// cells, 3 games, 4 robots, 8 activations written, 9 the ray offsets, a uniform buffer), 10 the tables, 11 the dispatch sizes (a
 /// uniform buffer), 12 the proposed moves, 13 the outcome records, 14 the readings of the per-sector
 /// layout; 2 and 10 are uniform buffers in the uniform lookup layout, storage buffers otherwise.
 fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
@@ -171,7 +171,7 @@ fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
         .map(|b| wgpu::BindGroupLayoutEntry {
             binding: b,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: if b == 9 || b == 11 || (matches!(b, 2 | 10) && lookups == LookupMemory::Uniform) {
+            ty: if matches!(b, 0 | 9 | 11) || (matches!(b, 2 | 10) && lookups == LookupMemory::Uniform) {
                 wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }
             } else {
                 wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13 | 14) }, has_dynamic_offset: false, min_binding_size: None }
@@ -262,10 +262,10 @@ impl GpuBackend {
             trace: wgpu::Trace::Off,
         }))
         .with_context(|| format!("cannot open the GPU {} ({:?})", info.name, info.backend))?;
-        // 13 with the lookups in storage buffers (11 with them in uniform buffers; the storage layout is
+        // 12 with the lookups in storage buffers (10 with them in uniform buffers; the storage layout is
         // also the fallback for large worlds)
-        if limits.max_storage_buffers_per_shader_stage < 13 {
-            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 13", info.name, limits.max_storage_buffers_per_shader_stage);
+        if limits.max_storage_buffers_per_shader_stage < 12 {
+            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 12", info.name, limits.max_storage_buffers_per_shader_stage);
         }
         let lookups = match std::env::var("CTF_GPU_LOOKUP").as_deref() {
             Ok("storage") => LookupMemory::Storage,
@@ -577,7 +577,7 @@ impl GpuBackend {
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
-        let uniform = |i: usize| i == 9 || (i == 2 && lookups == LookupMemory::Uniform);
+        let uniform = |i: usize| i == 0 || i == 9 || (i == 2 && lookups == LookupMemory::Uniform);
         let bufs: Vec<wgpu::Buffer> = arrays
             .iter()
             .enumerate()
