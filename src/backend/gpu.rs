@@ -310,7 +310,10 @@ impl GpuBackend {
     pub fn adapter(&self) -> String {
         let lookups = if self.lookups == LookupMemory::Uniform { ", lookups in uniform buffers" } else { "" };
         let layout = if self.layout_of_sensing == SenseLayout::Sector { ", sensing per sector" } else { "" };
-        format!("{} ({:?}, {:?}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
+        // the driver's version too (e.g. "Mesa 22.3.6"): throughput on the same adapter depends on it
+        let driver = [&self.info.driver, &self.info.driver_info].iter().filter(|s| !s.is_empty()).map(|s| s.as_str()).collect::<Vec<_>>().join(" ");
+        let driver = if driver.is_empty() { String::new() } else { format!(", {driver}") };
+        format!("{} ({:?}, {:?}{driver}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
     }
 
     /// Bind the lookups as `lookups` says (the step for it is compiled when first needed).
