@@ -429,11 +429,12 @@ impl Backend for GpuBackend {
     }
 
     fn prepare(&self, batch: &Batch) -> Result<()> {
-        // llvmpipe compiles a pipeline at its first dispatch: one step of one game, thrown away
-        if batch.games.is_empty() {
-            return Ok(());
+        // llvmpipe compiles a pipeline at its first dispatch: one step of one running game, thrown away
+        // (a batch with none has nothing to play, and nothing to compile for)
+        match batch.games.iter().position(|g| g.outcome == RUNNING && g.step < batch.params.max_steps) {
+            Some(i) => self.play_part(&mut batch.sub_batch(i..i + 1), 1, Readback::State).map(drop),
+            None => Ok(()),
         }
-        self.play_part(&mut batch.sub_batch(0..1), 1, Readback::State).map(drop)
     }
 
     fn play_outcomes(&self, mut batch: Batch) -> Result<Vec<Outcome>> {
