@@ -647,6 +647,12 @@ fn run() -> Result<bool> {
 }
 
 fn main() {
+    // Mesa's Vulkan device-select layer only orders the devices (the GPU backend ranks the adapters
+    // itself), and on a headless machine it prints "error: XDG_RUNTIME_DIR is invalid" twice while
+    // looking for a display: off unless the user asked it to pick a device. Set before any thread starts.
+    if std::env::var_os("MESA_VK_DEVICE_SELECT").is_none() && std::env::var_os("NODEVICE_SELECT").is_none() {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
     match run() {
         Ok(true) => {}
         Ok(false) => std::process::exit(1),

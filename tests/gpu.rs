@@ -178,9 +178,19 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
     if gpu().is_none() {
         return;
     }
-    // the pinned run of tests/cli.rs, on the GPU
-    let out = ctf(&["play", "--world", "06", "--red", "kb", "--green", "random:3", "--games", "20", "--seed", "11", "--json", "--backend", "gpu"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    // the pinned run of tests/cli.rs, on the GPU, as on a headless machine (no XDG_RUNTIME_DIR)
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"))
+        .args(["play", "--world", "06", "--red", "kb", "--green", "random:3", "--games", "20", "--seed", "11", "--json", "--backend", "gpu"])
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .env_remove("MESA_VK_DEVICE_SELECT")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    // nothing on stderr but which backend plays (Mesa's device-select layer is off: it printed
+    // "error: XDG_RUNTIME_DIR is invalid" twice)
+    assert!(err.lines().all(|l| l.starts_with("backend: gpu: ")), "{err}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["state_hash"], "3e4802e2ca7372ce");
     assert!(v["backend"].as_str().unwrap().starts_with("gpu: "));
