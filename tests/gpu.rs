@@ -158,6 +158,24 @@ fn a_lost_device_is_a_clear_error_and_the_batch_is_untouched() {
 }
 
 #[test]
+fn a_validation_error_is_a_clear_error_and_the_batch_is_untouched() {
+    let Some(g) = gpu() else { return };
+    let bad = g.clone().with_invalid_dispatch();
+    let mut b = mixed(3, 8, 200, 5);
+    let before = b.clone();
+    let msg = format!("{:#}", bad.play(&mut b).expect_err("a refused dispatch went unnoticed"));
+    assert!(msg.contains("GPU error on") && msg.contains("no result was kept"), "{msg}");
+    assert_same(&before, &b, "a failed call changed the batch");
+    let msg = format!("{:#}", bad.play_outcomes(before.clone()).expect_err("a refused dispatch went unnoticed"));
+    assert!(msg.contains("GPU error on"), "{msg}");
+    // the device is still usable: the same batch then plays as on the CPU
+    g.play(&mut b).unwrap();
+    let mut c = before;
+    CpuBackend::new(Some(1)).unwrap().play(&mut c).unwrap();
+    assert_same(&c, &b, "after a validation error");
+}
+
+#[test]
 fn chunks_of_steps_equal_one_run() {
     let Some(g) = gpu() else { return };
     let mut a = mixed(3, 64, 500, 9);

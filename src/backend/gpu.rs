@@ -138,6 +138,8 @@ pub struct GpuBackend {
     info: wgpu::AdapterInfo,
     limits: wgpu::Limits,
     tables: wgpu::Buffer,
+    /// Record one dispatch beyond the device's workgroup limit in every call (tests of fault handling).
+    invalid_dispatch: bool,
 }
 
 /// How the step senses: in `think`, one invocation per robot (the default), or in a pass of its own
@@ -289,7 +291,7 @@ impl GpuBackend {
         // whole 16-byte elements for the uniform binding; bound as storage by the other layout
         all.resize(all.len().next_multiple_of(4), 0);
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables };
+        let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables, invalid_dispatch: false };
         // a smaller binding limit than the device's, to test splitting and failures from the command line
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
@@ -478,6 +480,14 @@ impl GpuBackend {
         self.device.destroy();
     }
 
+    /// Make every later call record a dispatch the device must refuse (more workgroups than its limit):
+    /// a validation error, as a driver or shader fault would give; the call must fail clearly and keep
+    /// nothing (tests of fault handling; nothing else calls it). Clones made before are unaffected.
+    pub fn with_invalid_dispatch(mut self) -> GpuBackend {
+        self.invalid_dispatch = true;
+        self
+    }
+
     /// Sense per robot inside `think`, or per (robot, sector) in a pass of its own.
     pub fn with_sense_layout(mut self, layout: SenseLayout) -> GpuBackend {
         self.layout_of_sensing = layout;
@@ -613,6 +623,10 @@ impl GpuBackend {
             {
                 let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
                 pass.set_bind_group(0, &bg, &[]);
+                if self.invalid_dispatch {
+                    pass.set_pipeline(&pipes.resolve);
+                    pass.dispatch_workgroups(wg_max.saturating_add(1), 1, 1);
+                }
                 for _ in 0..STEPS_PER_SUBMIT.min(total - done) {
                     if sector {
                         pass.set_pipeline(&pipes.sense_sectors);
