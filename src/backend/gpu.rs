@@ -165,9 +165,10 @@ pub enum LookupMemory {
 }
 
 /// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (0 the parameters, a uniform buffer, 2 the
-/// cells, 3 games, 4 robots, 8 activations written, 9 the ray offsets, a uniform buffer), 10 the tables, 11 the dispatch sizes (a
-/// uniform buffer), 12 the proposed moves, 13 the outcome records, 14 the readings of the per-sector
-/// layout; 2 and 10 are uniform buffers in the uniform lookup layout, storage buffers otherwise.
+/// cells, 3 games, 4 robots, 8 activations written, 9 the ray offsets, a uniform buffer), 10 the tables,
+/// 11 the dispatch sizes (a uniform buffer), 12 the proposed moves, 13 the outcome records, 14 the
+/// readings of the per-sector layout; 2 and 10 are uniform buffers in the uniform lookup layout,
+/// storage buffers otherwise.
 fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
     (0..15u32)
         .map(|b| wgpu::BindGroupLayoutEntry {
@@ -292,12 +293,12 @@ impl GpuBackend {
         all.resize(all.len().next_multiple_of(4), 0);
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE });
         let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables, invalid_dispatch: false };
-        // a smaller binding limit than the device's, to test splitting and failures from the command line
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
             Ok("robot") | Err(_) => backend,
             Ok(other) => bail!("CTF_GPU_SENSE={other:?}: expected robot or sector"),
         };
+        // a smaller binding limit than the device's, to test splitting and failures from the command line
         match std::env::var("CTF_GPU_MAX_BINDING") {
             Ok(v) => {
                 let bytes: u64 = v.parse().map_err(|_| anyhow::anyhow!("CTF_GPU_MAX_BINDING={v:?} is not a number of bytes"))?;
