@@ -1,24 +1,78 @@
 #!/bin/bash
 # The checks to run once on a machine with a hardware GPU, in one go (docs/PERFORMANCE.md, "On a
-# hardware GPU"): build, the GPU conformance tests, then robot-steps/s against batch size for three
-# layouts and for the CPU backend of the same machine. Results go to $OUT (default gpu-check/).
-#   docs/gpu-check.sh            # about 5 minutes on an H100 machine, most of it the build
+# hardware GPU"): which Vulkan driver is there, robot-steps/s against batch size for the default
+# layout, the GPU conformance tests, then the two other layouts and the CPU backend of the same machine.
+# Results go to $OUT (default gpu-check/), in 8 files (what the device tool brings back at most):
+# device.txt, log.txt, tests.txt, four CSVs and bench.json.
+#   docs/gpu-kit.sh first, here (the lent machines have no cargo); then on the GPU machine, with
+#   gpu-kit/ carried: bash docs/gpu-check.sh      # at most BUDGET seconds (default 540)
+# Without gpu-kit/ it builds with cargo, where there is one. Every step runs against one deadline, most
+# important first, so that a lent machine's per-command limit (600 s) still brings back the default
+# layout's figures and the tests.
 set -uo pipefail
 OUT=${OUT:-gpu-check}
+BUDGET=${BUDGET:-540}
+deadline=$((SECONDS + BUDGET))
+left() { local l=$((deadline - SECONDS)); [ "$l" -gt "$1" ] && l=$1; [ "$l" -lt 1 ] && l=1; echo "$l"; }
 mkdir -p "$OUT"
-(nvidia-smi -L; nvidia-smi --query-gpu=name,memory.total,clocks.max.sm --format=csv) > "$OUT/device.txt" 2>&1
-cargo build --release 2>&1 | tail -2
-CTF_REQUIRE_GPU=1 timeout 300 cargo test --release --test gpu > "$OUT/tests.txt" 2>&1
+
+# The NVIDIA Vulkan driver is libGLX_nvidia.so.0; a container may hold it without the ICD file that
+# names it to the Vulkan loader: then write one.
+icds=$(ls /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json 2>/dev/null)
+glx=$(timeout 30 find / -xdev \( -name 'libGLX_nvidia.so.0' -o -name 'nvidia_icd*.json' \) 2>/dev/null | head -5)
+{
+  nvidia-smi -L; nvidia-smi --query-gpu=name,memory.total,clocks.max.sm,driver_version --format=csv
+  echo "ICD files: ${icds:-none}"; echo "found: ${glx:-nothing}"
+} > "$OUT/device.txt" 2>&1
+if ! grep -qi nvidia <<< "$icds"; then
+  json=$(grep 'nvidia_icd.*json$' <<< "$glx" | head -1)
+  lib=$(grep 'libGLX_nvidia.so.0$' <<< "$glx" | head -1)
+  if [ -z "$json" ] && [ -n "$lib" ]; then
+    json=/tmp/nvidia_icd.json
+    printf '{"file_format_version":"1.0.0","ICD":{"library_path":"%s","api_version":"1.3.0"}}\n' "$lib" > "$json"
+  fi
+  [ -n "$json" ] && export VK_ICD_FILENAMES=$json
+  echo "VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-unset}" >> "$OUT/device.txt"
+fi
+
+if [ -d gpu-kit ]; then
+  export LD_LIBRARY_PATH=$PWD/gpu-kit${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
+  mkdir -p target/release && cp gpu-kit/ctf target/release/ctf
+  # the test binary runs `ctf` at the path it was built with
+  baked=$(cat gpu-kit/ctf-path)
+  [ -e "$baked" ] || { mkdir -p "$(dirname "$baked")" && ln -s "$PWD/target/release/ctf" "$baked"; }
+  tests=(gpu-kit/gpu-tests)
+elif command -v cargo > /dev/null; then
+  cargo build --release --tests 2>&1 | tail -2
+  tests=(cargo test --release --test gpu)
+else
+  echo "no gpu-kit/ and no cargo here: run docs/gpu-kit.sh on the build machine and carry gpu-kit" | tee -a "$OUT/device.txt"
+  exit 2
+fi
+CTF=target/release/ctf
+LOG=$OUT/log.txt
+
+# which adapter the GPU backend opens; a software one (lavapipe) means the GPU is not reachable by Vulkan
+timeout "$(left 60)" $CTF bench --backend gpu --games 16 --max-steps 10 --repeats 1 > "$LOG" 2>&1
+echo "adapter probe: exit $?" >> "$LOG"
+grep -q "backend: gpu: .*(\(Vulkan\|Gl\), \(DiscreteGpu\|IntegratedGpu\)" "$LOG" || echo "NO HARDWARE ADAPTER: the GPU figures below are not the GPU's" | tee -a "$LOG"
+
+SIZES=${SIZES:-1,16,256,1024,4096,16384,65536}
+bench_gpu() { # sensing layout, lookup layout, seconds at most
+  echo "== gpu $1 $2" >> "$LOG"
+  CTF_GPU_SENSE=$1 CTF_GPU_LOOKUP=$2 timeout "$(left "$3")" $CTF bench --backend gpu --games $SIZES --repeats 3 \
+    --csv "$OUT/gpu-$1-$2.csv" --json >> "$OUT/bench.json" 2>> "$LOG"
+  echo "gpu $1 $2: exit $?" | tee -a "$LOG"
+}
+# the hardware default: sensing inside `think`, lookups in storage buffers
+bench_gpu robot storage 120
+CTF_REQUIRE_GPU=1 timeout "$(left 240)" "${tests[@]}" > "$OUT/tests.txt" 2>&1
 echo "gpu tests: exit $?" | tee -a "$OUT/tests.txt"
-SIZES=1,16,256,1024,4096,16384,65536
-# sensing layout / lookup layout: the hardware default (robot, storage), lookups in uniform buffers
-# (the software default, which divergent reads may serialise on a GPU), and sensing per sector
-for v in robot/storage robot/uniform sector/storage; do
-  layout=${v%/*}; lookup=${v#*/}
-  CTF_GPU_SENSE=$layout CTF_GPU_LOOKUP=$lookup timeout 120 target/release/ctf bench --backend gpu --games $SIZES --repeats 3 \
-    --csv "$OUT/gpu-$layout-$lookup.csv" --json > "$OUT/gpu-$layout-$lookup.json" 2> "$OUT/gpu-$layout-$lookup.err"
-  echo "gpu $layout $lookup: exit $?"
-done
-timeout 120 target/release/ctf bench --backend cpu --games 1024,16384 --repeats 1 --csv "$OUT/cpu.csv" --json > "$OUT/cpu.json" 2>&1
-echo "cpu: exit $?"
-cat "$OUT"/*.csv
+# lookups in uniform buffers (the software default, which divergent reads may serialise on a GPU), and
+# sensing per (robot, sector)
+bench_gpu robot uniform 90
+bench_gpu sector storage 90
+echo "== cpu" >> "$LOG"
+timeout "$(left 90)" $CTF bench --backend cpu --games 1024,16384 --repeats 1 --csv "$OUT/cpu.csv" --json >> "$OUT/bench.json" 2>> "$LOG"
+echo "cpu: exit $?" | tee -a "$LOG"
+cat "$LOG" "$OUT"/*.csv
