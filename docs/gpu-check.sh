@@ -19,7 +19,7 @@ mkdir -p "$OUT"
 # The NVIDIA Vulkan driver is libGLX_nvidia.so.0; a container may hold it without the ICD file that
 # names it to the Vulkan loader: then write one.
 icds=$(ls /usr/share/vulkan/icd.d/*.json /etc/vulkan/icd.d/*.json 2>/dev/null)
-glx=$(timeout 30 find / -xdev \( -name 'libGLX_nvidia.so.0' -o -name 'nvidia_icd*.json' \) 2>/dev/null | head -5)
+glx=$(timeout 30 find /usr /lib /lib64 /opt /etc \( -name 'libGLX_nvidia.so.0' -o -name 'nvidia_icd*.json' \) 2>/dev/null | head -5)
 {
   nvidia-smi -L; nvidia-smi --query-gpu=name,memory.total,clocks.max.sm,driver_version --format=csv
   echo "ICD files: ${icds:-none}"; echo "found: ${glx:-nothing}"
@@ -32,6 +32,8 @@ if ! grep -qi nvidia <<< "$icds"; then
     printf '{"file_format_version":"1.0.0","ICD":{"library_path":"%s","api_version":"1.3.0"}}\n' "$lib" > "$json"
   fi
   [ -n "$json" ] && export VK_ICD_FILENAMES=$json
+  # the driver's other libraries (libnvidia-glvkspirv, …) sit beside it, maybe outside ld.so's paths
+  [ -n "$lib" ] && export LD_LIBRARY_PATH=$(dirname "$lib")${LD_LIBRARY_PATH:+:$LD_LIBRARY_PATH}
   echo "VK_ICD_FILENAMES=${VK_ICD_FILENAMES:-unset}" >> "$OUT/device.txt"
 fi
 
