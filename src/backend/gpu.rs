@@ -502,7 +502,7 @@ impl GpuBackend {
     }
 
     fn max_binding(&self) -> u64 {
-        (self.limits.max_storage_buffer_binding_size as u64).min(self.limits.max_buffer_size)
+        self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size)
     }
 
     /// Ranges of consecutive games whose arrays (games, robots, proposals, activations, genomes) each fit
