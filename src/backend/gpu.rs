@@ -117,7 +117,9 @@ struct Pipelines {
     think: wgpu::ComputePipeline,
     resolve: wgpu::ComputePipeline,
     summarize: wgpu::ComputePipeline,
-    sense_sectors: wgpu::ComputePipeline,
+    /// The per-sector layout's sensing pass (only that layout's step has one: a hardware driver
+    /// compiles each pipeline when it is created).
+    sense_sectors: Option<wgpu::ComputePipeline>,
 }
 
 /// A clone shares the device and the compiled steps (and loses the device with the original).
@@ -204,7 +206,8 @@ fn build(device: &wgpu::Device, info: &wgpu::AdapterInfo, lookups: LookupMemory,
             cache: None,
         })
     };
-    let (think, resolve, summarize, sense_sectors) = (make("think"), make("resolve"), make("summarize"), make("sense_sectors"));
+    let (think, resolve, summarize) = (make("think"), make("resolve"), make("summarize"));
+    let sense_sectors = (shape.sensing == SenseLayout::Sector).then(|| make("sense_sectors"));
     if let Some(e) = pollster::block_on(scope.pop()) {
         bail!("the step shader does not build on {}: {e}", info.name);
     }
@@ -314,8 +317,8 @@ impl GpuBackend {
         let lookups = if self.lookups == LookupMemory::Uniform { ", lookups in uniform buffers" } else { "" };
         let layout = if self.layout_of_sensing == SenseLayout::Sector { ", sensing per sector" } else { "" };
         // the driver's version too (e.g. "Mesa 22.3.6"): throughput on the same adapter depends on it
-        let driver = [&self.info.driver, &self.info.driver_info].iter().filter(|s| !s.is_empty()).map(|s| s.as_str()).collect::<Vec<_>>().join(" ");
-        let driver = if driver.is_empty() { String::new() } else { format!(", {driver}") };
+        let driver: Vec<&str> = [self.info.driver.as_str(), self.info.driver_info.as_str()].into_iter().filter(|s| !s.is_empty()).collect();
+        let driver = if driver.is_empty() { String::new() } else { format!(", {}", driver.join(" ")) };
         format!("{} ({:?}, {:?}{driver}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
     }
 
@@ -629,8 +632,8 @@ impl GpuBackend {
                     pass.dispatch_workgroups(wg_max.saturating_add(1), 1, 1);
                 }
                 for _ in 0..STEPS_PER_SUBMIT.min(total - done) {
-                    if sector {
-                        pass.set_pipeline(&pipes.sense_sectors);
+                    if let Some(sense) = &pipes.sense_sectors {
+                        pass.set_pipeline(sense);
                         pass.dispatch_workgroups(sx, sy, 1);
                     }
                     pass.set_pipeline(&pipes.think);
