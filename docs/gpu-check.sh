@@ -23,6 +23,7 @@ glx=$(timeout 30 find /usr /lib /lib64 /opt /etc \( -name 'libGLX_nvidia.so.0' -
 {
   nvidia-smi -L; nvidia-smi --query-gpu=name,memory.total,clocks.max.sm,driver_version --format=csv
   echo "ICD files: ${icds:-none}"; echo "found: ${glx:-nothing}"
+  [ -f gpu-kit/commit ] && echo "kit built from: $(tr '\n' ' ' < gpu-kit/commit)"
 } > "$OUT/device.txt" 2>&1
 if ! grep -qi nvidia <<< "$icds"; then
   json=$(grep 'nvidia_icd.*json$' <<< "$glx" | head -1)

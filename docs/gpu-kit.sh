@@ -18,5 +18,6 @@ objcopy --strip-debug "$tests" gpu-kit/gpu-tests
 cp -L "$loader" gpu-kit/libvulkan.so.1
 # the test binary runs `ctf` at the path it was built with (env!("CARGO_BIN_EXE_ctf"))
 echo "$PWD/target/release/ctf" > gpu-kit/ctf-path
-git rev-parse HEAD > gpu-kit/commit 2>/dev/null || true
+# which commit the figures will belong to ("dirty" where the tree had uncommitted changes)
+{ git rev-parse HEAD; git diff --quiet HEAD || echo dirty; } > gpu-kit/commit 2>/dev/null || true
 du -sh gpu-kit
