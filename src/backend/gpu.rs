@@ -322,6 +322,12 @@ impl GpuBackend {
         format!("{} ({:?}, {:?}{driver}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
     }
 
+    /// Whether the adapter is a software one (lavapipe, llvmpipe): its device memory is this process's
+    /// own memory.
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
     /// Bind the lookups as `lookups` says (the step for it is compiled when first needed).
     pub fn with_lookup_memory(mut self, lookups: LookupMemory) -> GpuBackend {
         self.lookups = lookups;
@@ -658,15 +664,17 @@ impl GpuBackend {
             Readback::State => self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))]),
             Readback::Outcomes => self.read(&[(&summary, n as u64 * 32)]),
         };
-        // a device lost during the call explains any failure better than the failure itself
+        // a device lost during the call explains any failure better than the failure itself, and an
+        // error the scopes caught (a buffer refused for want of memory) better than a failed readback
         self.check_device()?;
-        let back = back?;
         if let Some(e) = pollster::block_on(oom.pop()) {
-            bail!("GPU out of memory on {}: {e}; no result was kept", self.info.name);
+            let bytes: usize = arrays.iter().map(|a| a.1.len()).sum();
+            bail!("GPU out of memory on {} for a batch of {n} games ({:.1} MB on the device): {e}; no result was kept (fewer games at once need less: a smaller --games or --pop)", self.info.name, bytes as f64 / 1e6);
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             bail!("GPU error on {}: {e}; no result was kept", self.info.name);
         }
+        let back = back?;
         if want == Readback::Outcomes {
             return Ok(bytemuck::cast_slice(&back[0]).to_vec());
         }
