@@ -179,7 +179,7 @@ pub fn closer_than(ax: i32, ay: i32, bx: i32, by: i32, dist: i32) -> bool {
 /// Seeded start (SPEC §1): goals at least D apart, robots clear of walls, goals and each other, and not
 /// within the clearance of a goal; headings uniform. An impossible world is an error, not a hang.
 pub fn make_start(world: &World, cfg: &crate::config::GameConfig, seed: u64) -> Result<Start> {
-    let mut rng = Rng::new(seed, 0x5747_4152_54);
+    let mut rng = Rng::new(seed, 0x0057_4741_5254);
     let mut cells = Vec::new();
     let wh = pack_world(world, &mut cells);
     let (w16, h16) = (world.width as u64 * fixed::POS_ONE as u64, world.height as u64 * fixed::POS_ONE as u64);
@@ -404,7 +404,7 @@ impl Batch {
                 let mut o = Outcome { outcome: g.outcome, step: g.step, capture_step: g.capture_step, ..Outcome::zeroed() };
                 for (t, rs) in robots.chunks_exact(k).enumerate() {
                     o.best_d2[t] = rs.iter().map(|r| r.max_d2).max().unwrap_or(0);
-                    o.flags |= (g.saturated[t] != 0) as u32 * (1 << t) | rs.iter().any(|r| r.stuck != 0) as u32 * (4 << t);
+                    o.flags |= ((g.saturated[t] != 0) as u32 * (1 << t)) | (rs.iter().any(|r| r.stuck != 0) as u32 * (4 << t));
                 }
                 o
             })

@@ -197,28 +197,6 @@ pub fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn labels_are_short() {
-        assert_eq!(short_label("runs/reproduction/all-in-one-2/best.json"), "all-in-one-2");
-        assert_eq!(short_label("runs/reproduction/incremental-1/champion.json"), "incremental-1");
-        assert_eq!(short_label("genomes/kb-beater.json"), "kb-beater");
-        assert_eq!(short_label("random:3"), "random:3");
-    }
-
-    #[test]
-    fn ticks_are_nice() {
-        assert_eq!(tick_step(10.0, 5.0), 2.0);
-        assert_eq!(tick_step(300.0, 8.0), 50.0);
-        assert_eq!(tick_step(3.5, 5.0), 0.5);
-        assert_eq!(fmt_tick(0.5, 0.5), "0.5");
-        assert_eq!(fmt_tick(100.0, 50.0), "100");
-    }
-}
-
 /// One line of a [`curves_svg`] chart: a label and its (x, y) points, x > 0.
 pub struct Curve {
     pub label: String,
@@ -258,4 +236,26 @@ pub fn curves_svg(title: &str, xlabel: &str, ylabel: &str, curves: &[Curve]) -> 
     legend(&mut s, p.x0 + 10.0, p.y0 + 18.0, &items);
     s.push_str("</svg>\n");
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_are_short() {
+        assert_eq!(short_label("runs/reproduction/all-in-one-2/best.json"), "all-in-one-2");
+        assert_eq!(short_label("runs/reproduction/incremental-1/champion.json"), "incremental-1");
+        assert_eq!(short_label("genomes/kb-beater.json"), "kb-beater");
+        assert_eq!(short_label("random:3"), "random:3");
+    }
+
+    #[test]
+    fn ticks_are_nice() {
+        assert_eq!(tick_step(10.0, 5.0), 2.0);
+        assert_eq!(tick_step(300.0, 8.0), 50.0);
+        assert_eq!(tick_step(3.5, 5.0), 0.5);
+        assert_eq!(fmt_tick(0.5, 0.5), "0.5");
+        assert_eq!(fmt_tick(100.0, 50.0), "100");
+    }
 }

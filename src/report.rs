@@ -139,8 +139,8 @@ impl Replay {
             pose(&mut s, &self.frames[0][i], i / self.team_size, false);
         }
         let last = self.frames.last().expect("a replay has frames");
-        for i in 0..n {
-            pose(&mut s, &last[i], i / self.team_size, true);
+        for (i, f) in last.iter().enumerate().take(n) {
+            pose(&mut s, f, i / self.team_size, true);
         }
         s.push_str("</svg>\n");
         s

@@ -113,6 +113,7 @@ pub const MAX_RAYS: usize = SECTORS * 4;
 /// do not occlude each other. Circles out of range or behind the robot are culled first; for the rest
 /// only the rays near the circle's bearing are tested (see `sense_with`). `cull: false` tests every
 /// ray against every circle, which gives the same readings (tested) and is what a GPU may do.
+#[allow(clippy::too_many_arguments)]
 pub fn sense(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32]) {
     sense_with(p, w, cells, game, robots, me, ray_offsets, out, true)
 }

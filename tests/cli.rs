@@ -61,7 +61,7 @@ fn replay_renders_to_svg_and_png() {
     assert_eq!(frames[0].as_array().unwrap().len(), 6);
     // frame 0 is the start, then one frame per step played
     let steps = frames.len() - 1;
-    assert!(steps >= 1 && steps <= 1000);
+    assert!((1..=1000).contains(&steps));
     let svg = tmp("game.svg");
     let png = tmp("game.png");
     assert!(ctf(&["render", replay.to_str().unwrap(), "-o", svg.to_str().unwrap()]).status.success());

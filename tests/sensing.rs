@@ -88,7 +88,7 @@ fn integer_sensing_matches_exact_f64_caster() {
                     let (ox, oy) = (pos_to_f64(robots[me].x), pos_to_f64(robots[me].y));
                     // exact nearest distance per (class, sector), and whether any ray was a near-tie
                     let mut best = vec![f64::INFINITY; CLASSES * SECTORS];
-                    let mut ambiguous = vec![false; CLASSES * SECTORS];
+                    let mut ambiguous = [false; CLASSES * SECTORS];
                     for (i, &off) in batch.ray_offsets.iter().enumerate() {
                         let k = trig_index(robots[me].heading + off);
                         let (ix, iy) = (t.cos[k] as f64, t.sin[k] as f64);

@@ -76,8 +76,11 @@ pub fn step_game(sh: &Shared, game: &mut Game, robots: &mut [Robot], acts: &mut 
     game::resolve_step(p, world, sh.cells, game, robots, &proposals[..robots.len()]);
 }
 
+/// One game's mutable part of a batch: its header, robots and activations.
+pub type GamePart<'a> = (&'a mut Game, &'a mut [Robot], &'a mut [i32]);
+
 /// Split a batch into per-game mutable parts: (header, robots, activations).
-pub fn split_games(b: &mut Batch) -> (Shared<'_>, Vec<(&mut Game, &mut [Robot], &mut [i32])>) {
+pub fn split_games(b: &mut Batch) -> (Shared<'_>, Vec<GamePart<'_>>) {
     let per = b.robots_per_game();
     let n = b.games.len();
     let mut ends: Vec<usize> = b.games.iter().skip(1).map(|g| g.act_offset as usize).collect();

@@ -90,6 +90,10 @@ pub struct Evaluation {
     pub robot_steps: u64,
 }
 
+/// A generation's games (world indices into [`Evolution::stage_worlds`]) and, per game, its two
+/// individuals (red, green).
+pub type Pairing = (Vec<GameSpec>, Vec<(usize, usize)>);
+
 /// The state of a run between generations: everything a checkpoint holds.
 #[derive(Debug, Clone)]
 pub struct Evolution {
@@ -156,7 +160,7 @@ impl Evolution {
     /// The games of the next generation: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal
     /// pair on one start (and one layout, where the stage has several). Returns the specs (world
     /// indices into [`Evolution::stage_worlds`]) and, per game, the two individuals (red, green).
-    pub fn pairing(&self) -> (Vec<GameSpec>, Vec<(usize, usize)>) {
+    pub fn pairing(&self) -> Pairing {
         let layouts = self.stage_worlds().len() as u64;
         let n = self.population.len();
         let mut rng = Rng::new(self.gen_seed(), STREAM_PAIR);
@@ -290,7 +294,7 @@ pub struct StepTiming {
 /// the games and results it would get alone (a game's result does not depend on its batch).
 pub fn step_together(evos: &mut [&mut Evolution], backend: &dyn Backend) -> Result<(Vec<GenerationStats>, StepTiming)> {
     let t0 = Instant::now();
-    let games: Vec<(Vec<GameSpec>, Vec<(usize, usize)>)> = evos.par_iter().map(|e| e.pairing()).collect();
+    let games: Vec<Pairing> = evos.par_iter().map(|e| e.pairing()).collect();
     let mut outcomes: Vec<Vec<Outcome>> = vec![Vec::new(); evos.len()];
     // evolutions that play the same game (team size, rules, sensing, network caps) share a batch
     let key = |e: &Evolution| serde_json::to_string(&(&e.cfg.game, &e.cfg.sense, &e.cfg.net)).expect("configs serialize");

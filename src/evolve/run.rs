@@ -285,7 +285,7 @@ impl RunDir {
 
     /// Pick the champion of a finished run unless it is already picked for this generation.
     fn crown(&mut self, backend: &dyn Backend) -> Result<()> {
-        if self.finished() && !self.champion.as_ref().is_some_and(|c| c.0.generation == self.evolution.generation) {
+        if self.finished() && self.champion.as_ref().is_none_or(|c| c.0.generation != self.evolution.generation) {
             self.champion = pick_champion(&self.evolution, backend)?;
         }
         Ok(())
