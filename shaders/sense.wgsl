@@ -22,11 +22,11 @@ fn exact_div(num: i32, den: i32) -> i32 {
 }
 
 // The CPU's `march` (src/sense.rs) for four rays at once, each giving exactly what it gives: a SIMD
-// lane then has four independent
-// walks in flight (their loads and multiplies overlap, where one walk waits on each load), and adjacent
-// rays of one robot have similar lengths, so few steps are wasted on the shorter ones. Measured on
-// llvmpipe (1,000 games): one ray at a time 0.65, two 0.80, four 0.83, four with this lean state 0.99 M
-// robot-steps/s (docs/PERFORMANCE.md). `sense_sector` walks its sector's (up to four) rays with it too.
+// lane then has four independent walks in flight (their loads and multiplies overlap, where one walk
+// waits on each load), and adjacent rays of one robot have similar lengths, so few steps are wasted on
+// the shorter ones. Measured on llvmpipe (1,000 games): one ray at a time 0.65, two 0.80, four 0.83,
+// four with a lean state 0.99 M robot-steps/s, and this leaner loop (three values a ray) 6 % more
+// (docs/PERFORMANCE.md). `sense_sector` walks its sector's (up to four) rays with it too.
 fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range: i32) -> vec4<i32> {
     let cx = px >> 10u;
     let cy = py >> 10u;
@@ -35,40 +35,54 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     let ay = abs(dy);
     let step_x = select(select(zero, vec4<i32>(-1), dx < zero), vec4<i32>(1), dx > zero);
     let step_y = select(select(zero, vec4<i32>(-1), dy < zero), vec4<i32>(1), dy > zero) * i32(w.stride);
-    var at = vec4<i32>(cell_index(w, cx, cy));
-    var sx = select(vec4<i32>(px - (cx << 10u)), vec4<i32>(((cx + 1) << 10u) - px), dx > zero);
-    var sy = select(vec4<i32>(py - (cy << 10u)), vec4<i32>(((cy + 1) << 10u) - py), dy > zero);
-    // a crossing at s lies beyond the range when s·2^14 >= range·|d|, i.e. s >= ceil(range·|d| / 2^14)
+    let sx0 = select(vec4<i32>(px - (cx << 10u)), vec4<i32>(((cx + 1) << 10u) - px), dx > zero);
+    let sy0 = select(vec4<i32>(py - (cy << 10u)), vec4<i32>(((cy + 1) << 10u) - py), dy > zero);
+    // A crossing at s lies beyond the range when s·2^14 >= range·|d|, i.e. s >= ceil(range·|d| / 2^14).
+    // The crossings of an axis are at s0, s0 + 1024, …, and the walk takes them in the order of their
+    // distance along the ray, so it stops for the range after exactly this many steps: the loop counts
+    // them down instead of comparing s (docs/NUMERICS.md).
     let mx = (range * ax + 16383) >> vec4<u32>(14u);
     let my = (range * ay + 16383) >> vec4<u32>(14u);
+    let within = max((mx - sx0 + 1023) >> vec4<u32>(10u), zero) + max((my - sy0 + 1023) >> vec4<u32>(10u), zero);
     // The CPU's test `sx·|dy| <= sy·|dx|` (x is crossed next, ties to x) as one running difference
-    // e = sx·|dy| - sy·|dx|, moved by a constant per step (|e| < 2^29, docs/NUMERICS.md). e = 1 for
-    // |dx| = 0 keeps x from being taken (it never changes then), and for |dy| = 0, e = -sy·|dx| <= 0
-    // takes x every step: the CPU's two special cases.
-    var e = select(sx * ay - sy * ax, vec4<i32>(1), ax == zero);
+    // e = sx·|dy| - sy·|dx|, moved by a constant per step (|e| < 2^29). e = 1 for |dx| = 0 keeps x from
+    // being taken (it never changes then), and for |dy| = 0, e = -sy·|dx| <= 0 takes x every step: the
+    // CPU's two special cases.
+    let e0 = select(sx0 * ay - sy0 * ax, vec4<i32>(1), ax == zero);
+    var e = e0;
     let de_x = ay * 1024;
     let de_y = ax * 1024;
-    var last_x = vec4<bool>(false);
-    // Each step tests the cell the ray is in (the robot's own cell is never a wall) and, unless it is a
-    // wall or the next crossing is beyond the range, crosses into the next one. A ray that stops stays
-    // where it is. Fewer values per ray than the CPU's walk, which keeps four rays in the registers.
+    var at = vec4<i32>(cell_index(w, cx, cy));
+    var left = within;
+    // Each pass tests the cell the ray is in (the robot's own cell is never a wall) and, unless it is a
+    // wall or no crossing is left within the range, crosses into the next one. A ray that stops stays
+    // where it is. Three values a ray (cell, e, crossings left): the loop's state and constants then
+    // nearly fit the registers, where the state with both s was spilled and reloaded every pass.
     loop {
         let take_x = e <= zero;
         let open = vec4<u32>(cell(u32(at.x)), cell(u32(at.y)), cell(u32(at.z)), cell(u32(at.w))) == vec4<u32>(0u);
-        let go = open & (select(sy, sx, take_x) < select(my, mx, take_x));
+        let go = open & (left > zero);
         if (!any(go)) {
             break;
         }
         at = select(at, at + select(step_y, step_x, take_x), go);
-        sx = select(sx, sx + 1024, go & take_x);
-        sy = select(sy, sy + 1024, go & !take_x);
         e = select(e, e + select(-de_y, de_x, take_x), go);
-        last_x = select(last_x, take_x, go);
+        left = select(left, left - 1, go);
     }
-    // a ray that stopped in a wall entered it at the boundary of its last step, 1024 before its s now
-    let s = select(sy, sx, last_x) - 1024;
-    // (|d| along the axis taken, never 0 for a ray that stopped in a wall; 1 keeps the others' unused
-    // quotients finite)
+    // The steps taken on each axis, from e: e - e0 = kx·de_x - ky·de_y with kx + ky = k, so
+    // kx = (e - e0 + k·de_y) / (de_x + de_y), an exact quotient below 2^5 of a numerator below 2^30.
+    let k = within - left;
+    let num = e - e0 + k * de_y;
+    let den = de_x + de_y;
+    let kx = vec4<i32>(exact_div(num.x, den.x), exact_div(num.y, den.y), exact_div(num.z, den.z), exact_div(num.w, den.w));
+    let ky = k - kx;
+    // The last crossing taken on each axis; the walk's last step is the later of the two along the ray
+    // (at a tie the walk took x first, so y was last). A ray that stopped in a wall entered it there.
+    let xl = sx0 + (kx - 1) * 1024;
+    let yl = sy0 + (ky - 1) * 1024;
+    let last_x = (kx > zero) & ((ky == zero) | (xl * ay > yl * ax));
+    // (at least 0: a ray that took no step has no last crossing, and its t is not used)
+    let s = max(select(yl, xl, last_x), zero);
     let a = max(select(ay, ax, last_x), vec4<i32>(1));
     let wall = vec4<u32>(cell(u32(at.x)), cell(u32(at.y)), cell(u32(at.z)), cell(u32(at.w))) != vec4<u32>(0u);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
