@@ -117,6 +117,25 @@ fn ray_offset(i: u32) -> i32 {
 const SIN_AT: u32 = 4096u;
 const SQUASH_AT: u32 = 8192u;
 const N_INPUTS: u32 = 151u;
-// 151 inputs + 256 hidden + 2 outputs
-const N_VALS: u32 = 409u;
+const N_READINGS: u32 = 150u;
 const SECTORS: u32 = 30u;
+// A robot's values as `think` holds them (array<i32, 334>): the 150 readings two to a word (a reading
+// is 0..4096; reading 2p in the low half of word p, 2p + 1 in the high half), then the bias, hidden
+// and output neurons one to a word. A network's value index i (src/net.rs: readings, bias, hidden,
+// outputs; 151 + 256 + 2 = 409 at most) is word i - 75 from the bias on. Why packed: the array is read
+// at run-time indices (the network's sources), so llvmpipe keeps it in memory and writes each element
+// one lane at a time; packing halves the 150 reading stores of every step.
+const PACKED_READINGS: u32 = 75u;
+const NEURONS_AT: u32 = N_INPUTS - PACKED_READINGS;
+
+// Network value `i` (any index a connection may name).
+fn val_at(vals: ptr<function, array<i32, 334>>, i: u32) -> i32 {
+    let packed = i < N_READINGS;
+    let w = (*vals)[select(i - PACKED_READINGS, i >> 1u, packed)];
+    return select(w, (w >> ((i & 1u) << 4u)) & 0xffff, packed);
+}
+
+// Reading `i` (class · 30 + sector).
+fn reading_at(vals: ptr<function, array<i32, 334>>, i: u32) -> i32 {
+    return ((*vals)[i >> 1u] >> ((i & 1u) << 4u)) & 0xffff;
+}

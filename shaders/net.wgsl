@@ -1,7 +1,7 @@
 // Mirrors src/net.rs `eval`: neurons (hidden, then the two outputs) updated in place in index order,
 // each product shifted to Q12 before summing. Returns (left, right, saturated).
 
-fn eval_net(idx: u32, vals: ptr<function, array<i32, 409>>) -> vec3<i32> {
+fn eval_net(idx: u32, vals: ptr<function, array<i32, 334>>) -> vec3<i32> {
     let h = nets[idx];
     let hidden = h.hidden;
     var sat = 0;
@@ -10,16 +10,16 @@ fn eval_net(idx: u32, vals: ptr<function, array<i32, 409>>) -> vec3<i32> {
         var sum = 0;
         for (var c = range.x; c < range.y; c = c + 1u) {
             let cn = conns[c];
-            sum = sum + ((cn.y * (*vals)[cn.x]) >> 12u);
+            sum = sum + ((cn.y * val_at(vals, u32(cn.x))) >> 12u);
         }
         if (n < hidden) {
-            (*vals)[N_INPUTS + n] = squash(sum);
+            (*vals)[NEURONS_AT + n] = squash(sum);
         } else {
             if (abs(sum) > 4096) {
                 sat = 1;
             }
-            (*vals)[N_INPUTS + n] = clamp(sum, -4096, 4096);
+            (*vals)[NEURONS_AT + n] = clamp(sum, -4096, 4096);
         }
     }
-    return vec3<i32>((*vals)[N_INPUTS + hidden], (*vals)[N_INPUTS + hidden + 1u], sat);
+    return vec3<i32>((*vals)[NEURONS_AT + hidden], (*vals)[NEURONS_AT + hidden + 1u], sat);
 }

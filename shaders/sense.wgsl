@@ -143,7 +143,7 @@ fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs
     return vec4<i32>(wx, wy, seen, seen * seen);
 }
 
-// Fill vals[0..150] with robot `me`'s readings (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
+// Fill the packed readings of vals (layout.wgsl) with robot `me`'s (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
 // 4 opponent goal; reading index class * 30 + sector). The CPU's `cull: false` form: the circles that
 // survive its first cull (in range, not behind) are tested against every ray, four rays at a time, as
 // soon as march4 has their walls, the rays' directions still in registers. The CPU's culled search along
@@ -154,7 +154,7 @@ fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs
 // are constants, and each `//@each` line is repeated): every index into the private arrays is then a
 // constant, and the slots stay in registers. Private arrays indexed at run time are memory on llvmpipe,
 // read and written one SIMD lane at a time, and local memory on GPUs.
-fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
+fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 334>>) {
     let rb = robots[rbase + me];
     let px = rb.x >> 6u;
     let py = rb.y >> 6u;
@@ -165,8 +165,10 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 409>>) {
     //@each slot slot[$q] = seen_slot(g, rbase, me, $qu, px, py, hc, hs);
     // the nearest wall and circle of each class in the sector being swept
     var near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+    // the five readings of the last even sector, written with the next sector's into one word each
+    var even = array<i32, 5>(0, 0, 0, 0, 0);
     let w = worlds[g.world];
-    //@each group ray_group($iu, w, rb.heading, px, py, &slot, &near, vals);
+    //@each group ray_group($iu, w, rb.heading, px, py, &slot, &near, &even, vals);
 }
 
 // The directions (Q14) of rays j: their cosines, then their sines.
@@ -179,7 +181,7 @@ fn ray_dirs(heading: i32, j: vec4<u32>) -> array<vec4<i32>, 2> {
 
 // Rays i to i + 3 (those below N_RAYS): their walls, their circle hits, and their sectors' readings.
 // 30 or 90 rays leave two rays in the last group; its other two walk the last ray again, unused.
-fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, near: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 409>>) {
+fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, near: ptr<function, array<i32, 5>>, even: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 334>>) {
     let d = ray_dirs(heading, min(vec4<u32>(i, i + 1u, i + 2u, i + 3u), vec4<u32>(N_RAYS - 1u)));
     let dx = d[0];
     let dy = d[1];
@@ -188,18 +190,19 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
     // c[0] (walls) unused, so that the index is the class
     var c = array<vec4<i32>, 5>(vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT));
     //@each slot c[$class] = min(c[$class], circle_hit4((*slot)[$q], dx, dy));
-    sweep_ray(i, tw.x, vec4<i32>(c[1].x, c[2].x, c[3].x, c[4].x), near, vals);
-    sweep_ray(i + 1u, tw.y, vec4<i32>(c[1].y, c[2].y, c[3].y, c[4].y), near, vals);
-    sweep_ray(i + 2u, tw.z, vec4<i32>(c[1].z, c[2].z, c[3].z, c[4].z), near, vals);
-    sweep_ray(i + 3u, tw.w, vec4<i32>(c[1].w, c[2].w, c[3].w, c[4].w), near, vals);
+    sweep_ray(i, tw.x, vec4<i32>(c[1].x, c[2].x, c[3].x, c[4].x), near, even, vals);
+    sweep_ray(i + 1u, tw.y, vec4<i32>(c[1].y, c[2].y, c[3].y, c[4].y), near, even, vals);
+    sweep_ray(i + 2u, tw.z, vec4<i32>(c[1].z, c[2].z, c[3].z, c[4].z), near, even, vals);
+    sweep_ray(i + 3u, tw.w, vec4<i32>(c[1].w, c[2].w, c[3].w, c[4].w), near, even, vals);
 }
 
 // Ray `ray` (wall at tw, nearest circle of classes 1 to 4 in c) into its sector's minima; after the
-// sector's last ray, its five readings. A circle counts only in front of the wall: the nearest circle
+// sector's last ray, its five readings (kept in `even` after an even sector, written two to a word
+// after the odd one that follows: 30 sectors make the pairs whole). A circle counts only in front of the wall: the nearest circle
 // nearer than the wall is the nearest of all circles when that one is nearer than the wall, and there
 // is none otherwise, so one comparison per class and ray does. `ray` is a constant (unrolled), so all
 // of this folds to straight code.
-fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>, near: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 409>>) {
+fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>, near: ptr<function, array<i32, 5>>, even: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 334>>) {
     if (ray >= N_RAYS) {
         return;
     }
@@ -213,11 +216,18 @@ fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>, near: ptr<function, array<i32, 5>>
         let s = ray / RAYS_PER_SECTOR;
         let range = params.range;
         let inv_range = params.inv_range;
-        (*vals)[s] = reading((*near)[0], range, inv_range);
-        (*vals)[SECTORS + s] = reading((*near)[1], range, inv_range);
-        (*vals)[2u * SECTORS + s] = reading((*near)[2], range, inv_range);
-        (*vals)[3u * SECTORS + s] = reading((*near)[3], range, inv_range);
-        (*vals)[4u * SECTORS + s] = reading((*near)[4], range, inv_range);
+        let r = array<i32, 5>(reading((*near)[0], range, inv_range), reading((*near)[1], range, inv_range), reading((*near)[2], range, inv_range), reading((*near)[3], range, inv_range), reading((*near)[4], range, inv_range));
+        if (s % 2u == 0u) {
+            *even = r;
+        } else {
+            // readings c·30 + s - 1 and c·30 + s share word (c·30 + s - 1) / 2 (layout.wgsl)
+            let at = (s - 1u) / 2u;
+            (*vals)[at] = (*even)[0] | (r[0] << 16u);
+            (*vals)[15u + at] = (*even)[1] | (r[1] << 16u);
+            (*vals)[30u + at] = (*even)[2] | (r[2] << 16u);
+            (*vals)[45u + at] = (*even)[3] | (r[3] << 16u);
+            (*vals)[60u + at] = (*even)[4] | (r[4] << 16u);
+        }
         *near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     }
 }

@@ -44,18 +44,18 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     var m = vec2<i32>(0, 0);
     var sat = 0;
     if (ctrl != 0u) {
-        var vals: array<i32, 409>;
+        var vals: array<i32, 334>;
         // SECTOR_LAYOUT (from specialise): `sense_sectors` sensed, `think` reads its readings; compiled
         // in, so that each layout's `think` holds only its own sensing (llvmpipe runs both sides of a
         // branch, masked)
         if (SECTOR_LAYOUT) {
-            for (var s = 0u; s < 150u; s = s + 1u) {
-                vals[s] = readings[r * 150u + s];
+            for (var p = 0u; p < PACKED_READINGS; p = p + 1u) {
+                vals[p] = readings[r * 150u + 2u * p] | (readings[r * 150u + 2u * p + 1u] << 16u);
             }
         } else {
             sense(g, rbase, i, &vals);
         }
-        vals[150] = 4096;
+        vals[N_READINGS - PACKED_READINGS] = 4096;
         if (ctrl == 1u) {
             m = kb(&vals);
         } else {
@@ -67,11 +67,11 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
                 at = at + k * (nets[g.controller[0] - 2u].hidden + 2u);
             }
             for (var j = 0u; j < s; j = j + 1u) {
-                vals[N_INPUTS + j] = acts[at + j];
+                vals[NEURONS_AT + j] = acts[at + j];
             }
             let out = eval_net(idx, &vals);
             for (var j = 0u; j < s; j = j + 1u) {
-                acts[at + j] = vals[N_INPUTS + j];
+                acts[at + j] = vals[NEURONS_AT + j];
             }
             sat = out.z;
             m = out.xy;
