@@ -90,21 +90,24 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
 }
 
 // The CPU's `circle_hit` for four rays at once against circle c = (wx, wy, r, r·r): the distance along
-// each ray to the circle ahead, NO_HIT where a ray misses it. The same b and cr; the square root in f32,
-// exact: with |cr| clamped to r, r·r - cr·cr, its root's floor q and q·q, (q + 1)·(q + 1) are integers
-// below 2^18 (r < 0.5 units), which f32 holds and multiplies exactly, and any sqrt within one unit of
-// the truth is corrected to the floor, so the result is src/fixed.rs `isqrt`'s on every adapter.
+// each ray to the circle ahead, NO_HIT where a ray misses it. The same b and cr; the integer square root
+// of v = r·r - cr·cr (|cr| clamped to r, so 0 <= v < 2^18 for r < 0.5 units, exact in f32) from an f32
+// root: adding 1.5·2^23 and taking the bits rounds it to an integer (nearest, or toward zero, whichever
+// the adapter's f32 addition does), which for a root within half a unit of the truth is the floor or
+// one either side of it, then corrected to the floor in integers — src/fixed.rs `isqrt`'s result on
+// every adapter. (Integer rounding and correction: 3.5 % faster on llvmpipe than f32 floor and
+// corrections, which also paid for the clamps naga puts on every f32 → i32 conversion.)
 const NO_HIT: i32 = 0x7fffffff;
 fn circle_hit4(c: vec4<i32>, dx: vec4<i32>, dy: vec4<i32>) -> vec4<i32> {
     let sh = vec4<u32>(14u);
     let b = (c.x * dx + c.y * dy) >> sh;
     let cr = (c.x * dy - c.y * dx) >> sh;
-    let crf = vec4<f32>(min(abs(cr), vec4<i32>(c.z)));
-    let v = vec4<f32>(f32(c.w)) - crf * crf;
-    var q = floor(sqrt(v));
-    q = select(q, q - 1.0, q * q > v);
-    q = select(q, q + 1.0, (q + 1.0) * (q + 1.0) <= v);
-    let t = max(b - vec4<i32>(q), vec4<i32>(0));
+    let cc = min(abs(cr), vec4<i32>(c.z));
+    let v = vec4<i32>(c.w) - cc * cc;
+    var q = bitcast<vec4<i32>>(sqrt(vec4<f32>(v)) + vec4<f32>(12582912.0)) - vec4<i32>(0x4B400000);
+    q = select(q, q - 1, q * q > v);
+    q = select(q, q + 1, (q + 1) * (q + 1) <= v);
+    let t = max(b - q, vec4<i32>(0));
     return select(vec4<i32>(NO_HIT), t, b > vec4<i32>(0) & abs(cr) < vec4<i32>(c.z));
 }
 
