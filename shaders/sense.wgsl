@@ -146,8 +146,8 @@ fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs
     return vec4<i32>(wx, wy, seen, seen * seen);
 }
 
-// Fill the packed readings of vals (layout.wgsl) with robot `me`'s (classes: 0 wall, 1 teammate, 2 opponent, 3 own goal,
-// 4 opponent goal; reading index class * 30 + sector). The CPU's `cull: false` form: the circles that
+// Fill the packed readings of vals (layout.wgsl) with robot `me`'s (classes: 0 wall, 1 teammate,
+// 2 opponent, 3 own goal, 4 opponent goal; reading index class * 30 + sector). The CPU's `cull: false` form: the circles that
 // survive its first cull (in range, not behind) are tested against every ray, four rays at a time, as
 // soon as march4 has their walls, the rays' directions still in registers. The CPU's culled search along
 // each circle's run of rays gives the same readings (tests/sensing.rs) but costs far more on SIMD lanes,
@@ -201,9 +201,9 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
 
 // Ray `ray` (wall at tw, nearest circle of classes 1 to 4 in c) into its sector's minima; after the
 // sector's last ray, its five readings (kept in `even` after an even sector, written two to a word
-// after the odd one that follows: 30 sectors make the pairs whole). A circle counts only in front of the wall: the nearest circle
-// nearer than the wall is the nearest of all circles when that one is nearer than the wall, and there
-// is none otherwise, so one comparison per class and ray does. `ray` is a constant (unrolled), so all
+// after the odd one that follows: 30 sectors make the pairs whole). A circle counts only in front of
+// the wall: the nearest circle nearer than the wall is the nearest of all circles when that one is
+// nearer than the wall, and there is none otherwise, so one comparison per class and ray does. `ray` is a constant (unrolled), so all
 // of this folds to straight code.
 fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>, near: ptr<function, array<i32, 5>>, even: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 334>>) {
     if (ray >= N_RAYS) {
