@@ -30,8 +30,9 @@ fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
     let vr = (right * params.wheel_speed) >> 12u;
     let v = (vl + vr) >> 1u;
     let k = trig_index(r.heading);
-    let nx = r.x + ((v * tab(k)) >> 14u);
-    let ny = r.y + ((v * tab(SIN_AT + k)) >> 14u);
+    let d = dir(k);
+    let nx = r.x + ((v * d.x) >> 14u);
+    let ny = r.y + ((v * d.y) >> 14u);
     let nh = (r.heading + (((vr - vl) * params.rot_mul) >> 16u)) & 65535;
     return vec3<i32>(nx, ny, nh);
 }

@@ -114,8 +114,8 @@ fn ray_offset(i: u32) -> i32 {
 // Per robot, this step's 150 readings, in the per-sector layout only (written by `sense_sectors`).
 @group(0) @binding(14) var<storage, read_write> readings: array<i32>;
 
-const SIN_AT: u32 = 4096u;
-const SQUASH_AT: u32 = 8192u;
+// the lookup tables (src/backend/gpu.rs `lookup_tables`): 4096 directions, then the squash table
+const SQUASH_AT: u32 = 4096u;
 const N_INPUTS: u32 = 151u;
 const N_READINGS: u32 = 150u;
 const SECTORS: u32 = 30u;
@@ -127,6 +127,13 @@ const SECTORS: u32 = 30u;
 // one lane at a time; packing halves the 150 reading stores of every step.
 const PACKED_READINGS: u32 = 75u;
 const NEURONS_AT: u32 = N_INPUTS - PACKED_READINGS;
+
+// Direction k of the trigonometric table (Q14): its cosine in the low half of the word, its sine in
+// the high half, so that one gather fetches both.
+fn dir(k: u32) -> vec2<i32> {
+    let w = tab(k);
+    return vec2<i32>((w << 16u) >> 16u, w >> 16u);
+}
 
 // Network value `i` (any index a connection may name).
 fn val_at(vals: ptr<function, array<i32, 334>>, i: u32) -> i32 {

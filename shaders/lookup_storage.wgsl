@@ -3,7 +3,7 @@
 // cached and lanes that read different addresses do not wait for each other (a uniform buffer read at
 // addresses that differ across lanes is serialised on many GPUs).
 @group(0) @binding(2) var<storage, read> cells: array<u32>;
-// cos[4096] (Q14), sin[4096] (Q14), squash[4097] (Q12)
+// the 4096 directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), squash[4097] (Q12)
 @group(0) @binding(10) var<storage, read> tables: array<i32>;
 
 fn cell(i: u32) -> u32 {

@@ -4,8 +4,9 @@
 // The cells one bit per cell (1 = wall): 4096 × 128 = 524,288 cells in 64 KiB, about 7 of the largest
 // worlds; a batch with more falls back to lookup_storage.wgsl.
 @group(0) @binding(2) var<uniform> cells: array<vec4<u32>, 4096>;
-// cos[4096] (Q14), sin[4096] (Q14), squash[4097] (Q12), padded to whole elements
-@group(0) @binding(10) var<uniform> tables: array<vec4<i32>, 3073>;
+// the 4096 directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), squash[4097] (Q12),
+// padded to whole elements
+@group(0) @binding(10) var<uniform> tables: array<vec4<i32>, 2049>;
 
 fn cell(i: u32) -> u32 {
     return (cells[i >> 7u][(i >> 5u) & 3u] >> (i & 31u)) & 1u;

@@ -162,8 +162,9 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 334>>) {
     let px = rb.x >> 6u;
     let py = rb.y >> 6u;
     let hk = trig_index(rb.heading);
-    let hc = tab(hk);
-    let hs = tab(SIN_AT + hk);
+    let hd = dir(hk);
+    let hc = hd.x;
+    let hs = hd.y;
     var slot: array<vec4<i32>, 17>;
     //@each slot slot[$q] = seen_slot(g, rbase, me, $qu, px, py, hc, hs);
     // the nearest wall and circle of each class in the sector being swept
@@ -177,8 +178,12 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 334>>) {
 // The directions (Q14) of rays j: their cosines, then their sines.
 fn ray_dirs(heading: i32, j: vec4<u32>) -> array<vec4<i32>, 2> {
     let dk = vec4<u32>(trig_index(heading + ray_offset(j.x)), trig_index(heading + ray_offset(j.y)), trig_index(heading + ray_offset(j.z)), trig_index(heading + ray_offset(j.w)));
-    let dx = vec4<i32>(tab(dk.x), tab(dk.y), tab(dk.z), tab(dk.w));
-    let dy = vec4<i32>(tab(SIN_AT + dk.x), tab(SIN_AT + dk.y), tab(SIN_AT + dk.z), tab(SIN_AT + dk.w));
+    let d0 = dir(dk.x);
+    let d1 = dir(dk.y);
+    let d2 = dir(dk.z);
+    let d3 = dir(dk.w);
+    let dx = vec4<i32>(d0.x, d1.x, d2.x, d3.x);
+    let dy = vec4<i32>(d0.y, d1.y, d2.y, d3.y);
     return array<vec4<i32>, 2>(dx, dy);
 }
 
@@ -250,8 +255,9 @@ fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
     let px = rb.x >> 6u;
     let py = rb.y >> 6u;
     let hk = trig_index(rb.heading);
-    let hc = tab(hk);
-    let hs = tab(SIN_AT + hk);
+    let hd = dir(hk);
+    let hc = hd.x;
+    let hs = hd.y;
     // the sector's rays, four at once: with fewer than four to a sector the last is walked again, which
     // leaves every minimum as it is
     let first = sector * RAYS_PER_SECTOR;

@@ -214,6 +214,18 @@ fn build(device: &wgpu::Device, info: &wgpu::AdapterInfo, lookups: LookupMemory,
     Ok(Pipelines { layout, think, resolve, summarize, sense_sectors })
 }
 
+/// src/fixed.rs's tables as the shaders read them (layout.wgsl `dir`, `squash`): each direction's cosine
+/// and sine in one word (low and high 16 bits; both are within ±2^14), so that a ray direction is one
+/// gather, then the squash table; padded to whole 16-byte elements for the uniform binding (bound as
+/// storage by the other layout).
+fn lookup_tables() -> Vec<i32> {
+    let t = tables();
+    let mut all: Vec<i32> = t.cos.iter().zip(&t.sin).map(|(&c, &s)| (c & 0xffff) | (s << 16)).collect();
+    all.extend(&t.squash);
+    all.resize(all.len().next_multiple_of(4), 0);
+    all
+}
+
 /// One bit per cell, in the 4096 × 16 bytes of lookup_uniform.wgsl (the caller checked that they fit).
 fn cell_bits(cells: &[u32]) -> Vec<u32> {
     let mut bits = vec![0u32; UNIFORM_CELLS / 32];
@@ -280,20 +292,14 @@ impl GpuBackend {
             Err(_) if info.device_type == wgpu::DeviceType::Cpu => LookupMemory::Uniform,
             Err(_) => LookupMemory::Storage,
         };
-        // both uniform buffers are 64 KiB at most (the tables 48 KiB)
+        // both uniform buffers are 64 KiB at most (the tables 32 KiB)
         let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_CELLS / 8) as u64 { LookupMemory::Storage } else { lookups };
         let lost = Arc::new(Mutex::new(None));
         let flag = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
             *flag.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("{reason:?}: {message}"));
         });
-        let t = tables();
-        let mut all: Vec<i32> = Vec::with_capacity(t.cos.len() + t.sin.len() + t.squash.len());
-        all.extend(&t.cos);
-        all.extend(&t.sin);
-        all.extend(&t.squash);
-        // whole 16-byte elements for the uniform binding; bound as storage by the other layout
-        all.resize(all.len().next_multiple_of(4), 0);
+        let all = lookup_tables();
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE });
         let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables, invalid_dispatch: false };
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
@@ -692,6 +698,18 @@ impl GpuBackend {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_packed_directions_unpack_to_the_cpu_tables() {
+        let (t, all) = (tables(), lookup_tables());
+        assert_eq!(all.len() % 4, 0);
+        for k in 0..t.cos.len() {
+            // layout.wgsl `dir`: the low half sign-extended, the high half by an arithmetic shift
+            let w = all[k];
+            assert_eq!(((w << 16) >> 16, w >> 16), (t.cos[k], t.sin[k]), "direction {k}");
+        }
+        assert_eq!(&all[t.cos.len()..t.cos.len() + t.squash.len()], &t.squash[..]);
+    }
 
     #[test]
     fn specialise_repeats_the_marked_lines_for_the_shape() {
