@@ -703,9 +703,8 @@ mod tests {
     fn the_packed_directions_unpack_to_the_cpu_tables() {
         let (t, all) = (tables(), lookup_tables());
         assert_eq!(all.len() % 4, 0);
-        for k in 0..t.cos.len() {
+        for (k, &w) in all.iter().enumerate().take(t.cos.len()) {
             // layout.wgsl `dir`: the low half sign-extended, the high half by an arithmetic shift
-            let w = all[k];
             assert_eq!(((w << 16) >> 16, w >> 16), (t.cos[k], t.sin[k]), "direction {k}");
         }
         assert_eq!(&all[t.cos.len()..t.cos.len() + t.squash.len()], &t.squash[..]);
