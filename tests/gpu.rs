@@ -16,19 +16,9 @@ use std::sync::{Arc, OnceLock};
 /// unrolled step takes a second or more to compile on lavapipe). None, having said why, without one.
 fn gpu() -> Option<GpuBackend> {
     static SHARED: OnceLock<Result<GpuBackend, String>> = OnceLock::new();
-    match SHARED.get_or_init(|| GpuBackend::new(true).map_err(|e| format!("{e:#}"))) {
-        Ok(g) => {
-            eprintln!("GPU tests on {}", g.adapter());
-            Some(g.clone())
-        }
-        Err(e) => {
-            if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") {
-                panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e}");
-            }
-            eprintln!("\n*** SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n");
-            None
-        }
-    }
+    let g = common::gpu_or_skip(SHARED.get_or_init(|| GpuBackend::new(true).map_err(|e| format!("{e:#}"))))?;
+    eprintln!("GPU tests on {}", g.adapter());
+    Some(g)
 }
 
 /// The GPU with its lookups bound as `m` says (None, having said so, without an adapter).

@@ -4,6 +4,8 @@
 //! limit makes the driver refuse the batch's buffers exactly as a full GPU would (VK_ERROR_OUT_OF_DEVICE_MEMORY).
 //! A hardware GPU's memory is not bounded by it; there the test says so and checks nothing.
 
+mod common;
+
 use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
 use ctf_evo::config::Config;
 
@@ -39,11 +41,7 @@ impl Drop for AddressLimit {
 
 #[test]
 fn running_out_of_device_memory_is_a_clear_error_and_the_batch_is_untouched() {
-    let g = match GpuBackend::new(true) {
-        Ok(g) => g,
-        Err(e) if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") => panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e:#}"),
-        Err(e) => return eprintln!("\n*** SKIPPING GPU TEST: no GPU adapter ({e:#}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n"),
-    };
+    let Some(g) = common::gpu_or_skip(&GpuBackend::new(true).map_err(|e| format!("{e:#}"))) else { return };
     if !g.is_software() {
         return eprintln!("\n*** out-of-memory test not run on {}: only a software adapter's memory is bounded by the address-space limit ***\n", g.adapter());
     }

@@ -158,8 +158,7 @@ impl Evolution {
     }
 
     /// The games of the next generation: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal
-    /// pair on one start (and one layout, where the stage has several). Returns the specs (world
-    /// indices into [`Evolution::stage_worlds`]) and, per game, the two individuals (red, green).
+    /// pair on one start (and one layout, where the stage has several).
     pub fn pairing(&self) -> Pairing {
         let layouts = self.stage_worlds().len() as u64;
         let n = self.population.len();

@@ -2,13 +2,28 @@
 //! mixed batches across all worlds, team sizes and controllers, and a bit-for-bit comparison.
 #![allow(dead_code)]
 
-use ctf_evo::backend::{cpu::CpuBackend, Backend};
+use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
 use ctf_evo::rng::Rng;
 use ctf_evo::world;
 use std::sync::Arc;
+
+/// The GPU `opened` gave, or None having said loudly that the test is skipped; under
+/// `CTF_REQUIRE_GPU=1` (as in CI, which installs lavapipe) a missing adapter fails the test instead.
+pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
+    match opened {
+        Ok(g) => Some(g.clone()),
+        Err(e) => {
+            if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") {
+                panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e}");
+            }
+            eprintln!("\n*** SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n");
+            None
+        }
+    }
+}
 
 pub fn all_worlds() -> Vec<world::World> {
     let mut w = world::training_worlds();
