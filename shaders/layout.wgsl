@@ -95,9 +95,9 @@ struct Dispatch {
 @group(0) @binding(4) var<storage, read_write> robots: array<Robot>;
 @group(0) @binding(5) var<storage, read> nets: array<NetHeader>;
 @group(0) @binding(6) var<storage, read> neurons: array<vec2<u32>>;
-// (src, weight) of src/net.rs `Conn`, read as one vector: one load instead of two (a storage load is a
-// loop over the SIMD lanes on llvmpipe)
-@group(0) @binding(7) var<storage, read> conns: array<vec2<i32>>;
+// four connections to an element, each `weight << 9 | source`, a neuron's run padded with zeros
+// (src/backend/gpu.rs `pack_conns`); `neurons` holds each neuron's range in elements
+@group(0) @binding(7) var<storage, read> conns: array<vec4<i32>>;
 @group(0) @binding(8) var<storage, read_write> acts: array<i32>;
 // The ray directions relative to the heading (at most 120 rays): a uniform buffer on every adapter, as
 // all lanes read the same ray at the same time.

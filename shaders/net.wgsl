@@ -9,8 +9,11 @@ fn eval_net(idx: u32, vals: ptr<function, array<i32, 334>>) -> vec3<i32> {
         let range = neurons[h.neuron_offset + n];
         var sum = 0;
         for (var c = range.x; c < range.y; c = c + 1u) {
-            let cn = conns[c];
-            sum = sum + ((cn.y * val_at(vals, u32(cn.x))) >> 12u);
+            let q = conns[c];
+            sum = sum + (((q.x >> 9u) * val_at(vals, u32(q.x) & 511u)) >> 12u);
+            sum = sum + (((q.y >> 9u) * val_at(vals, u32(q.y) & 511u)) >> 12u);
+            sum = sum + (((q.z >> 9u) * val_at(vals, u32(q.z) & 511u)) >> 12u);
+            sum = sum + (((q.w >> 9u) * val_at(vals, u32(q.w) & 511u)) >> 12u);
         }
         if (n < hidden) {
             (*vals)[NEURONS_AT + n] = squash(sum);

@@ -226,6 +226,33 @@ fn lookup_tables() -> Vec<i32> {
     all
 }
 
+/// The networks' connections as the shaders read them (shaders/net.wgsl): four to a 16-byte element,
+/// each as one word `weight << 9 | source` (a source is below 2^9, 409 values at most; a weight within
+/// ±2^15, MAX_WEIGHT 8 in Q12), and each neuron's run padded to whole elements with zero words (a zero
+/// weight adds nothing to the sum: `(0 · v) >> 12 = 0`, and the sum of integers does not depend on the
+/// order). Returns the neurons' ranges in elements and the elements. Why: on llvmpipe every storage load
+/// is a loop over the SIMD lanes whatever its width, so four connections a load cost about a quarter
+/// of one a load. The elements of a neuron are never more bytes than its share of
+/// [`PackedNets::bytes_of`] (16·⌈c/4⌉ ≤ 8 + 8c for c ≥ 1), so a batch that [`GpuBackend::split`] admits
+/// fits its binding.
+fn pack_conns(nets: &crate::net::PackedNets) -> (Vec<[u32; 2]>, Vec<[i32; 4]>) {
+    let mut ranges = Vec::with_capacity(nets.neurons.len());
+    let mut out: Vec<[i32; 4]> = Vec::with_capacity(nets.conns.len() / 3);
+    for &[a, b] in &nets.neurons {
+        let first = out.len() as u32;
+        for chunk in nets.conns[a as usize..b as usize].chunks(4) {
+            let mut e = [0i32; 4];
+            for (w, c) in e.iter_mut().zip(chunk) {
+                debug_assert!(c.src < 512 && c.weight.abs() <= 1 << 15);
+                *w = (c.weight << 9) | c.src as i32;
+            }
+            out.push(e);
+        }
+        ranges.push([first, out.len() as u32]);
+    }
+    (ranges, out)
+}
+
 /// One bit per cell, in the 4096 × 16 bytes of lookup_uniform.wgsl (the caller checked that they fit).
 fn cell_bits(cells: &[u32]) -> Vec<u32> {
     let mut bits = vec![0u32; UNIFORM_CELLS / 32];
@@ -585,6 +612,7 @@ impl GpuBackend {
         if batch.ray_offsets.len() > crate::sense::MAX_RAYS {
             bail!("{} rays per robot; the GPU step holds at most {}", batch.ray_offsets.len(), crate::sense::MAX_RAYS);
         }
+        let (neuron_ranges, conns4) = pack_conns(&batch.nets);
         let mut rays_padded = batch.ray_offsets.clone();
         rays_padded.resize(crate::sense::MAX_RAYS, 0);
         let arrays: [(&str, &[u8]); 10] = [
@@ -594,8 +622,8 @@ impl GpuBackend {
             ("games", bytemuck::cast_slice(&batch.games)),
             ("robots", bytemuck::cast_slice(&batch.robots)),
             ("nets", bytemuck::cast_slice(&batch.nets.headers)),
-            ("neurons", bytemuck::cast_slice(&batch.nets.neurons)),
-            ("conns", bytemuck::cast_slice(&batch.nets.conns)),
+            ("neurons", bytemuck::cast_slice(&neuron_ranges)),
+            ("conns", bytemuck::cast_slice(&conns4)),
             ("activations", bytemuck::cast_slice(&batch.activations)),
             ("ray_offsets", bytemuck::cast_slice(&rays_padded)),
         ];
@@ -708,6 +736,38 @@ mod tests {
             assert_eq!(((w << 16) >> 16, w >> 16), (t.cos[k], t.sin[k]), "direction {k}");
         }
         assert_eq!(&all[t.cos.len()..t.cos.len() + t.squash.len()], &t.squash[..]);
+    }
+
+    #[test]
+    fn the_packed_connections_unpack_to_each_neurons_own() {
+        let mut rng = crate::rng::Rng::new(7, 0);
+        let mut nets = crate::net::PackedNets::default();
+        for (hidden, conns) in [(0, 1), (2, 50), (5, 7), (30, 400)] {
+            nets.push(&crate::net::Genome::random(&mut rng, hidden, conns));
+        }
+        let (ranges, elems) = pack_conns(&nets);
+        assert_eq!(ranges.len(), nets.neurons.len());
+        for (&[a, b], &[p, q]) in nets.neurons.iter().zip(&ranges) {
+            let words: Vec<i32> = elems[p as usize..q as usize].iter().flatten().copied().collect();
+            let n = (b - a) as usize;
+            // whole elements, no more than needed; the padding zero words
+            assert_eq!(words.len(), n.div_ceil(4) * 4);
+            assert!(words[n..].iter().all(|&w| w == 0));
+            // shaders/net.wgsl: source in the low 9 bits, weight by an arithmetic shift
+            let unpacked: Vec<(u32, i32)> = words[..n].iter().map(|&w| ((w & 511) as u32, w >> 9)).collect();
+            let want: Vec<(u32, i32)> = nets.conns[a as usize..b as usize].iter().map(|c| (c.src, c.weight)).collect();
+            assert_eq!(unpacked, want);
+        }
+        // extreme weights and the last source survive
+        let mut g = crate::net::Genome::random(&mut rng, 0, 0);
+        g.connections = vec![
+            crate::net::Connection { from: 150, to: 151, weight: -crate::net::MAX_WEIGHT_Q },
+            crate::net::Connection { from: 152, to: 152, weight: crate::net::MAX_WEIGHT_Q },
+        ];
+        let mut one = crate::net::PackedNets::default();
+        one.push(&g);
+        let (_, e) = pack_conns(&one);
+        assert_eq!(e.iter().flatten().filter(|&&w| w != 0).map(|&w| ((w & 511) as u32, w >> 9)).collect::<Vec<_>>(), [(150, -crate::net::MAX_WEIGHT_Q), (152, crate::net::MAX_WEIGHT_Q)]);
     }
 
     #[test]
