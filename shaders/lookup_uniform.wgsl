@@ -1,15 +1,15 @@
 // The read-only lookups in uniform buffers, for software adapters: llvmpipe (Mesa 22.3) turns every
 // storage-buffer load into a loop over the 8 SIMD lanes with a bounds check and a branch per lane, and a
 // uniform-buffer load into one 8-lane gather (docs/PERFORMANCE.md). Uniform arrays have 16-byte elements.
-// The cells one bit per cell (1 = wall): 4096 × 128 = 524,288 cells in 64 KiB, about 7 of the largest
-// worlds; a batch with more falls back to lookup_storage.wgsl.
+// The cell blocks (src/backend/gpu.rs `cell_blocks`: a word per cell, the 5 × 5 cells from it): 16,384
+// in 64 KiB, about 22 worlds of 24 × 18 cells; a batch with more falls back to lookup_storage.wgsl.
 @group(0) @binding(2) var<uniform> cells: array<vec4<u32>, 4096>;
 // the 4096 directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), squash[4097] (Q12),
 // padded to whole elements
 @group(0) @binding(10) var<uniform> tables: array<vec4<i32>, 2049>;
 
-fn cell(i: u32) -> u32 {
-    return (cells[i >> 7u][(i >> 5u) & 3u] >> (i & 31u)) & 1u;
+fn block(i: u32) -> u32 {
+    return cells[i >> 2u][i & 3u];
 }
 
 fn tab(i: u32) -> i32 {

@@ -3,8 +3,15 @@
 // every ray of its sector. TEAM_SIZE, N_RAYS and RAYS_PER_SECTOR are constants that src/backend/gpu.rs
 // `specialise` puts before the shader, for the batch being played.
 
+// The block of cell (x, y), -5 <= x <= width, -5 <= y <= height, in the table of cell blocks (the
+// header as src/backend/gpu.rs `cell_blocks` gives it).
 fn cell_index(w: WorldHeader, x: i32, y: i32) -> i32 {
     return i32(w.cell_offset) + (y + 1) * i32(w.stride) + x + 1;
+}
+
+// Whether cell i (its block's index) is a wall: bit 0 of its block.
+fn cell(i: u32) -> u32 {
+    return block(i) & 1u;
 }
 
 // floor(num / den) for 0 <= num < 2^30, 0 < den, num / den < 2^15 (march's hit distances stay below the
@@ -33,8 +40,6 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     let zero = vec4<i32>(0);
     let ax = abs(dx);
     let ay = abs(dy);
-    let step_x = select(select(zero, vec4<i32>(-1), dx < zero), vec4<i32>(1), dx > zero);
-    let step_y = select(select(zero, vec4<i32>(-1), dy < zero), vec4<i32>(1), dy > zero) * i32(w.stride);
     let sx0 = select(vec4<i32>(px - (cx << 10u)), vec4<i32>(((cx + 1) << 10u) - px), dx > zero);
     let sy0 = select(vec4<i32>(py - (cy << 10u)), vec4<i32>(((cy + 1) << 10u) - py), dy > zero);
     // A crossing at s lies beyond the range when s·2^14 >= range·|d|, i.e. s >= ceil(range·|d| / 2^14).
@@ -49,25 +54,49 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // being taken (it never changes then), and for |dy| = 0, e = -sy·|dx| <= 0 takes x every step: the
     // CPU's two special cases.
     let e0 = select(sx0 * ay - sy0 * ax, vec4<i32>(1), ax == zero);
-    var e = e0;
     let de_x = ay * 1024;
     let de_y = ax * 1024;
+    // The walk reads a block of 5 × 5 cells at a time (src/backend/gpu.rs `cell_blocks`), the one with
+    // the ray's cell at its corner behind the ray, so that each of the next four steps, whichever axis
+    // it takes, stays in it: cell i + 5j of the block is (cx, cy) moved i cells along the ray's x and
+    // j along its y. `b` is the ray's cell in the block: it moves by sign(dx) on an x step and by
+    // 5·sign(dy) on a y step, where the cell's index moves by sign(dx) and stride·sign(dy). A ray with dx = 0 never steps on x
+    // (and one with dy = 0 never on y), so the block behind it on that axis is any of the two.
+    let stride = i32(w.stride);
+    let back_x = dx < zero;
+    let back_y = dy < zero;
+    let corner = select(zero, vec4<i32>(-4), back_x) + select(zero, vec4<i32>(-4 * stride), back_y);
+    let b0 = select(zero, vec4<i32>(4), back_x) + select(zero, vec4<i32>(20), back_y);
+    let bx = select(select(zero, vec4<i32>(-1), back_x), vec4<i32>(1), dx > zero);
+    let by = select(select(zero, vec4<i32>(-5), back_y), vec4<i32>(5), dy > zero);
     var at = vec4<i32>(cell_index(w, cx, cy));
+    var e = e0;
     var left = within;
-    // Each pass tests the cell the ray is in (the robot's own cell is never a wall) and, unless it is a
-    // wall or no crossing is left within the range, crosses into the next one. A ray that stops stays
-    // where it is. Three values a ray (cell, e, crossings left): the loop's state and constants then
-    // nearly fit the registers, where the state with both s was spilled and reloaded every pass.
+    var blk: vec4<u32>;
+    // Each pass loads the four rays' blocks and walks up to four steps in them: a step tests the cell
+    // the ray is in (the robot's own cell is never a wall) and, unless it is a wall or no crossing is
+    // left within the range, crosses into the next one; a ray that stops stays where it is, its later
+    // steps in the pass change nothing. Then `at` follows b. Measured on llvmpipe: the walk a cell a
+    // load ran about 10 passes a ray group (docs/PERFORMANCE.md).
     loop {
-        let take_x = e <= zero;
-        let open = vec4<u32>(cell(u32(at.x)), cell(u32(at.y)), cell(u32(at.z)), cell(u32(at.w))) == vec4<u32>(0u);
-        let go = open & (left > zero);
+        let c = at + corner;
+        blk = vec4<u32>(block(u32(c.x)), block(u32(c.y)), block(u32(c.z)), block(u32(c.w)));
+        var b = b0;
+        var go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
         if (!any(go)) {
             break;
         }
-        at = select(at, at + select(step_y, step_x, take_x), go);
-        e = select(e, e + select(-de_y, de_x, take_x), go);
-        left = select(left, left - 1, go);
+        // four steps (the fourth's test is the next pass's first)
+        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
+        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
+        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
+        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        // the block's cell b is b = i + 5j with i, j < 5: j = floor(b·13 / 64) for b < 25
+        let j = (b * 13) >> vec4<u32>(6u);
+        at = c + j * stride + (b - 5 * j);
     }
     // The steps taken on each axis, from e: e - e0 = kx·de_x - ky·de_y with kx + ky = k, so
     // kx = (e - e0 + k·de_y) / (de_x + de_y), an exact quotient below 2^5 of a numerator below 2^30.
@@ -84,9 +113,19 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // (at least 0: a ray that took no step has no last crossing, and its t is not used)
     let s = max(select(yl, xl, last_x), zero);
     let a = max(select(ay, ax, last_x), vec4<i32>(1));
-    let wall = vec4<u32>(cell(u32(at.x)), cell(u32(at.y)), cell(u32(at.z)), cell(u32(at.w))) != vec4<u32>(0u);
+    // (the last pass loaded the block the walk ended in, at b0)
+    let wall = ((blk >> vec4<u32>(b0)) & vec4<u32>(1u)) != vec4<u32>(0u);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
     return select(vec4<i32>(range), t, wall);
+}
+
+// One step of march4's four walks, those where `go`: across the next x crossing where e <= 0 (it comes
+// first along the ray, ties to x), else the next y crossing; b is the ray's cell in its block.
+fn step4(b: ptr<function, vec4<i32>>, e: ptr<function, vec4<i32>>, left: ptr<function, vec4<i32>>, go: vec4<bool>, bx: vec4<i32>, by: vec4<i32>, de_x: vec4<i32>, de_y: vec4<i32>) {
+    let take_x = *e <= vec4<i32>(0);
+    *b = select(*b, *b + select(by, bx, take_x), go);
+    *e = select(*e, *e + select(-de_y, de_x, take_x), go);
+    *left = select(*left, *left - 1, go);
 }
 
 // The CPU's `circle_hit` for four rays at once against circle c = (wx, wy, r, r·r): the distance along

@@ -5,7 +5,7 @@
 mod common;
 
 use common::{all_worlds, assert_same, conformance, mixed, mixed_specs};
-use ctf_evo::backend::{cpu::CpuBackend, gpu::{GpuBackend, LookupMemory, SenseLayout}, Backend};
+use ctf_evo::backend::{cpu::CpuBackend, gpu::{block_words, GpuBackend, LookupMemory, SenseLayout}, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
@@ -108,14 +108,14 @@ fn every_sensor_setting_conforms() {
 
 #[test]
 fn cells_beyond_the_uniform_buffer_fall_back_to_storage() {
-    // pretend the uniform buffer holds 1,000 cells: one world fits, all eight do not
+    // pretend the uniform buffer holds 1,000 cell blocks: one world fits, all eight do not
     let Some(g) = gpu_with(LookupMemory::Uniform) else { return };
-    let g = g.with_uniform_cells(1000);
+    let g = g.with_uniform_blocks(1000);
     let worlds = all_worlds();
     let (cfg, specs) = mixed_specs(2, 48, 300, 6, 1);
     let one = Batch::new(&cfg, &worlds[6..7], &specs).unwrap();
     let all = mixed(2, 48, 300, 6);
-    assert!(one.cells.len() <= 1000 && all.cells.len() > 1000, "{} and {} cells", one.cells.len(), all.cells.len());
+    assert!(block_words(&one) <= 1000 && block_words(&all) > 1000, "{} and {} blocks", block_words(&one), block_words(&all));
     assert_eq!(g.lookups_for(&one), LookupMemory::Uniform);
     assert_eq!(g.lookups_for(&all), LookupMemory::Storage);
     let cpu = CpuBackend::new(Some(1)).unwrap();

@@ -29,8 +29,9 @@ pub const SHADER_FILES: [(&str, &str); 7] = [
 /// The two ways of binding the read-only lookups (cells, binding 2; tables, binding 10), see [`LookupMemory`].
 pub const LOOKUP_STORAGE: (&str, &str) = ("lookup_storage.wgsl", include_str!("../../shaders/lookup_storage.wgsl"));
 pub const LOOKUP_UNIFORM: (&str, &str) = ("lookup_uniform.wgsl", include_str!("../../shaders/lookup_uniform.wgsl"));
-/// Cells the uniform buffer of lookup_uniform.wgsl holds: 4096 elements of 16 bytes, one bit per cell.
-pub const UNIFORM_CELLS: usize = 4096 * 128;
+/// Cell blocks ([`cell_blocks`]) the uniform buffer of lookup_uniform.wgsl holds: 4096 elements of 16
+/// bytes, a word each (about 22 worlds of 24 × 18 cells).
+pub const UNIFORM_BLOCKS: usize = 4096 * 4;
 
 /// Steps per queue submission.
 const STEPS_PER_SUBMIT: u32 = 50;
@@ -132,8 +133,8 @@ pub struct GpuBackend {
     /// uniform buffer use the storage variant.
     pipes: Arc<Mutex<std::collections::HashMap<(LookupMemory, Shape), StepSlot>>>,
     lookups: LookupMemory,
-    /// Cells at most in the uniform buffer (UNIFORM_CELLS; less in tests of the fallback).
-    uniform_cells: usize,
+    /// Cell blocks at most in the uniform buffer (UNIFORM_BLOCKS; less in tests of the fallback).
+    uniform_blocks: usize,
     layout_of_sensing: SenseLayout,
     /// Set by the device-lost callback: why the device was lost.
     lost: Arc<Mutex<Option<String>>>,
@@ -158,7 +159,7 @@ pub enum SenseLayout {
 /// different addresses of a uniform buffer wait for each other on many of them). `Uniform`: uniform
 /// buffers, one bit per cell in 64 KiB, for software adapters: on llvmpipe a storage load is a loop over
 /// the SIMD lanes and a uniform load one gather (docs/PERFORMANCE.md). A batch with more than
-/// [`UNIFORM_CELLS`] cells falls back to `Storage`. The default follows the adapter;
+/// [`UNIFORM_BLOCKS`] cell blocks falls back to `Storage`. The default follows the adapter;
 /// `CTF_GPU_LOOKUP=storage|uniform` chooses. Both give the same results (tests/gpu.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum LookupMemory {
@@ -253,15 +254,42 @@ fn pack_conns(nets: &crate::net::PackedNets) -> (Vec<[u32; 2]>, Vec<[i32; 4]>) {
     (ranges, out)
 }
 
-/// One bit per cell, in the 4096 × 16 bytes of lookup_uniform.wgsl (the caller checked that they fit).
-fn cell_bits(cells: &[u32]) -> Vec<u32> {
-    let mut bits = vec![0u32; UNIFORM_CELLS / 32];
-    for (i, &c) in cells.iter().enumerate() {
-        if c != 0 {
-            bits[i / 32] |= 1 << (i % 32);
+/// The worlds' cells as the shaders read them (shaders/sense.wgsl `march4`): per cell (x, y), one word
+/// holding the 5 × 5 block of cells (x + i, y + j), 0 <= i, j < 5, as bit i + 5j (1 = wall, and every
+/// cell outside a world's walled border counts as a wall). A ray walking in the direction (sx, sy) reads
+/// the block whose corner lies 4 cells behind it on each axis it walks backwards along, and with that
+/// one load knows the next four cells of its walk, wherever it turns. Each world's blocks start 5 cells
+/// before its border (corners x from -5 to width, y from -5 to height), and the returned headers
+/// describe that table in the form of `WorldHeader` (`cell_index` then finds the block of cell (x, y);
+/// its bit 0 is the cell itself). The words of a batch: [`block_words`].
+pub fn cell_blocks(batch: &Batch) -> (Vec<crate::game::WorldHeader>, Vec<u32>) {
+    let mut headers = Vec::with_capacity(batch.worlds.len());
+    let mut words = Vec::with_capacity(block_words(batch));
+    for w in &batch.worlds {
+        let (width, height) = (w.width as i32, w.height as i32);
+        let wall = |x: i32, y: i32| x < -1 || y < -1 || x > width || y > height || batch.cells[w.index(x, y)] != 0;
+        let stride = width + 6;
+        let first = words.len() as i32;
+        for y in -5..=height {
+            for x in -5..=width {
+                let mut b = 0u32;
+                for j in 0..5 {
+                    for i in 0..5 {
+                        b |= (wall(x + i, y + j) as u32) << (i + 5 * j);
+                    }
+                }
+                words.push(b);
+            }
         }
+        // cell_index(x, y) = cell_offset + (y + 1)·stride + x + 1 = first + (y + 5)·stride + x + 5
+        headers.push(crate::game::WorldHeader { width: w.width, height: w.height, cell_offset: (first + 4 * stride + 4) as u32, stride: stride as u32 });
     }
-    bits
+    (headers, words)
+}
+
+/// The words of a batch's [`cell_blocks`]: (width + 6) · (height + 6) per world.
+pub fn block_words(batch: &Batch) -> usize {
+    batch.worlds.iter().map(|w| (w.width as usize + 6) * (w.height as usize + 6)).sum()
 }
 
 /// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
@@ -320,7 +348,7 @@ impl GpuBackend {
             Err(_) => LookupMemory::Storage,
         };
         // both uniform buffers are 64 KiB at most (the tables 32 KiB)
-        let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_CELLS / 8) as u64 { LookupMemory::Storage } else { lookups };
+        let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_BLOCKS * 4) as u64 { LookupMemory::Storage } else { lookups };
         let lost = Arc::new(Mutex::new(None));
         let flag = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
@@ -328,7 +356,7 @@ impl GpuBackend {
         });
         let all = lookup_tables();
         let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_cells: UNIFORM_CELLS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables, invalid_dispatch: false };
+        let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_blocks: UNIFORM_BLOCKS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables, invalid_dispatch: false };
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
             Ok("robot") | Err(_) => backend,
@@ -367,16 +395,16 @@ impl GpuBackend {
         self
     }
 
-    /// Pretend the uniform buffer holds at most `n` cells (tests of the fallback to storage).
-    pub fn with_uniform_cells(mut self, n: usize) -> GpuBackend {
-        self.uniform_cells = n.min(UNIFORM_CELLS);
+    /// Pretend the uniform buffer holds at most `n` cell blocks (tests of the fallback to storage).
+    pub fn with_uniform_blocks(mut self, n: usize) -> GpuBackend {
+        self.uniform_blocks = n.min(UNIFORM_BLOCKS);
         self
     }
 
     /// How this batch's lookups are bound: this backend's layout, or storage where its cells do not fit
     /// the uniform buffer.
     pub fn lookups_for(&self, batch: &Batch) -> LookupMemory {
-        if self.lookups == LookupMemory::Storage || batch.cells.len() <= self.uniform_cells {
+        if self.lookups == LookupMemory::Storage || block_words(batch) <= self.uniform_blocks {
             self.lookups
         } else {
             LookupMemory::Storage
@@ -509,7 +537,7 @@ impl GpuBackend {
     fn parts(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
         let max = self.max_binding();
         let in_uniform = self.lookups_for(batch) == LookupMemory::Uniform;
-        let cells = if in_uniform { 0 } else { std::mem::size_of_val(batch.cells.as_slice()) };
+        let cells = if in_uniform { 0 } else { 4 * block_words(batch) };
         let fixed = [cells, std::mem::size_of_val(batch.worlds.as_slice())];
         if fixed.iter().any(|&b| b as u64 > max) {
             bail!("the worlds of this batch need {} bytes in one binding; {} binds at most {max}", fixed[0], self.info.name);
@@ -605,9 +633,11 @@ impl GpuBackend {
         }
         let max_binding = self.max_binding();
         let (pipes, lookups) = self.pipelines_for(batch)?;
-        // the uniform layout binds the cells as bits
-        let bits = if lookups == LookupMemory::Uniform { cell_bits(&batch.cells) } else { Vec::new() };
-        let cells: &[u8] = if lookups == LookupMemory::Uniform { bytemuck::cast_slice(&bits) } else { bytemuck::cast_slice(&batch.cells) };
+        let (world_blocks, mut blocks) = cell_blocks(batch);
+        // the uniform binding is always its whole 64 KiB
+        if lookups == LookupMemory::Uniform {
+            blocks.resize(UNIFORM_BLOCKS, 0);
+        }
         // the uniform array of layout.wgsl: MAX_RAYS entries (config limits rays_per_sector to 4)
         if batch.ray_offsets.len() > crate::sense::MAX_RAYS {
             bail!("{} rays per robot; the GPU step holds at most {}", batch.ray_offsets.len(), crate::sense::MAX_RAYS);
@@ -617,8 +647,8 @@ impl GpuBackend {
         rays_padded.resize(crate::sense::MAX_RAYS, 0);
         let arrays: [(&str, &[u8]); 10] = [
             ("params", bytemuck::bytes_of(&batch.params)),
-            ("worlds", bytemuck::cast_slice(&batch.worlds)),
-            ("cells", cells),
+            ("worlds", bytemuck::cast_slice(&world_blocks)),
+            ("cells", bytemuck::cast_slice(&blocks)),
             ("games", bytemuck::cast_slice(&batch.games)),
             ("robots", bytemuck::cast_slice(&batch.robots)),
             ("nets", bytemuck::cast_slice(&batch.nets.headers)),
@@ -768,6 +798,36 @@ mod tests {
         one.push(&g);
         let (_, e) = pack_conns(&one);
         assert_eq!(e.iter().flatten().filter(|&&w| w != 0).map(|&w| ((w & 511) as u32, w >> 9)).collect::<Vec<_>>(), [(150, -crate::net::MAX_WEIGHT_Q), (152, crate::net::MAX_WEIGHT_Q)]);
+    }
+
+    #[test]
+    fn each_cell_block_holds_the_walls_of_the_five_by_five_cells_from_it() {
+        let cfg = crate::config::Config::default();
+        let mut worlds = crate::world::training_worlds();
+        worlds.push(crate::world::evaluation_world());
+        let specs = [crate::game::GameSpec { world: 2, start_seed: 1, red: crate::game::Controller::Kb, green: crate::game::Controller::Idle }];
+        let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let (headers, words) = cell_blocks(&batch);
+        assert_eq!(words.len(), block_words(&batch));
+        for (w, h) in batch.worlds.iter().zip(&headers) {
+            let (width, height) = (w.width as i32, w.height as i32);
+            // shaders/sense.wgsl `cell_index`, on the table's header
+            let block = |x: i32, y: i32| words[(h.cell_offset as i32 + (y + 1) * h.stride as i32 + x + 1) as usize];
+            let wall = |x: i32, y: i32| !(-1..=width).contains(&x) || !(-1..=height).contains(&y) || batch.cells[w.index(x, y)] != 0;
+            for y in -5..=height {
+                for x in -5..=width {
+                    for (i, j) in (0..5).flat_map(|j| (0..5).map(move |i| (i, j))) {
+                        assert_eq!(block(x, y) >> (i + 5 * j) & 1 == 1, wall(x + i, y + j), "world {}×{}, block ({x}, {y}), cell ({i}, {j})", width, height);
+                    }
+                }
+            }
+            // bit 0 is the cell itself, for every cell a robot or a ray can be in
+            for y in -1..=height {
+                for x in -1..=width {
+                    assert_eq!(block(x, y) & 1, batch.cells[w.index(x, y)]);
+                }
+            }
+        }
     }
 
     #[test]
