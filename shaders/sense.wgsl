@@ -72,7 +72,6 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     var at = vec4<i32>(cell_index(w, cx, cy));
     var e = e0;
     var left = within;
-    var blk: vec4<u32>;
     // Each pass loads the four rays' blocks and walks up to four steps in them: a step tests the cell
     // the ray is in (the robot's own cell is never a wall) and, unless it is a wall or no crossing is
     // left within the range, crosses into the next one; a ray that stops stays where it is, its later
@@ -80,7 +79,7 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // load ran about 10 passes a ray group (docs/PERFORMANCE.md).
     loop {
         let c = at + corner;
-        blk = vec4<u32>(block(u32(c.x)), block(u32(c.y)), block(u32(c.z)), block(u32(c.w)));
+        let blk = vec4<u32>(block(u32(c.x)), block(u32(c.y)), block(u32(c.z)), block(u32(c.w)));
         var b = b0;
         var go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
         if (!any(go)) {
@@ -94,9 +93,10 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
         step4(&b, &e, &left, go, bx, by, de_x, de_y);
         go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
         step4(&b, &e, &left, go, bx, by, de_x, de_y);
-        // the block's cell b is b = i + 5j with i, j < 5: j = floor(b·13 / 64) for b < 25
+        // the block's cell b is b = i + 5j with i, j < 5 (j = floor(b·13 / 64) for b < 25), the cell's
+        // index c + i + j·stride
         let j = (b * 13) >> vec4<u32>(6u);
-        at = c + j * stride + (b - 5 * j);
+        at = c + b + j * (stride - 5);
     }
     // The steps taken on each axis, from e: e - e0 = kx·de_x - ky·de_y with kx + ky = k, so
     // kx = (e - e0 + k·de_y) / (de_x + de_y), an exact quotient below 2^5 of a numerator below 2^30.
@@ -113,8 +113,7 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // (at least 0: a ray that took no step has no last crossing, and its t is not used)
     let s = max(select(yl, xl, last_x), zero);
     let a = max(select(ay, ax, last_x), vec4<i32>(1));
-    // (the last pass loaded the block the walk ended in, at b0)
-    let wall = ((blk >> vec4<u32>(b0)) & vec4<u32>(1u)) != vec4<u32>(0u);
+    let wall = vec4<u32>(cell(u32(at.x)), cell(u32(at.y)), cell(u32(at.z)), cell(u32(at.w))) != vec4<u32>(0u);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
     return select(vec4<i32>(range), t, wall);
 }
