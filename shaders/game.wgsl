@@ -37,56 +37,69 @@ fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
     return vec3<i32>(nx, ny, nh);
 }
 
+// `robots` and `games` are storage buffers: on llvmpipe each load or store of one field is a loop over
+// the SIMD lanes, so the pass reads every robot's position once (into `at`) and writes back only the
+// fields a step changes. The loops run to the constant 2·TEAM_SIZE (specialise), which lets the
+// compiler unroll the inner ones and keep `at` and `pr` in registers there.
 fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) {
-    let k = params.team_size;
-    let n = 2u * k;
+    const N = 2u * TEAM_SIZE;
     let r = params.robot_radius;
     let two_r = 2 * r;
     let goal_clear = r + params.goal_radius;
     let w = worlds[(*g).world];
+    // this step's positions, before the moves (Q16)
+    var at: array<vec2<i32>, 16>;
+    for (var i = 0u; i < N; i = i + 1u) {
+        at[i] = vec2<i32>(robots[rbase + i].x, robots[rbase + i].y);
+    }
     var accept: array<bool, 16>;
-    for (var i = 0u; i < n; i = i + 1u) {
+    for (var i = 0u; i < N; i = i + 1u) {
         let nx = (*pr)[i].x >> 6u;
         let ny = (*pr)[i].y >> 6u;
         var ok = !circle_hits_wall(w, nx, ny, r);
         for (var t = 0u; t < 2u; t = t + 1u) {
             ok = ok && !closer_than(nx, ny, (*g).goal_x[t] >> 6u, (*g).goal_y[t] >> 6u, goal_clear);
         }
-        for (var j = 0u; j < n; j = j + 1u) {
+        for (var j = 0u; j < N; j = j + 1u) {
             if (j != i) {
-                ok = ok && !closer_than(nx, ny, robots[rbase + j].x >> 6u, robots[rbase + j].y >> 6u, two_r);
+                ok = ok && !closer_than(nx, ny, at[j].x >> 6u, at[j].y >> 6u, two_r);
                 ok = ok && !closer_than(nx, ny, (*pr)[j].x >> 6u, (*pr)[j].y >> 6u, two_r);
             }
         }
         accept[i] = ok;
     }
     let step = (*g).step + 1u;
+    let window_ends = step % params.stuck_window == 0u;
     var captured = array<bool, 2>(false, false);
-    for (var i = 0u; i < n; i = i + 1u) {
-        var rb = robots[rbase + i];
+    for (var i = 0u; i < N; i = i + 1u) {
+        let ri = rbase + i;
+        var p = at[i];
         if (accept[i]) {
-            rb.x = (*pr)[i].x;
-            rb.y = (*pr)[i].y;
+            p = (*pr)[i].xy;
+            robots[ri].x = p.x;
+            robots[ri].y = p.y;
         }
-        rb.heading = (*pr)[i].z;
-        let team = i / k;
+        robots[ri].heading = (*pr)[i].z;
+        let team = i / TEAM_SIZE;
         let opp = 1u - team;
-        if (closer_than(rb.x >> 6u, rb.y >> 6u, (*g).goal_x[opp] >> 6u, (*g).goal_y[opp] >> 6u, params.capture_radius)) {
+        if (closer_than(p.x >> 6u, p.y >> 6u, (*g).goal_x[opp] >> 6u, (*g).goal_y[opp] >> 6u, params.capture_radius)) {
             captured[team] = true;
         }
-        let dx = (rb.x >> 10u) - (rb.start_x >> 10u);
-        let dy = (rb.y >> 10u) - (rb.start_y >> 10u);
-        rb.max_d2 = max(rb.max_d2, dx * dx + dy * dy);
-        if (step % params.stuck_window == 0u) {
-            let ax = (rb.x >> 10u) - (rb.anchor_x >> 10u);
-            let ay = (rb.y >> 10u) - (rb.anchor_y >> 10u);
-            if (ax * ax + ay * ay < params.stuck_d2) {
-                rb.stuck = 1u;
-            }
-            rb.anchor_x = rb.x;
-            rb.anchor_y = rb.y;
+        let dx = (p.x >> 10u) - (robots[ri].start_x >> 10u);
+        let dy = (p.y >> 10u) - (robots[ri].start_y >> 10u);
+        let d2 = dx * dx + dy * dy;
+        if (d2 > robots[ri].max_d2) {
+            robots[ri].max_d2 = d2;
         }
-        robots[rbase + i] = rb;
+        if (window_ends) {
+            let ax = (p.x >> 10u) - (robots[ri].anchor_x >> 10u);
+            let ay = (p.y >> 10u) - (robots[ri].anchor_y >> 10u);
+            if (ax * ax + ay * ay < params.stuck_d2) {
+                robots[ri].stuck = 1u;
+            }
+            robots[ri].anchor_x = p.x;
+            robots[ri].anchor_y = p.y;
+        }
     }
     (*g).step = step;
     if (captured[0] && captured[1]) {

@@ -91,19 +91,21 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (g.outcome != 0u) {
         return;
     }
-    let k = params.team_size;
-    let n = 2u * k;
-    let rbase = gi * n;
+    let rbase = gi * 2u * TEAM_SIZE;
     var pr: array<vec3<i32>, 16>;
-    for (var i = 0u; i < n; i = i + 1u) {
+    for (var i = 0u; i < 2u * TEAM_SIZE; i = i + 1u) {
         let q = props[rbase + i];
         pr[i] = q.xyz;
         if (q.w != 0) {
-            g.saturated[i / k] = 1u;
+            g.saturated[i / TEAM_SIZE] = 1u;
         }
     }
     resolve_step(&g, rbase, &pr);
-    games[gi] = g;
+    // what a step changes (each field stored is a loop over the lanes on llvmpipe)
+    games[gi].step = g.step;
+    games[gi].outcome = g.outcome;
+    games[gi].capture_step = g.capture_step;
+    games[gi].saturated = g.saturated;
 }
 
 // Mirrors src/game.rs `Batch::outcomes`: the record of each game, all that is read back for fitness.
