@@ -113,7 +113,10 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // (at least 0: a ray that took no step has no last crossing, and its t is not used)
     let s = max(select(yl, xl, last_x), zero);
     let a = max(select(ay, ax, last_x), vec4<i32>(1));
-    let wall = vec4<u32>(cell(u32(at.x)), cell(u32(at.y)), cell(u32(at.z)), cell(u32(at.w))) != vec4<u32>(0u);
+    // The ray's last cell, from its block as the walk read it (bit b0): with a variable bit, LLVM keeps
+    // the 32-bit loads, where for bit 0 alone it narrowed them into per-lane mask-register inserts.
+    let cw = at + corner;
+    let wall = ((vec4<u32>(block(u32(cw.x)), block(u32(cw.y)), block(u32(cw.z)), block(u32(cw.w))) >> vec4<u32>(b0)) & vec4<u32>(1u)) != vec4<u32>(0u);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
     return select(vec4<i32>(range), t, wall);
 }
