@@ -99,11 +99,13 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
         at = c + b + j * (stride - 5);
     }
     // The steps taken on each axis, from e: e - e0 = kx·de_x - ky·de_y with kx + ky = k, so
-    // kx = (e - e0 + k·de_y) / (de_x + de_y), an exact quotient below 2^5 of a numerator below 2^30.
+    // kx = (e - e0 + k·de_y) / (de_x + de_y), an exact quotient below 2^5 of a numerator below 2^30
     let k = within - left;
     let num = e - e0 + k * de_y;
     let den = de_x + de_y;
-    let kx = vec4<i32>(exact_div(num.x, den.x), exact_div(num.y, den.y), exact_div(num.z, den.z), exact_div(num.w, den.w));
+    // (the quotient is an integer and its f32 quotient within 2^-18 of it, so adding 0.5 and truncating
+    // gives it whichever way the adapter rounds: docs/NUMERICS.md)
+    let kx = vec4<i32>(vec4<f32>(num) / vec4<f32>(den) + vec4<f32>(0.5));
     let ky = k - kx;
     // The last crossing taken on each axis; the walk's last step is the later of the two along the ray
     // (at a tie the walk took x first, so y was last). A ray that stopped in a wall entered it there.
