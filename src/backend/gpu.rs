@@ -231,27 +231,57 @@ fn lookup_tables() -> Vec<i32> {
 /// each as one word `weight << 9 | source` (a source is below 2^9, 409 values at most; a weight within
 /// ±2^15, MAX_WEIGHT 8 in Q12), and each neuron's run padded to whole elements with zero words (a zero
 /// weight adds nothing to the sum: `(0 · v) >> 12 = 0`, and the sum of integers does not depend on the
-/// order). Returns the neurons' ranges in elements and the elements. Why: on llvmpipe every storage load
-/// is a loop over the SIMD lanes whatever its width, so four connections a load cost about a quarter
-/// of one a load. The elements of a neuron are never more bytes than its share of
-/// [`PackedNets::bytes_of`] (16·⌈c/4⌉ ≤ 8 + 8c for c ≥ 1), so a batch that [`GpuBackend::split`] admits
-/// fits its binding.
-fn pack_conns(nets: &crate::net::PackedNets) -> (Vec<[u32; 2]>, Vec<[i32; 4]>) {
-    let mut ranges = Vec::with_capacity(nets.neurons.len());
-    let mut out: Vec<[i32; 4]> = Vec::with_capacity(nets.conns.len() / 3);
-    for &[a, b] in &nets.neurons {
-        let first = out.len() as u32;
-        for chunk in nets.conns[a as usize..b as usize].chunks(4) {
-            let mut e = [0i32; 4];
-            for (w, c) in e.iter_mut().zip(chunk) {
-                debug_assert!(c.src < 512 && c.weight.abs() <= 1 << 15);
-                *w = (c.weight << 9) | c.src as i32;
-            }
-            out.push(e);
+/// order). Why: on llvmpipe every storage load is a loop over the SIMD lanes whatever its width, so four
+/// connections a load cost about a quarter of one a load. The elements of a neuron are never more bytes
+/// than its share of [`PackedNets::bytes_of`] (16·⌈c/4⌉ ≤ 8 + 8c for c ≥ 1), so a batch that
+/// [`GpuBackend::split`] admits fits its binding. `ranges` are each neuron's elements; the elements are
+/// written straight into the upload (no copy of them in host memory: on a software
+/// adapter that would be device memory twice).
+struct PackedConns<'a> {
+    nets: &'a crate::net::PackedNets,
+    ranges: Vec<[u32; 2]>,
+    elements: usize,
+}
+
+impl PackedConns<'_> {
+    fn of(nets: &crate::net::PackedNets) -> PackedConns<'_> {
+        let mut ranges = Vec::with_capacity(nets.neurons.len());
+        let mut at = 0u32;
+        for &[a, b] in &nets.neurons {
+            let first = at;
+            at += (b - a).div_ceil(4);
+            ranges.push([first, at]);
         }
-        ranges.push([first, out.len() as u32]);
+        PackedConns { nets, ranges, elements: at as usize }
     }
-    (ranges, out)
+
+    /// The elements' words, in order.
+    fn words(&self) -> impl Iterator<Item = i32> + '_ {
+        self.nets.neurons.iter().flat_map(move |&[a, b]| {
+            let conns = &self.nets.conns[a as usize..b as usize];
+            (0..conns.len().next_multiple_of(4)).map(move |k| {
+                conns.get(k).map_or(0, |c| {
+                    debug_assert!(c.src < 512 && c.weight.abs() <= 1 << 15);
+                    (c.weight << 9) | c.src as i32
+                })
+            })
+        })
+    }
+}
+
+/// What a binding of the batch is filled with: bytes as they are, or the packed connections.
+enum Contents<'a> {
+    Bytes(&'a [u8]),
+    Conns(&'a PackedConns<'a>),
+}
+
+impl Contents<'_> {
+    fn len(&self) -> usize {
+        match self {
+            Contents::Bytes(b) => b.len(),
+            Contents::Conns(c) => 16 * c.elements,
+        }
+    }
 }
 
 /// The worlds' cells as the shaders read them (shaders/sense.wgsl `march4`): per cell (x, y), one word
@@ -435,23 +465,25 @@ impl GpuBackend {
         Ok(slot.as_ref().expect("just built").clone())
     }
 
-    fn storage(&self, label: &str, bytes: &[u8], read_back: bool) -> wgpu::Buffer {
-        // an empty array still needs a buffer to bind: 16 zero bytes
-        let pad = [0u8; 16];
-        let contents = if bytes.is_empty() { &pad[..] } else { bytes };
-        let mut usage = wgpu::BufferUsages::STORAGE;
-        if read_back {
-            usage |= wgpu::BufferUsages::COPY_SRC;
-        }
-        self.upload(label, contents, usage)
+    /// A buffer for `contents` (zeroed: an empty array still gets 16 bytes to bind), not yet written.
+    fn buffer_for(&self, label: &str, contents: &Contents, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        let size = contents.len().max(16) as u64;
+        self.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false })
     }
 
-    /// A buffer holding `contents` (a multiple of 4 bytes). Written through the queue rather than mapped
-    /// at creation: on a lost device wgpu's `create_buffer_init` panics, this reports an error.
-    fn upload(&self, label: &str, contents: &[u8], usage: wgpu::BufferUsages) -> wgpu::Buffer {
-        let buf = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size: contents.len() as u64, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
-        self.queue.write_buffer(&buf, 0, contents);
-        buf
+    /// Write `contents` into `buf` through the queue (rather than mapped at creation: on a lost device
+    /// wgpu's `create_buffer_init` panics, this reports an error). wgpu loses the device when it cannot
+    /// get the staging memory of a write, so [`GpuBackend::play_part`] makes every buffer first.
+    fn fill(&self, buf: &wgpu::Buffer, contents: &Contents) {
+        match contents {
+            Contents::Bytes([]) => {}
+            Contents::Bytes(bytes) => self.queue.write_buffer(buf, 0, bytes),
+            Contents::Conns(conns) => {
+                if let Some(mut view) = wgpu::BufferSize::new(contents.len() as u64).and_then(|n| self.queue.write_buffer_with(buf, 0, n)) {
+                    view.slice(..).write_iter(conns.words().flat_map(i32::to_le_bytes));
+                }
+            }
+        }
     }
 
     /// Copy several buffers (`(buffer, bytes)`, sizes multiples of 4) into one staging buffer with one
@@ -618,7 +650,9 @@ impl GpuBackend {
     /// An error if the device has been lost (a driver reset, a removed GPU, [`GpuBackend::lose_device`]).
     fn check_device(&self) -> Result<()> {
         if let Some(why) = self.lost.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
-            bail!("the GPU {} was lost ({why}); no result was kept", self.info.name);
+            // (wgpu loses the device when the memory for an upload runs out)
+            let hint = if why.to_lowercase().contains("memory") { " (fewer games at once need less memory: a smaller --games or --pop)" } else { "" };
+            bail!("the GPU {} was lost ({why}); no result was kept{hint}", self.info.name);
         }
         Ok(())
     }
@@ -642,34 +676,42 @@ impl GpuBackend {
         if batch.ray_offsets.len() > crate::sense::MAX_RAYS {
             bail!("{} rays per robot; the GPU step holds at most {}", batch.ray_offsets.len(), crate::sense::MAX_RAYS);
         }
-        let (neuron_ranges, conns4) = pack_conns(&batch.nets);
+        let conns = PackedConns::of(&batch.nets);
         let mut rays_padded = batch.ray_offsets.clone();
         rays_padded.resize(crate::sense::MAX_RAYS, 0);
-        let arrays: [(&str, &[u8]); 10] = [
-            ("params", bytemuck::bytes_of(&batch.params)),
-            ("worlds", bytemuck::cast_slice(&world_blocks)),
-            ("cells", bytemuck::cast_slice(&blocks)),
-            ("games", bytemuck::cast_slice(&batch.games)),
-            ("robots", bytemuck::cast_slice(&batch.robots)),
-            ("nets", bytemuck::cast_slice(&batch.nets.headers)),
-            ("neurons", bytemuck::cast_slice(&neuron_ranges)),
-            ("conns", bytemuck::cast_slice(&conns4)),
-            ("activations", bytemuck::cast_slice(&batch.activations)),
-            ("ray_offsets", bytemuck::cast_slice(&rays_padded)),
+        use Contents::Bytes;
+        let arrays: [(&str, Contents); 10] = [
+            ("params", Bytes(bytemuck::bytes_of(&batch.params))),
+            ("worlds", Bytes(bytemuck::cast_slice(&world_blocks))),
+            ("cells", Bytes(bytemuck::cast_slice(&blocks))),
+            ("games", Bytes(bytemuck::cast_slice(&batch.games))),
+            ("robots", Bytes(bytemuck::cast_slice(&batch.robots))),
+            ("nets", Bytes(bytemuck::cast_slice(&batch.nets.headers))),
+            ("neurons", Bytes(bytemuck::cast_slice(&conns.ranges))),
+            ("conns", Contents::Conns(&conns)),
+            ("activations", Bytes(bytemuck::cast_slice(&batch.activations))),
+            ("ray_offsets", Bytes(bytemuck::cast_slice(&rays_padded))),
         ];
-        for (i, (name, bytes)) in arrays.iter().enumerate() {
+        for (i, (name, contents)) in arrays.iter().enumerate() {
             // (the uniform cells are 64 KiB, always within the uniform limit checked when opening)
-            if bytes.len() as u64 > max_binding && !(i == 2 && lookups == LookupMemory::Uniform) {
-                bail!("batch too large for {}: its {name} array is {} bytes, the device binds at most {max_binding}; play fewer games per batch", self.info.name, bytes.len());
+            if contents.len() as u64 > max_binding && !(i == 2 && lookups == LookupMemory::Uniform) {
+                bail!("batch too large for {}: its {name} array is {} bytes, the device binds at most {max_binding}; play fewer games per batch", self.info.name, contents.len());
             }
         }
         let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let out_of_memory = |e: wgpu::Error| {
+            let bytes: usize = arrays.iter().map(|a| a.1.len()).sum();
+            anyhow::anyhow!("GPU out of memory on {} for a batch of {n} games ({:.1} MB on the device): {e}; no result was kept (fewer games at once need less: a smaller --games or --pop)", self.info.name, bytes as f64 / 1e6)
+        };
         let uniform = |i: usize| i == 0 || i == 9 || (i == 2 && lookups == LookupMemory::Uniform);
         let bufs: Vec<wgpu::Buffer> = arrays
             .iter()
             .enumerate()
-            .map(|(i, (name, bytes))| if uniform(i) { self.upload(name, bytes, wgpu::BufferUsages::UNIFORM) } else { self.storage(name, bytes, matches!(i, 3 | 4 | 8)) })
+            .map(|(i, (name, contents))| {
+                let usage = if uniform(i) { wgpu::BufferUsages::UNIFORM } else if matches!(i, 3 | 4 | 8) { wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC } else { wgpu::BufferUsages::STORAGE };
+                self.buffer_for(name, contents, usage)
+            })
             .collect();
         let wg_max = self.limits.max_compute_workgroups_per_dimension;
         let n_robots = batch.robots.len() as u32;
@@ -678,16 +720,28 @@ impl GpuBackend {
         let sector = self.layout_of_sensing == SenseLayout::Sector;
         let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
         let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, pad: [0; 3] };
-        let ubuf = self.upload("dispatch", bytemuck::bytes_of(&d), wgpu::BufferUsages::UNIFORM);
+        let dispatch = Bytes(bytemuck::bytes_of(&d));
+        let ubuf = self.buffer_for("dispatch", &dispatch, wgpu::BufferUsages::UNIFORM);
         let props = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("props"), size: (n_robots as u64 * 16).max(16), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        let summary = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("summary"), size: n as u64 * 32, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let readings_size = if sector { n_robots as u64 * 600 } else { 16 };
+        let readings = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readings"), size: readings_size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        // every buffer made before anything is written: a buffer the device cannot hold is then an error
+        // of this call with the device unharmed (where the memory for a write would lose it)
+        if let Some(e) = pollster::block_on(oom.pop()) {
+            self.check_device()?;
+            return Err(out_of_memory(e));
+        }
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        for (buf, (_, contents)) in bufs.iter().zip(&arrays) {
+            self.fill(buf, contents);
+        }
+        self.fill(&ubuf, &dispatch);
         let mut entries: Vec<wgpu::BindGroupEntry> = bufs.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() }).collect();
         entries.push(wgpu::BindGroupEntry { binding: 10, resource: self.tables.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 11, resource: ubuf.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 12, resource: props.as_entire_binding() });
-        let summary = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("summary"), size: n as u64 * 32, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
         entries.push(wgpu::BindGroupEntry { binding: 13, resource: summary.as_entire_binding() });
-        let readings_size = if sector { n_robots as u64 * 600 } else { 16 };
-        let readings = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readings"), size: readings_size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
         entries.push(wgpu::BindGroupEntry { binding: 14, resource: readings.as_entire_binding() });
         let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("batch"), layout: &pipes.layout, entries: &entries });
         let mut done = 0;
@@ -732,8 +786,7 @@ impl GpuBackend {
         // error the scopes caught (a buffer refused for want of memory) better than a failed readback
         self.check_device()?;
         if let Some(e) = pollster::block_on(oom.pop()) {
-            let bytes: usize = arrays.iter().map(|a| a.1.len()).sum();
-            bail!("GPU out of memory on {} for a batch of {n} games ({:.1} MB on the device): {e}; no result was kept (fewer games at once need less: a smaller --games or --pop)", self.info.name, bytes as f64 / 1e6);
+            return Err(out_of_memory(e));
         }
         if let Some(e) = pollster::block_on(scope.pop()) {
             bail!("GPU error on {}: {e}; no result was kept", self.info.name);
@@ -775,10 +828,13 @@ mod tests {
         for (hidden, conns) in [(0, 1), (2, 50), (5, 7), (30, 400)] {
             nets.push(&crate::net::Genome::random(&mut rng, hidden, conns));
         }
-        let (ranges, elems) = pack_conns(&nets);
-        assert_eq!(ranges.len(), nets.neurons.len());
-        for (&[a, b], &[p, q]) in nets.neurons.iter().zip(&ranges) {
-            let words: Vec<i32> = elems[p as usize..q as usize].iter().flatten().copied().collect();
+        let packed = PackedConns::of(&nets);
+        let words: Vec<i32> = packed.words().collect();
+        assert_eq!(words.len(), 4 * packed.elements);
+        assert_eq!(Contents::Conns(&packed).len(), 16 * packed.elements);
+        assert_eq!(packed.ranges.len(), nets.neurons.len());
+        for (&[a, b], &[p, q]) in nets.neurons.iter().zip(&packed.ranges) {
+            let words = &words[4 * p as usize..4 * q as usize];
             let n = (b - a) as usize;
             // whole elements, no more than needed; the padding zero words
             assert_eq!(words.len(), n.div_ceil(4) * 4);
@@ -796,8 +852,8 @@ mod tests {
         ];
         let mut one = crate::net::PackedNets::default();
         one.push(&g);
-        let (_, e) = pack_conns(&one);
-        assert_eq!(e.iter().flatten().filter(|&&w| w != 0).map(|&w| ((w & 511) as u32, w >> 9)).collect::<Vec<_>>(), [(150, -crate::net::MAX_WEIGHT_Q), (152, crate::net::MAX_WEIGHT_Q)]);
+        let w: Vec<(u32, i32)> = PackedConns::of(&one).words().filter(|&w| w != 0).map(|w| ((w & 511) as u32, w >> 9)).collect();
+        assert_eq!(w, [(150, -crate::net::MAX_WEIGHT_Q), (152, crate::net::MAX_WEIGHT_Q)]);
     }
 
     #[test]
