@@ -140,6 +140,8 @@ fn step4(b: ptr<function, vec4<i32>>, e: ptr<function, vec4<i32>>, left: ptr<fun
 // one either side of it, then corrected to the floor in integers — src/fixed.rs `isqrt`'s result on
 // every adapter. (Integer rounding and correction: 3.5 % faster on llvmpipe than f32 floor and
 // corrections, which also paid for the clamps naga puts on every f32 → i32 conversion.)
+// The bitcast comes right after the addition: NIR folds (x + m) - m for floats it may treat as
+// inexact, so the rounding cannot be kept in f32 (tried in the eighth session: results changed).
 const NO_HIT: i32 = 0x7fffffff;
 fn circle_hit4(c: vec4<i32>, dx: vec4<i32>, dy: vec4<i32>) -> vec4<i32> {
     let sh = vec4<u32>(14u);

@@ -213,7 +213,7 @@ pub fn curves_svg(title: &str, xlabel: &str, ylabel: &str, curves: &[Curve]) -> 
     let (xmin, xmax) = (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
     let (xmin, xmax) = if xmin.is_finite() && xmax > xmin { (xmin, xmax) } else { (0.0, 1.0) };
     let pad = (xmax - xmin) * 0.03;
-    let p = Panel { x0: 80.0, y0: 40.0, w: w - 110.0, h: h - 110.0, xmin: xmin - pad, xmax: xmax + pad, ymin: 0.0, ymax: (ymax * 1.1).max(1e-9) };
+    let p = Panel { x0: 80.0, y0: 40.0, w: w - 110.0, h: h - 110.0, xmin: xmin - pad, xmax: xmax + pad, ymin: 0.0, ymax: (ymax * (1.1 + 0.08 * curves.len() as f64)).max(1e-9) };
     p.axes(&mut s, &xml_escape(title), &xml_escape(xlabel), &xml_escape(ylabel), false, false);
     let mut ticks: Vec<f64> = curves.iter().flat_map(|c| c.points.iter().map(|q| q.0)).collect();
     ticks.sort_by(f64::total_cmp);
@@ -230,10 +230,15 @@ pub fn curves_svg(title: &str, xlabel: &str, ylabel: &str, curves: &[Curve]) -> 
         for q in &c.points {
             let _ = writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{color}"/>"#, p.px(q.0.log10()), p.py(q.1));
         }
-        items.push((xml_escape(&c.label), color));
+        items.push((c.label.clone(), color));
     }
-    let items: Vec<(&str, &str)> = items.iter().map(|(l, c)| (l.as_str(), *c)).collect();
-    legend(&mut s, p.x0 + 10.0, p.y0 + 18.0, &items);
+    // one line each above the curves (the y range has room for them), cut to the plot's width (a GPU's
+    // adapter name with its driver runs long)
+    let fits = ((p.w - 40.0) / 7.0) as usize;
+    for (i, (label, color)) in items.iter().enumerate() {
+        let label = if label.chars().count() > fits { format!("{}…", label.chars().take(fits - 1).collect::<String>()) } else { label.clone() };
+        legend(&mut s, p.x0 + 10.0, p.y0 + 18.0 + 16.0 * i as f64, &[(&xml_escape(&label), color)]);
+    }
     s.push_str("</svg>\n");
     s
 }
@@ -241,6 +246,19 @@ pub fn curves_svg(title: &str, xlabel: &str, ylabel: &str, curves: &[Curve]) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_long_curve_label_is_cut_to_the_plot() {
+        let long = "gpu: llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu, llvmpipe Mesa 22.3.6 (LLVM 15.0.6)), lookups in uniform buffers";
+        let curves = [Curve { label: "cpu".into(), points: vec![(1.0, 1.0), (4.0, 2.0)] }, Curve { label: long.into(), points: vec![(1.0, 0.5), (4.0, 1.5)] }];
+        let svg = curves_svg("t", "x", "y", &curves);
+        assert!(!svg.contains(long) && svg.contains("gpu: llvmpipe (LLVM 15.0.6, 256 bits)") && svg.contains('…'), "{svg}");
+        assert!(svg.contains(">cpu<"));
+        // each label on its own line
+        let ys: Vec<&str> = svg.lines().filter(|l| l.starts_with("<text") && (l.contains(">cpu<") || l.contains('…'))).map(|l| l.split("y=\"").nth(1).unwrap().split('"').next().unwrap()).collect();
+        assert_eq!(ys.len(), 2);
+        assert_ne!(ys[0], ys[1]);
+    }
 
     #[test]
     fn labels_are_short() {
