@@ -154,11 +154,11 @@ pub enum SenseLayout {
     Sector,
 }
 
-/// Where the shaders read the read-only lookups, the worlds' cells (binding 2) and the trig and squash
-/// tables (binding 10). `Storage`: storage buffers, one u32 per cell, for hardware GPUs (lanes reading
+/// Where the shaders read the read-only lookups, the worlds' cell blocks (binding 2, [`cell_blocks`]) and
+/// the trig and squash tables (binding 10). `Storage`: storage buffers, for hardware GPUs (lanes reading
 /// different addresses of a uniform buffer wait for each other on many of them). `Uniform`: uniform
-/// buffers, one bit per cell in 64 KiB, for software adapters: on llvmpipe a storage load is a loop over
-/// the SIMD lanes and a uniform load one gather (docs/PERFORMANCE.md). A batch with more than
+/// buffers of 64 KiB, for software adapters: on llvmpipe a storage load is a loop over the SIMD lanes and
+/// a uniform load one gather (docs/PERFORMANCE.md). A batch with more than
 /// [`UNIFORM_BLOCKS`] cell blocks falls back to `Storage`. The default follows the adapter;
 /// `CTF_GPU_LOOKUP=storage|uniform` chooses. Both give the same results (tests/gpu.rs).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
