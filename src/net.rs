@@ -254,15 +254,6 @@ impl PackedNets {
         new
     }
 
-    /// Bytes of the packed arrays of genome `idx` (header, neurons, connections).
-    pub fn bytes_of(&self, idx: u32) -> u64 {
-        let h = self.headers[idx as usize];
-        let n = h.hidden as usize + N_OUTPUTS;
-        let [first, _] = self.neurons[h.neuron_offset as usize];
-        let [_, end] = self.neurons[h.neuron_offset as usize + n - 1];
-        (16 + 8 * n + 8 * (end - first) as usize) as u64
-    }
-
     /// Persistent values per robot for genome `idx`: hidden neurons and outputs.
     pub fn state_size(&self, idx: u32) -> usize {
         self.headers[idx as usize].hidden as usize + N_OUTPUTS

@@ -262,7 +262,8 @@ fn no_adapter_is_a_clear_error() {
 #[test]
 fn batches_larger_than_a_binding_are_split_with_the_same_results() {
     let Some(g) = gpu() else { return };
-    // 24 KiB per binding forces many parts (the eight worlds' cells alone take 16.3 KiB)
+    // 24 KiB per binding forces many parts (the eight worlds' cell blocks alone take 22.5 KiB, in the
+    // storage layout of hardware GPUs)
     let small = g.with_max_binding(24 * 1024);
     let cpu = CpuBackend::new(None).unwrap();
     for k in [1u32, 8] {
@@ -277,7 +278,7 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
                     0 => Controller::Kb,
                     1 => Controller::Idle,
                     _ => {
-                        let (h, n) = (rng.below(20) as usize, 10 + rng.below(300) as usize);
+                        let (h, n) = (rng.below(20) as usize, 10 + rng.below(600) as usize);
                         Controller::Net(Arc::new(Genome::random(rng, h, n)))
                     }
                 };

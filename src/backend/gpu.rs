@@ -232,9 +232,8 @@ fn lookup_tables() -> Vec<i32> {
 /// ±2^15, MAX_WEIGHT 8 in Q12), and each neuron's run padded to whole elements with zero words (a zero
 /// weight adds nothing to the sum: `(0 · v) >> 12 = 0`, and the sum of integers does not depend on the
 /// order). Why: on llvmpipe every storage load is a loop over the SIMD lanes whatever its width, so four
-/// connections a load cost about a quarter of one a load. The elements of a neuron are never more bytes
-/// than its share of [`PackedNets::bytes_of`] (16·⌈c/4⌉ ≤ 8 + 8c for c ≥ 1), so a batch that
-/// [`GpuBackend::split`] admits fits its binding. `ranges` are each neuron's elements; the elements are
+/// connections a load cost about a quarter of one a load. [`genome_bytes`] is what a genome adds to the
+/// bindings, for [`GpuBackend::split`]. `ranges` are each neuron's elements; the elements are
 /// written straight into the upload (no copy of them in host memory: on a software
 /// adapter that would be device memory twice).
 struct PackedConns<'a> {
@@ -267,6 +266,15 @@ impl PackedConns<'_> {
             })
         })
     }
+}
+
+/// Bytes genome `idx` adds to the step's bindings: its header (16), its neurons' ranges (8 each) and its
+/// packed connections (16 for each started four, per neuron, as [`PackedConns`] lays them out). The split
+/// keeps the sum within one binding, which keeps each of the three arrays within it.
+fn genome_bytes(nets: &crate::net::PackedNets, idx: u32) -> u64 {
+    let h = nets.headers[idx as usize];
+    let neurons = &nets.neurons[h.neuron_offset as usize..][..h.hidden as usize + crate::net::N_OUTPUTS];
+    16 + 8 * neurons.len() as u64 + neurons.iter().map(|&[a, b]| 16 * (b - a).div_ceil(4) as u64).sum::<u64>()
 }
 
 /// What a binding of the batch is filled with: bytes as they are, or the packed connections.
@@ -625,7 +633,7 @@ impl GpuBackend {
             let cost = |seen: &std::collections::HashSet<u32>| -> u64 {
                 let mut d: Vec<u32> = genomes.iter().copied().filter(|x| !seen.contains(x)).collect();
                 d.dedup();
-                d.iter().map(|&x| batch.nets.bytes_of(x)).sum()
+                d.iter().map(|&x| genome_bytes(&batch.nets, x)).sum()
             };
             let alone = cost(&Default::default());
             if per_game > max || my_acts > max || alone > max {
@@ -829,6 +837,9 @@ mod tests {
             nets.push(&crate::net::Genome::random(&mut rng, hidden, conns));
         }
         let packed = PackedConns::of(&nets);
+        // what the split counts is what the three bindings hold
+        let counted: u64 = (0..nets.headers.len() as u32).map(|x| genome_bytes(&nets, x)).sum();
+        assert_eq!(counted, (16 * nets.headers.len() + 8 * packed.ranges.len() + 16 * packed.elements) as u64);
         let words: Vec<i32> = packed.words().collect();
         assert_eq!(words.len(), 4 * packed.elements);
         assert_eq!(Contents::Conns(&packed).len(), 16 * packed.elements);
