@@ -39,8 +39,9 @@ fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
 
 // `robots` and `games` are storage buffers: on llvmpipe each load or store of one field is a loop over
 // the SIMD lanes, so the pass reads every robot's position once (into `at`) and writes back only the
-// fields a step changes. The loops run to the constant 2·TEAM_SIZE (specialise), which lets the
-// compiler unroll the inner ones and keep `at` and `pr` in registers there.
+// fields a step changes. The loops run to the constant 2·TEAM_SIZE (specialise), so that the compiler
+// may unroll the small ones (measured: the whole change 1.06× on llvmpipe; which loops it unrolls was
+// not checked).
 fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) {
     const N = 2u * TEAM_SIZE;
     let r = params.robot_radius;

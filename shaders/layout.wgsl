@@ -96,7 +96,7 @@ struct Dispatch {
 @group(0) @binding(5) var<storage, read> nets: array<NetHeader>;
 @group(0) @binding(6) var<storage, read> neurons: array<vec2<u32>>;
 // four connections to an element, each `weight << 9 | source`, a neuron's run padded with zeros
-// (src/backend/gpu.rs `pack_conns`); `neurons` holds each neuron's range in elements
+// (src/backend/gpu.rs `PackedConns`); `neurons` holds each neuron's range in elements
 @group(0) @binding(7) var<storage, read> conns: array<vec4<i32>>;
 @group(0) @binding(8) var<storage, read_write> acts: array<i32>;
 // The ray directions relative to the heading (at most 120 rays): a uniform buffer on every adapter, as

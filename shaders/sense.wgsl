@@ -60,8 +60,9 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // the ray's cell at its corner behind the ray, so that each of the next four steps, whichever axis
     // it takes, stays in it: cell i + 5j of the block is (cx, cy) moved i cells along the ray's x and
     // j along its y. `b` is the ray's cell in the block: it moves by sign(dx) on an x step and by
-    // 5·sign(dy) on a y step, where the cell's index moves by sign(dx) and stride·sign(dy). A ray with dx = 0 never steps on x
-    // (and one with dy = 0 never on y), so the block behind it on that axis is any of the two.
+    // 5·sign(dy) on a y step, where the cell's index moves by sign(dx) and stride·sign(dy). A ray with
+    // dx = 0 never steps on x (and one with dy = 0 never on y), so the block behind it on that axis is
+    // any of the two.
     let stride = i32(w.stride);
     let back_x = dx < zero;
     let back_y = dy < zero;
@@ -81,17 +82,17 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
         let c = at + corner;
         let blk = vec4<u32>(block(u32(c.x)), block(u32(c.y)), block(u32(c.z)), block(u32(c.w)));
         var b = b0;
-        var go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
+        var go = open4(blk, b) & (left > zero);
         if (!any(go)) {
             break;
         }
         // four steps (the fourth's test is the next pass's first)
         step4(&b, &e, &left, go, bx, by, de_x, de_y);
-        go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
+        go = open4(blk, b) & (left > zero);
         step4(&b, &e, &left, go, bx, by, de_x, de_y);
-        go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
+        go = open4(blk, b) & (left > zero);
         step4(&b, &e, &left, go, bx, by, de_x, de_y);
-        go = ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u) & (left > zero);
+        go = open4(blk, b) & (left > zero);
         step4(&b, &e, &left, go, bx, by, de_x, de_y);
         // the block's cell b is b = i + 5j with i, j < 5 (j = floor(b·13 / 64) for b < 25), the cell's
         // index c + i + j·stride
@@ -118,9 +119,14 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // The ray's last cell, from its block as the walk read it (bit b0): with a variable bit, LLVM keeps
     // the 32-bit loads, where for bit 0 alone it narrowed them into per-lane mask-register inserts.
     let cw = at + corner;
-    let wall = ((vec4<u32>(block(u32(cw.x)), block(u32(cw.y)), block(u32(cw.z)), block(u32(cw.w))) >> vec4<u32>(b0)) & vec4<u32>(1u)) != vec4<u32>(0u);
+    let wall = !open4(vec4<u32>(block(u32(cw.x)), block(u32(cw.y)), block(u32(cw.z)), block(u32(cw.w))), b0);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
     return select(vec4<i32>(range), t, wall);
+}
+
+// Whether cell b of each ray's block is free of walls.
+fn open4(blk: vec4<u32>, b: vec4<i32>) -> vec4<bool> {
+    return ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u);
 }
 
 // One step of march4's four walks, those where `go`: across the next x crossing where e <= 0 (it comes
