@@ -7,7 +7,7 @@ fn circle_hits_wall(w: WorldHeader, cx: i32, cy: i32, r: i32) -> bool {
     let y1 = (cy + r) >> 10u;
     for (var gy = y0; gy <= y1; gy = gy + 1) {
         for (var gx = x0; gx <= x1; gx = gx + 1) {
-            if (cell(u32(cell_index(w, gx, gy))) != 0u) {
+            if (wall_at(w, gx, gy)) {
                 let dx = cx - clamp(cx, gx << 10u, (gx + 1) << 10u);
                 let dy = cy - clamp(cy, gy << 10u, (gy + 1) << 10u);
                 if (dx * dx + dy * dy < r * r) {

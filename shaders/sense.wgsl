@@ -1,17 +1,24 @@
-// Mirrors src/sense.rs in its `cull: false` form (the same readings as the CPU's culled search, tested
-// in tests/sensing.rs): `sense` tests every seen circle against every ray of the robot, `sense_sector`
-// every ray of its sector. TEAM_SIZE, N_RAYS and RAYS_PER_SECTOR are constants that src/backend/gpu.rs
-// `specialise` puts before the shader, for the batch being played.
+// Mirrors src/sense.rs in its `CircleRays::Windows` form (the same readings as the CPU's culled search,
+// tested in tests/sensing.rs): `sense` tests each seen circle against the rays of the groups in its
+// window, `sense_sector` (the `CircleRays::All` form) every ray of its sector. TEAM_SIZE, N_RAYS and
+// RAYS_PER_SECTOR are constants that src/backend/gpu.rs `specialise` puts before the shader, for the
+// batch being played.
 
-// The block of cell (x, y), -5 <= x <= width, -5 <= y <= height, in the table of cell blocks (the
-// header as src/backend/gpu.rs `cell_blocks` gives it).
-fn cell_index(w: WorldHeader, x: i32, y: i32) -> i32 {
-    return i32(w.cell_offset) + (y + 1) * i32(w.stride) + x + 1;
+// The index of cell (x, y)'s block in the table of quadrant (sx, sy) = (1 - 2·back_x, 1 - 2·back_y) of
+// the world (src/backend/gpu.rs `cell_blocks`), for 0 <= x <= width (sx = 1) or -1 <= x < width
+// (sx = -1), likewise y.
+fn block_at(w: WorldHeader, back_x: vec4<bool>, back_y: vec4<bool>, x: i32, y: i32) -> vec4<i32> {
+    let stride = i32(w.stride);
+    let table = i32(w.cell_offset) + (select(vec4<i32>(0), vec4<i32>(1), back_x) + select(vec4<i32>(0), vec4<i32>(2), back_y)) * (stride * (i32(w.height) + 1));
+    let col = select(vec4<i32>(x), vec4<i32>(i32(w.width) - 1 - x), back_x);
+    let row = select(vec4<i32>(y), vec4<i32>(i32(w.height) - 1 - y), back_y);
+    return table + col + row * stride;
 }
 
-// Whether cell i (its block's index) is a wall: bit 0 of its block.
-fn cell(i: u32) -> u32 {
-    return block(i) & 1u;
+// Whether cell (x, y), -1 <= x <= width, -1 <= y <= height, is a wall: bit 0 of its block in a
+// table that holds it.
+fn wall_at(w: WorldHeader, x: i32, y: i32) -> bool {
+    return (block(u32(block_at(w, vec4<bool>(x < 0), vec4<bool>(y < 0), x, y).x)) & 1u) != 0u;
 }
 
 // floor(num / den) for 0 <= num < 2^30, 0 < den, num / den < 2^15 (march's hit distances stay below the
@@ -56,48 +63,43 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     let e0 = select(sx0 * ay - sy0 * ax, vec4<i32>(1), ax == zero);
     let de_x = ay * 1024;
     let de_y = ax * 1024;
-    // The walk reads a block of 5 × 5 cells at a time (src/backend/gpu.rs `cell_blocks`), the one with
-    // the ray's cell at its corner behind the ray, so that each of the next four steps, whichever axis
-    // it takes, stays in it: cell i + 5j of the block is (cx, cy) moved i cells along the ray's x and
-    // j along its y. `b` is the ray's cell in the block: it moves by sign(dx) on an x step and by
-    // 5·sign(dy) on a y step, where the cell's index moves by sign(dx) and stride·sign(dy). A ray with
-    // dx = 0 never steps on x (and one with dy = 0 never on y), so the block behind it on that axis is
-    // any of the two.
+    // The walk reads a block of 5 × 5 cells at a time from its quadrant's table (src/backend/gpu.rs
+    // `cell_blocks`): the block of the ray's cell, cell i + 5j of it i cells along the ray's x and j
+    // along its y, so that each of the next four steps, whichever axis it takes, stays in it. `b` is the
+    // ray's cell in the block, moved by 1 on an x step and 5 on a y step; the table is mirrored so that
+    // the cell's index moves by 1 and stride. A ray with dx = 0 never steps on x (and one with dy = 0
+    // never on y), so either table of that axis serves it.
     let stride = i32(w.stride);
-    let back_x = dx < zero;
-    let back_y = dy < zero;
-    let corner = select(zero, vec4<i32>(-4), back_x) + select(zero, vec4<i32>(-4 * stride), back_y);
-    let b0 = select(zero, vec4<i32>(4), back_x) + select(zero, vec4<i32>(20), back_y);
-    let bx = select(select(zero, vec4<i32>(-1), back_x), vec4<i32>(1), dx > zero);
-    let by = select(select(zero, vec4<i32>(-5), back_y), vec4<i32>(5), dy > zero);
-    var at = vec4<i32>(cell_index(w, cx, cy));
+    var at = block_at(w, dx < zero, dy < zero, cx, cy);
     var e = e0;
     var left = within;
+    let nde_y = -de_y;
+    // the blocks of the last pass: the one each ray stopped in, at bit 0
+    var blk: vec4<u32>;
     // Each pass loads the four rays' blocks and walks up to four steps in them: a step tests the cell
     // the ray is in (the robot's own cell is never a wall) and, unless it is a wall or no crossing is
     // left within the range, crosses into the next one; a ray that stops stays where it is, its later
-    // steps in the pass change nothing. Then `at` follows b. Measured on llvmpipe: the walk a cell a
-    // load ran about 10 passes a ray group (docs/PERFORMANCE.md).
+    // steps in the pass change nothing. Then `at` follows b. In the bench's games a ray takes 3.8 steps
+    // on average and a group of 8 lanes × 4 rays 2.9 passes (docs/PERFORMANCE.md).
     loop {
-        let c = at + corner;
-        let blk = vec4<u32>(block(u32(c.x)), block(u32(c.y)), block(u32(c.z)), block(u32(c.w)));
-        var b = b0;
+        blk = vec4<u32>(block(u32(at.x)), block(u32(at.y)), block(u32(at.z)), block(u32(at.w)));
+        var b = zero;
         var go = open4(blk, b) & (left > zero);
         if (!any(go)) {
             break;
         }
         // four steps (the fourth's test is the next pass's first)
-        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        step4(&b, &e, &left, go, de_x, nde_y);
         go = open4(blk, b) & (left > zero);
-        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        step4(&b, &e, &left, go, de_x, nde_y);
         go = open4(blk, b) & (left > zero);
-        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        step4(&b, &e, &left, go, de_x, nde_y);
         go = open4(blk, b) & (left > zero);
-        step4(&b, &e, &left, go, bx, by, de_x, de_y);
+        step4(&b, &e, &left, go, de_x, nde_y);
         // the block's cell b is b = i + 5j with i, j < 5 (j = floor(b·13 / 64) for b < 25), the cell's
-        // index c + i + j·stride
+        // index i + j·stride on
         let j = (b * 13) >> vec4<u32>(6u);
-        at = c + b + j * (stride - 5);
+        at = at + b + j * (stride - 5);
     }
     // The steps taken on each axis, from e: e - e0 = kx·de_x - ky·de_y with kx + ky = k, so
     // kx = (e - e0 + k·de_y) / (de_x + de_y), an exact quotient below 2^5 of a numerator below 2^30
@@ -116,10 +118,8 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // (at least 0: a ray that took no step has no last crossing, and its t is not used)
     let s = max(select(yl, xl, last_x), zero);
     let a = max(select(ay, ax, last_x), vec4<i32>(1));
-    // The ray's last cell, from its block as the walk read it (bit b0): with a variable bit, LLVM keeps
-    // the 32-bit loads, where for bit 0 alone it narrowed them into per-lane mask-register inserts.
-    let cw = at + corner;
-    let wall = !open4(vec4<u32>(block(u32(cw.x)), block(u32(cw.y)), block(u32(cw.z)), block(u32(cw.w))), b0);
+    // the ray's last cell: bit 0 of the block the last pass read
+    let wall = !open4(blk, zero);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
     return select(vec4<i32>(range), t, wall);
 }
@@ -130,11 +130,12 @@ fn open4(blk: vec4<u32>, b: vec4<i32>) -> vec4<bool> {
 }
 
 // One step of march4's four walks, those where `go`: across the next x crossing where e <= 0 (it comes
-// first along the ray, ties to x), else the next y crossing; b is the ray's cell in its block.
-fn step4(b: ptr<function, vec4<i32>>, e: ptr<function, vec4<i32>>, left: ptr<function, vec4<i32>>, go: vec4<bool>, bx: vec4<i32>, by: vec4<i32>, de_x: vec4<i32>, de_y: vec4<i32>) {
+// first along the ray, ties to x), else the next y crossing; b is the ray's cell in its block. nde_y
+// is -de_y.
+fn step4(b: ptr<function, vec4<i32>>, e: ptr<function, vec4<i32>>, left: ptr<function, vec4<i32>>, go: vec4<bool>, de_x: vec4<i32>, nde_y: vec4<i32>) {
     let take_x = *e <= vec4<i32>(0);
-    *b = select(*b, *b + select(by, bx, take_x), go);
-    *e = select(*e, *e + select(-de_y, de_x, take_x), go);
+    *b = select(*b, *b + select(vec4<i32>(5), vec4<i32>(1), take_x), go);
+    *e = select(*e, *e + select(nde_y, de_x, take_x), go);
     *left = select(*left, *left - 1, go);
 }
 
@@ -197,12 +198,50 @@ fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs
     return vec4<i32>(wx, wy, seen, seen * seen);
 }
 
+// The CPU's `group_window` (src/sense.rs, the same f32 arithmetic) for slot circle c = (wx, wy, r, r·r):
+// the groups of four rays (bit g: rays 4g to 4g + 3) that may meet it, a superset of those that do
+// (docs/NUMERICS.md; tests/sensing.rs checks it against every ray that meets a circle). 0 for an unseen
+// slot (r = 0).
+const RAD_UNITS: f32 = 10430.378; // binary angle units per radian (65536 / 2π)
+const WINDOW_MARGIN: f32 = 64.0;
+fn group_window(c: vec4<i32>, hc: i32, hs: i32) -> u32 {
+    let fx = f32(c.x);
+    let fy = f32(c.y);
+    // the centre in the robot's frame (scaled by |heading| ≈ 2^14)
+    let fc = f32(hc);
+    let fs = f32(hs);
+    let u = fx * fc + fy * fs;
+    let v = fy * fc - fx * fs;
+    // atan2(v, u): a degree-9 odd polynomial for atan on [0, 1] (error below 1e-5 rad), by octant
+    let au = abs(u);
+    let av = abs(v);
+    let z = min(au, av) / max(max(au, av), 1.0);
+    let z2 = z * z;
+    var a = z * (0.999866 + z2 * (-0.3302995 + z2 * (0.180141 + z2 * (-0.0851330 + z2 * 0.0208351))));
+    a = select(a, 1.5707964 - a, av > au);
+    a = select(a, 3.1415927 - a, u < 0.0);
+    a = select(a, -a, v < 0.0);
+    // sin of the largest angle: asin(x) <= x + (π/2 - 1)·x³ on [0, 1]
+    let sn = f32(c.z + 1) / sqrt(max(fx * fx + fy * fy, 1.0));
+    let half = (sn + 0.5707964 * sn * sn * sn) * RAD_UNITS + WINDOW_MARGIN;
+    // ray i's nominal offset is (2i + 1)·2^14 / N_RAYS - 2^14 (less up to 1): rays lo..hi
+    let at = (a * RAD_UNITS + 16384.0) * (f32(N_RAYS) / 32768.0) - 0.5;
+    let span = half * (f32(N_RAYS) / 32768.0);
+    let last = f32(N_RAYS - 1u);
+    let lo = u32(clamp(floor(at - span), 0.0, last)) >> 2u;
+    let hi = u32(clamp(ceil(at + span), 0.0, last)) >> 2u;
+    let all = (2u << ((N_RAYS - 1u) >> 2u)) - 1u;
+    let m = select((2u << hi) - (1u << lo), all, sn >= 1.0);
+    return select(m, 0u, c.z == 0);
+}
+
 // Fill the packed readings of vals (layout.wgsl) with robot `me`'s (classes: 0 wall, 1 teammate,
-// 2 opponent, 3 own goal, 4 opponent goal; reading index class * 30 + sector). The CPU's `cull: false` form: the circles that
-// survive its first cull (in range, not behind) are tested against every ray, four rays at a time, as
-// soon as march4 has their walls, the rays' directions still in registers. The CPU's culled search along
-// each circle's run of rays gives the same readings (tests/sensing.rs) but costs far more on SIMD lanes,
-// where its loops run as long as the longest run among the lanes.
+// 2 opponent, 3 own goal, 4 opponent goal; reading index class * 30 + sector). The CPU's
+// `CircleRays::Windows` form: the circles that survive its first cull (in range, not behind) are tested
+// against the rays of the groups in their windows, four rays at a time, as soon as march4 has their
+// walls, the rays' directions still in registers. The CPU's search along each circle's run of rays gives
+// the same readings (tests/sensing.rs) but costs far more on SIMD lanes, where its loops run as long as
+// the longest run among the lanes; a group's loop over its circles runs about once (docs/PERFORMANCE.md).
 //
 // Unrolled for the batch's shape (src/backend/gpu.rs `specialise`: TEAM_SIZE, N_RAYS, RAYS_PER_SECTOR
 // are constants, and each `//@each` line is repeated): every index into the private arrays is then a
@@ -218,12 +257,15 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 334>>) {
     let hs = hd.y;
     var slot: array<vec4<i32>, 17>;
     //@each slot slot[$q] = seen_slot(g, rbase, me, $qu, px, py, hc, hs);
+    // per slot, the ray groups that may meet its circle (bit g for rays 4g to 4g + 3)
+    var win: array<u32, 17>;
+    //@each slot win[$q] = group_window(slot[$q], hc, hs);
     // the nearest wall and circle of each class in the sector being swept
     var near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     // the five readings of the last even sector, written with the next sector's into one word each
     var even = array<i32, 5>(0, 0, 0, 0, 0);
     let w = worlds[g.world];
-    //@each group ray_group($iu, w, rb.heading, px, py, &slot, &near, &even, vals);
+    //@each group ray_group($iu, w, rb.heading, px, py, &slot, &win, &near, &even, vals);
 }
 
 // The directions (Q14) of rays j: their cosines, then their sines.
@@ -240,7 +282,7 @@ fn ray_dirs(heading: i32, j: vec4<u32>) -> array<vec4<i32>, 2> {
 
 // Rays i to i + 3 (those below N_RAYS): their walls, their circle hits, and their sectors' readings.
 // 30 or 90 rays leave two rays in the last group; its other two walk the last ray again, unused.
-fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, near: ptr<function, array<i32, 5>>, even: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 334>>) {
+fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, win: ptr<function, array<u32, 17>>, near: ptr<function, array<i32, 5>>, even: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 334>>) {
     let d = ray_dirs(heading, min(vec4<u32>(i, i + 1u, i + 2u, i + 3u), vec4<u32>(N_RAYS - 1u)));
     let dx = d[0];
     let dy = d[1];
@@ -248,7 +290,25 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
     // per ray, the nearest circle of each class 1 to 4 (hidden behind the wall or not: see sweep_ray);
     // c[0] (walls) unused, so that the index is the class
     var c = array<vec4<i32>, 5>(vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT));
-    //@each slot c[$class] = min(c[$class], circle_hit4((*slot)[$q], dx, dy));
+    // the slots whose window holds this group (bit q for slot q): tested one a pass, lowest first, as
+    // long as any lane has one left. A lane with none tests the empty circle (r = 0: no hit).
+    var cand = 0u;
+    //@each slot cand = cand | ((((*win)[$q] >> (i >> 2u)) & 1u) << $qu);
+    loop {
+        let low = cand & (0u - cand);
+        var s = vec4<i32>(0);
+        var cls = 0u;
+        //@each slot s = select(s, (*slot)[$q], low == (1u << $qu)); cls = select(cls, $classu, low == (1u << $qu));
+        let h = circle_hit4(s, dx, dy);
+        c[1] = min(c[1], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 1u)));
+        c[2] = min(c[2], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 2u)));
+        c[3] = min(c[3], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 3u)));
+        c[4] = min(c[4], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 4u)));
+        cand = cand ^ low;
+        if (cand == 0u) {
+            break;
+        }
+    }
     sweep_ray(i, tw.x, vec4<i32>(c[1].x, c[2].x, c[3].x, c[4].x), near, even, vals);
     sweep_ray(i + 1u, tw.y, vec4<i32>(c[1].y, c[2].y, c[3].y, c[4].y), near, even, vals);
     sweep_ray(i + 2u, tw.z, vec4<i32>(c[1].z, c[2].z, c[3].z, c[4].z), near, even, vals);

@@ -99,6 +99,78 @@ pub fn approx_atan2(y: i32, x: i32) -> i32 {
     }
 }
 
+/// Binary angle units per radian (65536 / 2π), and the margin of [`group_window`] in those units.
+const RAD_UNITS: f32 = 10430.378;
+pub const WINDOW_MARGIN: f32 = 64.0;
+
+/// The rays (as a real interval of ray indices, of `n_rays`) that may meet a circle of radius `r` at
+/// `(wx, wy)` from a robot whose heading's direction (Q14, from the table) is `(hc, hs)`, or `None` when
+/// it may meet any (a circle within r + 1 of the robot). A ray meets the circle only if its direction's
+/// angle from the centre is below asin((r + 1) / |w|), and each ray's direction is within 17 binary
+/// units of heading + offset (table rounding of both); the estimate (a polynomial atan2, an upper bound
+/// of asin, in f32) is off by far less than its margin of 64 units. Proof: docs/NUMERICS.md.
+pub fn ray_window(wx: i32, wy: i32, r: i32, hc: i32, hs: i32, n_rays: u32) -> Option<(f32, f32)> {
+    let (fx, fy) = (wx as f32, wy as f32);
+    let (fc, fs) = (hc as f32, hs as f32);
+    // the centre in the robot's frame (scaled by |heading| ≈ 2^14)
+    let u = fx * fc + fy * fs;
+    let v = fy * fc - fx * fs;
+    // atan2(v, u): a degree-9 odd polynomial for atan on [0, 1] (error below 1e-5 rad), by octant
+    let (au, av) = (u.abs(), v.abs());
+    let z = au.min(av) / au.max(av).max(1.0);
+    let z2 = z * z;
+    let mut a = z * (0.999866 + z2 * (-0.3302995 + z2 * (0.180141 + z2 * (-0.0851330 + z2 * 0.0208351))));
+    if av > au {
+        a = 1.5707964 - a;
+    }
+    if u < 0.0 {
+        a = std::f32::consts::PI - a;
+    }
+    if v < 0.0 {
+        a = -a;
+    }
+    // sin of the largest angle: asin(x) <= x + (π/2 - 1)·x³ on [0, 1]
+    let sn = (r + 1) as f32 / (fx * fx + fy * fy).max(1.0).sqrt();
+    let half = (sn + 0.5707964 * sn * sn * sn) * RAD_UNITS + WINDOW_MARGIN;
+    // ray i's nominal offset is (2i + 1)·2^14 / n - 2^14 (less up to 1)
+    let at = (a * RAD_UNITS + 16384.0) * (n_rays as f32 / 32768.0) - 0.5;
+    let span = half * (n_rays as f32 / 32768.0);
+    (sn < 1.0).then_some((at - span, at + span))
+}
+
+/// The groups of four rays (bit g: rays 4g to 4g + 3) that hold a ray of [`ray_window`]: the circles
+/// the GPU tests against a group (shaders/sense.wgsl `group_window`, the same f32 arithmetic). 0 for an
+/// unseen circle (r = 0).
+pub fn group_window(wx: i32, wy: i32, r: i32, hc: i32, hs: i32, n_rays: u32) -> u32 {
+    let all = (2u32 << ((n_rays - 1) >> 2)) - 1;
+    let last = (n_rays - 1) as f32;
+    let m = match ray_window(wx, wy, r, hc, hs, n_rays) {
+        None => all,
+        Some((lo, hi)) => {
+            let (lo, hi) = ((lo.floor().clamp(0.0, last) as u32) >> 2, (hi.ceil().clamp(0.0, last) as u32) >> 2);
+            (2u32 << hi) - (1u32 << lo)
+        }
+    };
+    if r == 0 {
+        0
+    } else {
+        m
+    }
+}
+
+/// Which rays `sense_with` tests against each circle; all three give the same readings (tested).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CircleRays {
+    /// Every ray.
+    All,
+    /// The run of rays around the circle's bearing, found from an estimate and extended until a ray
+    /// misses: the fewest tests, the CPU's choice.
+    Runs,
+    /// The rays of the groups in the circle's [`group_window`]: the GPU's choice, where a SIMD lane
+    /// tests one circle at a time per group of four rays, as long as any lane has one left.
+    Windows,
+}
+
 /// The fan of rays of one robot: per ray its direction and the distance to the first wall.
 struct Fan {
     dirs: [(i32, i32); MAX_RAYS],
@@ -111,15 +183,15 @@ pub const MAX_RAYS: usize = SECTORS * 4;
 /// Fill `out[..150]` with robot `me`'s readings, `out[class * 30 + sector]` = (R - t)/R in Q12 for the
 /// nearest hit of that class over the sector's rays, 0 if none. Walls occlude robots and goals; robots
 /// do not occlude each other. Circles out of range or behind the robot are culled first; for the rest
-/// only the rays near the circle's bearing are tested (see `sense_with`). `cull: false` tests every
-/// ray against every circle, which gives the same readings (tested) and is what a GPU may do.
+/// only the rays near the circle's bearing are tested ([`CircleRays::Runs`]).
 #[allow(clippy::too_many_arguments)]
 pub fn sense(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32]) {
-    sense_with(p, w, cells, game, robots, me, ray_offsets, out, true)
+    sense_with(p, w, cells, game, robots, me, ray_offsets, out, CircleRays::Runs)
 }
 
+/// [`sense`] with a choice of the rays tested against each circle (the same readings whichever).
 #[allow(clippy::too_many_arguments)]
-pub fn sense_with(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32], cull: bool) {
+pub fn sense_with(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32], rays: CircleRays) {
     let t = tables();
     let k = p.team_size as usize;
     let team = me / k;
@@ -171,8 +243,9 @@ pub fn sense_with(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, r
             }
         };
         let hit = |i: usize| circle_hit(s.wx, s.wy, s.r, fan.dirs[i].0, fan.dirs[i].1);
-        if !cull {
-            for i in 0..fan.n {
+        if rays != CircleRays::Runs {
+            let groups = if rays == CircleRays::All { u32::MAX } else { group_window(s.wx, s.wy, s.r, hc, hs, fan.n as u32) };
+            for i in (0..fan.n).filter(|i| groups >> (i / 4) & 1 != 0) {
                 if let Some(tc) = hit(i) {
                     record(i, tc);
                 }

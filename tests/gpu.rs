@@ -108,14 +108,14 @@ fn every_sensor_setting_conforms() {
 
 #[test]
 fn cells_beyond_the_uniform_buffer_fall_back_to_storage() {
-    // pretend the uniform buffer holds 1,000 cell blocks: one world fits, all eight do not
+    // pretend the uniform buffer holds 2,000 cell blocks: one world fits, all eight do not
     let Some(g) = gpu_with(LookupMemory::Uniform) else { return };
-    let g = g.with_uniform_blocks(1000);
+    let g = g.with_uniform_blocks(2000);
     let worlds = all_worlds();
     let (cfg, specs) = mixed_specs(2, 48, 300, 6, 1);
     let one = Batch::new(&cfg, &worlds[6..7], &specs).unwrap();
     let all = mixed(2, 48, 300, 6);
-    assert!(block_words(&one) <= 1000 && block_words(&all) > 1000, "{} and {} blocks", block_words(&one), block_words(&all));
+    assert!(block_words(&one) <= 2000 && block_words(&all) > 2000, "{} and {} blocks", block_words(&one), block_words(&all));
     assert_eq!(g.lookups_for(&one), LookupMemory::Uniform);
     assert_eq!(g.lookups_for(&all), LookupMemory::Storage);
     let cpu = CpuBackend::new(Some(1)).unwrap();
@@ -262,9 +262,9 @@ fn no_adapter_is_a_clear_error() {
 #[test]
 fn batches_larger_than_a_binding_are_split_with_the_same_results() {
     let Some(g) = gpu() else { return };
-    // 24 KiB per binding forces many parts (the eight worlds' cell blocks alone take 22.5 KiB, in the
+    // 60 KiB per binding forces many parts (the eight worlds' cell blocks alone take 59.4 KiB, in the
     // storage layout of hardware GPUs)
-    let small = g.with_max_binding(24 * 1024);
+    let small = g.with_max_binding(60 * 1024);
     let cpu = CpuBackend::new(None).unwrap();
     for k in [1u32, 8] {
         let worlds = all_worlds();
@@ -278,7 +278,7 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
                     0 => Controller::Kb,
                     1 => Controller::Idle,
                     _ => {
-                        let (h, n) = (rng.below(20) as usize, 10 + rng.below(600) as usize);
+                        let (h, n) = (rng.below(20) as usize, 10 + rng.below(1500) as usize);
                         Controller::Net(Arc::new(Genome::random(rng, h, n)))
                     }
                 };

@@ -6,7 +6,7 @@ use ctf_evo::backend::{cpu::CpuBackend, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::fixed::{pos_to_f64, tables, trig_index};
 use ctf_evo::game::{Batch, Controller, GameSpec};
-use ctf_evo::sense::{self, CLASSES, OPPONENT, OPPONENT_GOAL, OWN_GOAL, SECTORS, TEAMMATE, WALL};
+use ctf_evo::sense::{self, CircleRays, CLASSES, OPPONENT, OPPONENT_GOAL, OWN_GOAL, SECTORS, TEAMMATE, WALL};
 use ctf_evo::world::{self, World};
 
 /// Exact distance to the first wall cell (or border) along a unit ray, by slab tests on every wall.
@@ -173,7 +173,8 @@ fn march_is_exact_on_axis_rays() {
 
 #[test]
 fn culling_circle_tests_changes_no_reading() {
-    // `sense` tests only the rays near each circle's bearing; `sense_with(.., false)` tests every ray.
+    // `sense` tests only the run of rays at each circle's bearing, the GPU the groups of rays in its
+    // window; `CircleRays::All` tests every ray.
     let cfg = Config::default();
     let mut worlds: Vec<World> = world::training_worlds();
     worlds.push(world::evaluation_world());
@@ -190,11 +191,13 @@ fn culling_circle_tests_changes_no_reading() {
             for (gi, g) in batch.games.iter().enumerate() {
                 let robots = &batch.robots[gi * per..(gi + 1) * per];
                 for me in 0..per {
-                    let (mut a, mut b) = (vec![0; 150], vec![0; 150]);
+                    let (mut a, mut b, mut c) = (vec![0; 150], vec![0; 150], vec![0; 150]);
                     let wh = &batch.worlds[g.world as usize];
-                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut a, true);
-                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut b, false);
-                    assert_eq!(a, b, "team size {team_size} game {gi} robot {me}");
+                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut a, CircleRays::Runs);
+                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut b, CircleRays::All);
+                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut c, CircleRays::Windows);
+                    assert_eq!(a, b, "team size {team_size} game {gi} robot {me}: runs against all rays");
+                    assert_eq!(c, b, "team size {team_size} game {gi} robot {me}: windows against all rays");
                     hits += a[SECTORS..].iter().filter(|&&v| v > 0).count();
                 }
             }
@@ -213,4 +216,62 @@ fn approx_atan2_is_within_a_third_of_a_degree() {
         let diff = ((got - a + 540.0) % 360.0) - 180.0;
         assert!(diff.abs() < 0.33, "atan2 at {a}°: {got}");
     }
+}
+
+#[test]
+fn every_ray_that_meets_a_circle_is_in_its_window() {
+    // Circles of every radius at every bearing, near (down to touching) and far (up to the longest
+    // range), for every ray count: every ray `circle_hit` meets lies in `ray_window`, and so in a group
+    // of `group_window`. A third of the circles have an edge within 40 units (0.2°) of a ray.
+    let t = tables();
+    let mut rng = ctf_evo::rng::Rng::new(5, 9);
+    let (mut hits, mut far, mut far_groups) = (0u64, 0u64, 0u64);
+    let mut closest = f32::MAX;
+    for n in [30u32, 60, 90, 120] {
+        let offsets: Vec<i32> = (0..n).map(|i| (((2 * i + 1) * 32768 / (2 * n)) as i32) - 16384).collect();
+        for case in 0..90_000 {
+            let heading = rng.below(65536) as i32 - 32768;
+            let (hc, hs) = (t.cos[trig_index(heading)], t.sin[trig_index(heading)]);
+            let r = 102 + rng.below(401) as i32;
+            // half the cases within 2 units of touching, the rest out to 30 units and beyond
+            let d = r as f64 + if case % 2 == 0 { rng.below(2048) as f64 } else { rng.below(31 * 1024) as f64 };
+            let rel = match case % 3 {
+                // an edge of the circle near a ray
+                0 => {
+                    let edge = (r as f64 / d).min(1.0).asin() * 32768.0 / std::f64::consts::PI;
+                    let side = if rng.below(2) == 0 { edge } else { -edge };
+                    offsets[rng.below(n as u64) as usize] as f64 + side + rng.below(81) as f64 - 40.0
+                }
+                // near the edges of the field of view
+                1 => (if rng.below(2) == 0 { 16384.0 } else { -16384.0 }) + rng.below(4096) as f64 - 2048.0,
+                _ => rng.below(65536) as f64 - 32768.0,
+            };
+            let th = (heading as f64 + rel) * std::f64::consts::PI / 32768.0;
+            let (wx, wy) = ((d * th.cos()).round() as i32, (d * th.sin()).round() as i32);
+            let rays = sense::ray_window(wx, wy, r, hc, hs, n);
+            let groups = sense::group_window(wx, wy, r, hc, hs, n);
+            for (i, &o) in offsets.iter().enumerate() {
+                let k = trig_index(heading + o);
+                if sense::circle_hit(wx, wy, r, t.cos[k], t.sin[k]).is_some() {
+                    hits += 1;
+                    if let Some((lo, hi)) = rays {
+                        assert!(lo <= i as f32 && i as f32 <= hi, "{n} rays, circle ({wx}, {wy}) r {r}, heading {heading}: ray {i} meets it, window {lo}..{hi}");
+                        // how near the window's edge a ray that meets the circle came, in rays
+                        closest = closest.min((i as f32 - lo).min(hi - i as f32) * 32768.0 / n as f32);
+                    }
+                    assert!(groups >> (i / 4) & 1 == 1, "{n} rays, circle ({wx}, {wy}) r {r}: ray {i} meets it, groups {groups:#b}");
+                }
+            }
+            if n == 60 && d >= 4096.0 && groups != 0 {
+                far += 1;
+                far_groups += groups.count_ones() as u64;
+            }
+        }
+    }
+    assert!(hits > 100_000, "only {hits} hits: the test does not exercise the windows");
+    // the windows are narrow: a circle 4 units away or more meets at most 3 rays of 60, in one or two
+    // groups of four
+    let mean = far_groups as f64 / far as f64;
+    println!("{hits} hits; far windows span {mean:.2} groups; closest hit {closest:.1} units inside a window");
+    assert!(mean < 1.6, "far windows span {mean:.2} groups of 15");
 }

@@ -30,7 +30,7 @@ pub const SHADER_FILES: [(&str, &str); 7] = [
 pub const LOOKUP_STORAGE: (&str, &str) = ("lookup_storage.wgsl", include_str!("../../shaders/lookup_storage.wgsl"));
 pub const LOOKUP_UNIFORM: (&str, &str) = ("lookup_uniform.wgsl", include_str!("../../shaders/lookup_uniform.wgsl"));
 /// Cell blocks ([`cell_blocks`]) the uniform buffer of lookup_uniform.wgsl holds: 4096 elements of 16
-/// bytes, a word each (about 22 worlds of 24 × 18 cells).
+/// bytes, four words each (the eight worlds of a run, 24 × 18 cells, take 15,200).
 pub const UNIFORM_BLOCKS: usize = 4096 * 4;
 
 /// Steps per queue submission.
@@ -292,42 +292,49 @@ impl Contents<'_> {
     }
 }
 
-/// The worlds' cells as the shaders read them (shaders/sense.wgsl `march4`): per cell (x, y), one word
-/// holding the 5 × 5 block of cells (x + i, y + j), 0 <= i, j < 5, as bit i + 5j (1 = wall, and every
-/// cell outside a world's walled border counts as a wall). A ray walking in the direction (sx, sy) reads
-/// the block whose corner lies 4 cells behind it on each axis it walks backwards along, and with that
-/// one load knows the next four cells of its walk, wherever it turns. Each world's blocks start 5 cells
-/// before its border (corners x from -5 to width, y from -5 to height), and the returned headers
-/// describe that table in the form of `WorldHeader` (`cell_index` then finds the block of cell (x, y);
-/// its bit 0 is the cell itself). The words of a batch: [`block_words`].
+/// The worlds' cells as the shaders read them (shaders/sense.wgsl `march4`, `wall_at`): four tables a
+/// world, one for each quadrant a ray can walk into, (sx, sy) = (±1, ±1). The word of cell (x, y) in
+/// table (sx, sy) holds the 5 × 5 block of cells (x + sx·i, y + sy·j), 0 <= i, j < 5, as bit i + 5j (1 =
+/// wall; cells beyond the border count as walls). Each table lays its cells out mirrored, so that one
+/// step along sx is the next word and one along sy the next row, and holds the cells a walk into its
+/// quadrant can be in: 0 <= x <= width for sx = 1 (col x), -1 <= x < width for sx = -1 (col width - 1 -
+/// x), likewise y. A ray then reads, with one load, the next four cells of its walk wherever it turns,
+/// and moves through its table by 1 and stride whatever its direction. Table o = [sx < 0] + 2·[sy < 0]
+/// of a world starts at `cell_offset + o·stride·(height + 1)` of the returned header, stride width + 1.
+/// The words of a batch: [`block_words`].
 pub fn cell_blocks(batch: &Batch) -> (Vec<crate::game::WorldHeader>, Vec<u32>) {
     let mut headers = Vec::with_capacity(batch.worlds.len());
     let mut words = Vec::with_capacity(block_words(batch));
     for w in &batch.worlds {
         let (width, height) = (w.width as i32, w.height as i32);
         let wall = |x: i32, y: i32| x < -1 || y < -1 || x > width || y > height || batch.cells[w.index(x, y)] != 0;
-        let stride = width + 6;
-        let first = words.len() as i32;
-        for y in -5..=height {
-            for x in -5..=width {
-                let mut b = 0u32;
-                for j in 0..5 {
-                    for i in 0..5 {
-                        b |= (wall(x + i, y + j) as u32) << (i + 5 * j);
+        let first = words.len() as u32;
+        for (sx, sy) in QUADRANTS {
+            for row in 0..=height {
+                let y = if sy > 0 { row } else { height - 1 - row };
+                for col in 0..=width {
+                    let x = if sx > 0 { col } else { width - 1 - col };
+                    let mut b = 0u32;
+                    for j in 0..5 {
+                        for i in 0..5 {
+                            b |= (wall(x + sx * i, y + sy * j) as u32) << (i + 5 * j);
+                        }
                     }
+                    words.push(b);
                 }
-                words.push(b);
             }
         }
-        // cell_index(x, y) = cell_offset + (y + 1)·stride + x + 1 = first + (y + 5)·stride + x + 5
-        headers.push(crate::game::WorldHeader { width: w.width, height: w.height, cell_offset: (first + 4 * stride + 4) as u32, stride: stride as u32 });
+        headers.push(crate::game::WorldHeader { width: w.width, height: w.height, cell_offset: first, stride: w.width + 1 });
     }
     (headers, words)
 }
 
-/// The words of a batch's [`cell_blocks`]: (width + 6) · (height + 6) per world.
+/// The quadrants of [`cell_blocks`]' tables, in order.
+const QUADRANTS: [(i32, i32); 4] = [(1, 1), (-1, 1), (1, -1), (-1, -1)];
+
+/// The words of a batch's [`cell_blocks`]: 4 · (width + 1) · (height + 1) per world.
 pub fn block_words(batch: &Batch) -> usize {
-    batch.worlds.iter().map(|w| (w.width as usize + 6) * (w.height as usize + 6)).sum()
+    batch.worlds.iter().map(|w| 4 * (w.width as usize + 1) * (w.height as usize + 1)).sum()
 }
 
 /// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
@@ -876,25 +883,39 @@ mod tests {
         let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
         let (headers, words) = cell_blocks(&batch);
         assert_eq!(words.len(), block_words(&batch));
+        // the eight worlds of a run fit the uniform layout
+        assert!(words.len() <= UNIFORM_BLOCKS, "{} blocks", words.len());
+        let mut seen = vec![false; words.len()];
         for (w, h) in batch.worlds.iter().zip(&headers) {
             let (width, height) = (w.width as i32, w.height as i32);
-            // shaders/sense.wgsl `cell_index`, on the table's header
-            let block = |x: i32, y: i32| words[(h.cell_offset as i32 + (y + 1) * h.stride as i32 + x + 1) as usize];
             let wall = |x: i32, y: i32| !(-1..=width).contains(&x) || !(-1..=height).contains(&y) || batch.cells[w.index(x, y)] != 0;
-            for y in -5..=height {
-                for x in -5..=width {
-                    for (i, j) in (0..5).flat_map(|j| (0..5).map(move |i| (i, j))) {
-                        assert_eq!(block(x, y) >> (i + 5 * j) & 1 == 1, wall(x + i, y + j), "world {}×{}, block ({x}, {y}), cell ({i}, {j})", width, height);
+            for (o, (sx, sy)) in QUADRANTS.into_iter().enumerate() {
+                // the cells a walk into the quadrant can be in, and shaders/sense.wgsl `block_at`'s index
+                let (xs, ys) = (if sx > 0 { 0..=width } else { -1..=width - 1 }, if sy > 0 { 0..=height } else { -1..=height - 1 });
+                let at = |x: i32, y: i32| {
+                    let s = h.stride as i32;
+                    let (col, row) = (if sx > 0 { x } else { width - 1 - x }, if sy > 0 { y } else { height - 1 - y });
+                    (h.cell_offset as i32 + o as i32 * s * (height + 1) + col + row * s) as usize
+                };
+                for y in ys.clone() {
+                    for x in xs.clone() {
+                        for (i, j) in (0..5).flat_map(|j| (0..5).map(move |i| (i, j))) {
+                            assert_eq!(words[at(x, y)] >> (i + 5 * j) & 1 == 1, wall(x + sx * i, y + sy * j), "world {width}×{height}, table {o}, block ({x}, {y}), cell ({i}, {j})");
+                        }
+                        // a step along the quadrant's x is the next word, along its y the next row
+                        if xs.contains(&(x + sx)) {
+                            assert_eq!(at(x + sx, y), at(x, y) + 1);
+                        }
+                        if ys.contains(&(y + sy)) {
+                            assert_eq!(at(x, y + sy), at(x, y) + h.stride as usize);
+                        }
+                        assert!(!seen[at(x, y)], "two cells at word {}", at(x, y));
+                        seen[at(x, y)] = true;
                     }
                 }
             }
-            // bit 0 is the cell itself, for every cell a robot or a ray can be in
-            for y in -1..=height {
-                for x in -1..=width {
-                    assert_eq!(block(x, y) & 1, batch.cells[w.index(x, y)]);
-                }
-            }
         }
+        assert!(seen.iter().all(|&s| s), "words no cell uses");
     }
 
     #[test]
