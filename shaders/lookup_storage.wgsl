@@ -1,7 +1,8 @@
-// The read-only lookups in storage buffers: the worlds' cell blocks (src/backend/gpu.rs `cell_blocks`: a
-// word per cell, the 5 × 5 cells from it) and src/fixed.rs's tables. The layout for hardware GPUs, where storage loads are
-// cached and lanes that read different addresses do not wait for each other (a uniform buffer read at
-// addresses that differ across lanes is serialised on many GPUs).
+// The read-only lookups in storage buffers: the worlds' cell blocks (src/backend/gpu.rs `cell_blocks`:
+// four quadrant tables a world, a word per cell with the 5 × 5 cells from it) and src/fixed.rs's
+// tables. The layout for hardware GPUs, where storage loads are cached and lanes that read different
+// addresses do not wait for each other (a uniform buffer read at addresses that differ across lanes is
+// serialised on many GPUs).
 @group(0) @binding(2) var<storage, read> cells: array<u32>;
 // the 4096 directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), squash[4097] (Q12)
 @group(0) @binding(10) var<storage, read> tables: array<i32>;
