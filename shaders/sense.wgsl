@@ -72,43 +72,38 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     let stride = i32(w.stride);
     var at = block_at(w, dx < zero, dy < zero, cx, cy);
     var e = e0;
+    // crossings left within the range at the start of the pass, and the x steps taken
     var left = within;
+    var kx = zero;
     let nde_y = -de_y;
-    // the blocks of the last pass: the one each ray stopped in, at bit 0
+    // the last pass's blocks and the rays' cells in them
     var blk: vec4<u32>;
-    // Each pass loads the four rays' blocks and walks up to four steps in them: a step tests the cell
-    // the ray is in (the robot's own cell is never a wall) and, unless it is a wall or no crossing is
-    // left within the range, crosses into the next one; a ray that stops stays where it is, its later
-    // steps in the pass change nothing. Then `at` follows b. In the bench's games a ray takes 3.8 steps
-    // on average and a group of 8 lanes × 4 rays 2.9 passes (docs/PERFORMANCE.md).
+    var b: vec4<i32>;
+    // Each pass loads the four rays' blocks and walks up to four steps in them: step s tests the cell
+    // the ray is in (the robot's own cell is never a wall) and, unless it is a wall or s >= left (no
+    // crossing left within the range), crosses into the next one; a ray that stops stays where it is,
+    // its later steps in the pass change nothing (its cell stays a wall, or s only grows). e moves on
+    // regardless: a ray that stopped never steps again. The fifth test, in the same block, tells
+    // whether any ray goes on, so that no pass runs only to find that none does (llvmpipe would run its
+    // steps masked). In the bench's games a ray takes 3.8 steps on average.
     loop {
         blk = vec4<u32>(block(u32(at.x)), block(u32(at.y)), block(u32(at.z)), block(u32(at.w)));
-        var b = zero;
-        var go = open4(blk, b) & (left > zero);
-        if (!any(go)) {
+        b = zero;
+        step4(&b, &e, open4(blk, b) & (left > zero), de_x, nde_y);
+        step4(&b, &e, open4(blk, b) & (left > vec4<i32>(1)), de_x, nde_y);
+        step4(&b, &e, open4(blk, b) & (left > vec4<i32>(2)), de_x, nde_y);
+        step4(&b, &e, open4(blk, b) & (left > vec4<i32>(3)), de_x, nde_y);
+        // the block's cell b is b = i + 5j with i, j < 5 (j = floor(b·13 / 64) for b < 25): the pass
+        // took i steps on x and j on y, and the cell's index moves by i + j·stride
+        let j = (b * 13) >> vec4<u32>(6u);
+        kx = kx + b - 5 * j;
+        left = left - (b - 4 * j);
+        at = at + b + j * (stride - 5);
+        if (!any(open4(blk, b) & (left > zero))) {
             break;
         }
-        // four steps (the fourth's test is the next pass's first)
-        step4(&b, &e, &left, go, de_x, nde_y);
-        go = open4(blk, b) & (left > zero);
-        step4(&b, &e, &left, go, de_x, nde_y);
-        go = open4(blk, b) & (left > zero);
-        step4(&b, &e, &left, go, de_x, nde_y);
-        go = open4(blk, b) & (left > zero);
-        step4(&b, &e, &left, go, de_x, nde_y);
-        // the block's cell b is b = i + 5j with i, j < 5 (j = floor(b·13 / 64) for b < 25), the cell's
-        // index i + j·stride on
-        let j = (b * 13) >> vec4<u32>(6u);
-        at = at + b + j * (stride - 5);
     }
-    // The steps taken on each axis, from e: e - e0 = kx·de_x - ky·de_y with kx + ky = k, so
-    // kx = (e - e0 + k·de_y) / (de_x + de_y), an exact quotient below 2^5 of a numerator below 2^30
     let k = within - left;
-    let num = e - e0 + k * de_y;
-    let den = de_x + de_y;
-    // (the quotient is an integer and its f32 quotient within 2^-18 of it, so adding 0.5 and truncating
-    // gives it whichever way the adapter rounds: docs/NUMERICS.md)
-    let kx = vec4<i32>(vec4<f32>(num) / vec4<f32>(den) + vec4<f32>(0.5));
     let ky = k - kx;
     // The last crossing taken on each axis; the walk's last step is the later of the two along the ray
     // (at a tie the walk took x first, so y was last). A ray that stopped in a wall entered it there.
@@ -118,8 +113,8 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // (at least 0: a ray that took no step has no last crossing, and its t is not used)
     let s = max(select(yl, xl, last_x), zero);
     let a = max(select(ay, ax, last_x), vec4<i32>(1));
-    // the ray's last cell: bit 0 of the block the last pass read
-    let wall = !open4(blk, zero);
+    // the ray's last cell: bit b of the block the last pass read
+    let wall = !open4(blk, b);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
     return select(vec4<i32>(range), t, wall);
 }
@@ -129,14 +124,13 @@ fn open4(blk: vec4<u32>, b: vec4<i32>) -> vec4<bool> {
     return ((blk >> vec4<u32>(b)) & vec4<u32>(1u)) == vec4<u32>(0u);
 }
 
-// One step of march4's four walks, those where `go`: across the next x crossing where e <= 0 (it comes
-// first along the ray, ties to x), else the next y crossing; b is the ray's cell in its block. nde_y
-// is -de_y.
-fn step4(b: ptr<function, vec4<i32>>, e: ptr<function, vec4<i32>>, left: ptr<function, vec4<i32>>, go: vec4<bool>, de_x: vec4<i32>, nde_y: vec4<i32>) {
+// One step of march4's four walks: across the next x crossing where e <= 0 (it comes first along the
+// ray, ties to x), else the next y crossing. b, the ray's cell in its block, moves only where `go`; e
+// moves on every ray (nde_y is -de_y).
+fn step4(b: ptr<function, vec4<i32>>, e: ptr<function, vec4<i32>>, go: vec4<bool>, de_x: vec4<i32>, nde_y: vec4<i32>) {
     let take_x = *e <= vec4<i32>(0);
     *b = select(*b, *b + select(vec4<i32>(5), vec4<i32>(1), take_x), go);
-    *e = select(*e, *e + select(nde_y, de_x, take_x), go);
-    *left = select(*left, *left - 1, go);
+    *e = *e + select(nde_y, de_x, take_x);
 }
 
 // The CPU's `circle_hit` for four rays at once against circle c = (wx, wy, r, r·r): the distance along
