@@ -374,9 +374,7 @@ impl Batch {
         if act_len > u32::MAX as usize / 2 {
             bail!("batch too large: {act_len} activation values");
         }
-        let n = params.n_rays as i64;
-        // Rays evenly spread over 180°: ray i at (i + 1/2)·180°/n − 90° from the heading.
-        let ray_offsets = (0..n).map(|i| (((2 * i + 1) * 32768 / (2 * n)) - 16384) as i32).collect();
+        let ray_offsets = ray_offsets(params.n_rays);
         Ok(Batch {
             params,
             worlds: headers,
@@ -473,6 +471,13 @@ impl Batch {
     pub fn robot_steps(&self) -> u64 {
         self.games.iter().map(|g| g.step as u64).sum::<u64>() * self.robots_per_game() as u64
     }
+}
+
+/// The offsets (binary angle units) of `n` rays from the heading, evenly spread over 180°: ray i at
+/// (i + 1/2)·180°/n − 90°, rounded down.
+pub fn ray_offsets(n: u32) -> Vec<i32> {
+    let n = n as i64;
+    (0..n).map(|i| (((2 * i + 1) * 32768 / (2 * n)) - 16384) as i32).collect()
 }
 
 /// Motor commands (Q12, clamped to [-4096, 4096]) to a proposed pose: translate along the old heading,

@@ -228,7 +228,7 @@ fn every_ray_that_meets_a_circle_is_in_its_window() {
     let (mut hits, mut far, mut far_groups) = (0u64, 0u64, 0u64);
     let mut closest = f32::MAX;
     for n in [30u32, 60, 90, 120] {
-        let offsets: Vec<i32> = (0..n).map(|i| (((2 * i + 1) * 32768 / (2 * n)) as i32) - 16384).collect();
+        let offsets = ctf_evo::game::ray_offsets(n);
         for case in 0..90_000 {
             let heading = rng.below(65536) as i32 - 32768;
             let (hc, hs) = (t.cos[trig_index(heading)], t.sin[trig_index(heading)]);
@@ -256,7 +256,7 @@ fn every_ray_that_meets_a_circle_is_in_its_window() {
                     hits += 1;
                     if let Some((lo, hi)) = rays {
                         assert!(lo <= i as f32 && i as f32 <= hi, "{n} rays, circle ({wx}, {wy}) r {r}, heading {heading}: ray {i} meets it, window {lo}..{hi}");
-                        // how near the window's edge a ray that meets the circle came, in rays
+                        // how near the window's edge a ray that meets the circle came, in binary units
                         closest = closest.min((i as f32 - lo).min(hi - i as f32) * 32768.0 / n as f32);
                     }
                     assert!(groups >> (i / 4) & 1 == 1, "{n} rays, circle ({wx}, {wy}) r {r}: ray {i} meets it, groups {groups:#b}");

@@ -916,6 +916,19 @@ mod tests {
             }
         }
         assert!(seen.iter().all(|&s| s), "words no cell uses");
+        // shaders/sense.wgsl `wall_at`: bit 0 of cell (x, y)'s block in table [x < 0] + 2·[y < 0] is the
+        // cell, for every cell a robot, a move or a ray can be in
+        for (w, h) in batch.worlds.iter().zip(&headers) {
+            let (width, height, s) = (w.width as i32, w.height as i32, h.stride as i32);
+            for y in -1..=height {
+                for x in -1..=width {
+                    let (col, row) = (if x < 0 { width - 1 - x } else { x }, if y < 0 { height - 1 - y } else { y });
+                    let o = (x < 0) as i32 + 2 * (y < 0) as i32;
+                    let at = (h.cell_offset as i32 + o * s * (height + 1) + col + row * s) as usize;
+                    assert_eq!(words[at] & 1, batch.cells[w.index(x, y)], "world {width}×{height}, cell ({x}, {y})");
+                }
+            }
+        }
     }
 
     #[test]
