@@ -147,10 +147,97 @@ pub struct EvolveConfig {
     /// Reciprocal pairs each pair of individuals plays per generation, each on its own start. 1 is the
     /// paper's tournament; more integrate fitness over more games (its proposed further work).
     pub pairs_per_generation: u32,
-    /// At the end of a run, every member of the final population (and the fittest genome so far) plays
-    /// this many games against the knowledge-based controller in world 07 (a validation set of starts,
-    /// not the evaluation world's); the best record is written as `champion.json`. 0: no champion.
+    /// `method = "paper"`, or `coevolution` with `champion = "kb"`: at the end of a run, every member of
+    /// the final population (and the fittest genome so far) plays this many games against the
+    /// knowledge-based controller in world 07 (a validation set of starts, not the evaluation world's);
+    /// the best record is written as `champion.json`. 0: no champion.
     pub champion_games: u32,
+    /// "paper": the paper's pipeline (one random peer, Table 1, the kb-validated champion, the original
+    /// CSV columns); "coevolution": the options of the `[coevolution]` section.
+    pub method: Method,
+}
+
+/// Which evolutionary pipeline a run uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// One reciprocal pair against one random peer per generation, Table 1, the champion picked by games
+    /// against kb: the reproduction of the paper, kept as the baseline.
+    Paper,
+    /// Several distinct peers, a hall-of-fame opponent sample, competitive fitness sharing and a champion
+    /// picked without kb ([`CoevolutionConfig`]).
+    Coevolution,
+}
+
+impl Method {
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::Paper => "paper",
+            Method::Coevolution => "coevolution",
+        }
+    }
+}
+
+/// How a candidate becomes the run's `champion.json` (`method = "coevolution"`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ChampionRule {
+    /// A sampled master tournament: candidates play reciprocal pairs against a fixed panel of the run's
+    /// own generation champions; kb takes no part.
+    Panel,
+    /// The paper method's rule: games against kb in 07-maze (`evolve.champion_games`). kb then takes
+    /// part in choosing the controller that is tested against it: results so picked are reported apart.
+    Kb,
+    /// No champion: `champion.json` is not written.
+    None,
+}
+
+/// The options of `method = "coevolution"` (docs/COEVOLUTION.md). None of them is used by the paper
+/// method. Each is a departure from the paper that docs/REPRODUCTION.md measures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct CoevolutionConfig {
+    /// Distinct peers of the population each individual meets per generation, one reciprocal pair each
+    /// (rounds of a round-robin schedule over a seeded shuffle, so no peer repeats).
+    pub peers: u32,
+    /// Champions of earlier generations (the hall of fame) drawn each generation; every individual plays
+    /// one reciprocal pair against each, on the same starts.
+    pub hall_opponents: u32,
+    /// Competitive fitness sharing (Rosin & Belew): each opponent's points are divided among the
+    /// individuals that scored against it, so a win over an opponent few beat counts more.
+    pub sharing: bool,
+    /// Points added per won game for an early capture: `capture_bonus · (1 − step / max_steps)`.
+    /// 0 is the paper's Table 1.
+    pub capture_bonus: f64,
+    /// How `champion.json` is chosen.
+    pub champion: ChampionRule,
+    /// Members of the champion panel: generation champions evenly spaced over the run, the last included.
+    pub panel_size: u32,
+    /// Reciprocal pairs each candidate plays against each panel member in the first round; the best
+    /// `finalists` play four times as many more on other starts, and the best total is the champion.
+    pub panel_pairs: u32,
+    pub finalists: u32,
+    /// Every this many generations the generation champion plays `progress_games` games against kb and as
+    /// many against earlier champions, on fixed starts in 07-maze, for `generations.csv` only. 0: never.
+    pub progress_every: u32,
+    pub progress_games: u32,
+}
+
+impl Default for CoevolutionConfig {
+    fn default() -> Self {
+        CoevolutionConfig {
+            peers: 2,
+            hall_opponents: 2,
+            sharing: true,
+            capture_bonus: 0.0,
+            champion: ChampionRule::Panel,
+            panel_size: 8,
+            panel_pairs: 2,
+            finalists: 16,
+            progress_every: 10,
+            progress_games: 20,
+        }
+    }
 }
 
 impl Default for EvolveConfig {
@@ -167,6 +254,7 @@ impl Default for EvolveConfig {
             maze_layouts: 1,
             pairs_per_generation: 1,
             champion_games: 120,
+            method: Method::Coevolution,
         }
     }
 }
@@ -180,6 +268,7 @@ pub struct Config {
     pub mutation: MutationConfig,
     pub fitness: FitnessConfig,
     pub evolve: EvolveConfig,
+    pub coevolution: CoevolutionConfig,
 }
 
 fn check(key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
@@ -256,6 +345,21 @@ impl Config {
         check("evolve.pairs_per_generation", e.pairs_per_generation as f64, 1.0, 100.0)?;
         check("evolve.champion_games", e.champion_games as f64, 0.0, 100_000.0)?;
         check("evolve.maze_layouts", e.maze_layouts as f64, 1.0, crate::world::maze_layouts().len() as f64)?;
+        let c = &self.coevolution;
+        check("coevolution.peers", c.peers as f64, 1.0, 64.0)?;
+        if e.method == Method::Coevolution && c.peers >= e.population {
+            bail!("coevolution.peers = {} must be below evolve.population = {}: an individual has only {} distinct peers", c.peers, e.population, e.population - 1);
+        }
+        check("coevolution.hall_opponents", c.hall_opponents as f64, 0.0, 64.0)?;
+        check("coevolution.capture_bonus", c.capture_bonus, 0.0, 100.0)?;
+        check("coevolution.panel_size", c.panel_size as f64, 1.0, 256.0)?;
+        check("coevolution.panel_pairs", c.panel_pairs as f64, 1.0, 1000.0)?;
+        check("coevolution.finalists", c.finalists as f64, 1.0, 100_000.0)?;
+        check("coevolution.progress_every", c.progress_every as f64, 0.0, 1_000_000.0)?;
+        check("coevolution.progress_games", c.progress_games as f64, 2.0, 100_000.0)?;
+        if c.progress_games % 2 != 0 {
+            bail!("coevolution.progress_games = {} must be even (colours alternate)", c.progress_games);
+        }
         Ok(())
     }
 

@@ -96,6 +96,10 @@ struct EvolveArgs {
     /// incremental (worlds 01 → 07, cycling) or all-in-one (world 07 only); default from the config.
     #[arg(long)]
     mode: Option<String>,
+    /// coevolution (the default: several peers, hall-of-fame opponents, fitness sharing, a champion
+    /// chosen without kb) or paper (the paper's pipeline, the baseline); default from the config.
+    #[arg(long)]
+    method: Option<String>,
     /// Population size (even, at least 4).
     #[arg(long)]
     pop: Option<u32>,
@@ -245,6 +249,15 @@ struct BenchArgs {
     common: Common,
 }
 
+fn parse_method(s: &str) -> Result<ctf_evo::config::Method> {
+    use ctf_evo::config::Method;
+    match s {
+        "paper" => Ok(Method::Paper),
+        "coevolution" => Ok(Method::Coevolution),
+        _ => bail!("evolve.method = {s:?} is unknown: expected \"paper\" or \"coevolution\""),
+    }
+}
+
 fn parse_controller(s: &str, cfg: &Config) -> Result<Controller> {
     Ok(match s {
         "kb" => Controller::Kb,
@@ -255,8 +268,13 @@ fn parse_controller(s: &str, cfg: &Config) -> Result<Controller> {
                 Controller::Net(Arc::new(Genome::random_default(seed)))
             } else if Path::new(s).exists() {
                 Controller::Net(Arc::new(Genome::load(Path::new(s), &cfg.net)?))
+            } else if let Some((file, g)) = s.rsplit_once('@').filter(|(f, _)| Path::new(f).exists()) {
+                let g: u32 = g.parse().with_context(|| format!("controller {s:?}: after @ comes a generation number"))?;
+                let hall = ctf_evo::evolve::hall::load(Path::new(file), &cfg.net)?;
+                let e = hall.iter().find(|h| h.generation == g).with_context(|| format!("controller {s:?}: {file} holds generations {} to {}", hall[0].generation, hall[hall.len() - 1].generation))?;
+                Controller::Net(e.genome.clone())
             } else {
-                bail!("unknown controller {s:?}: expected kb, idle, random:SEED or a genome file")
+                bail!("unknown controller {s:?}: expected kb, idle, random:SEED, a genome file or RUN/hall.jsonl@GENERATION")
             }
         }
     })
@@ -517,6 +535,9 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     let mut cfg = a.common.config()?;
     if let Some(m) = a.mode {
         cfg.evolve.mode = m;
+    }
+    if let Some(m) = a.method {
+        cfg.evolve.method = parse_method(&m)?;
     }
     if let Some(p) = a.pop {
         cfg.evolve.population = p;

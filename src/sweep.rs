@@ -21,7 +21,7 @@
 //! `--shard K/N` keeps cells K, K+N, K+2N, … (1-based) so N machines can share a sweep; `merge` joins
 //! the shards' summaries.
 
-use crate::config::{Config, EvolveConfig, FitnessConfig, GameConfig, MutationConfig, NetConfig, SenseConfig};
+use crate::config::{CoevolutionConfig, Config, EvolveConfig, FitnessConfig, GameConfig, MutationConfig, NetConfig, SenseConfig};
 use crate::eval::Record;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -127,6 +127,8 @@ struct SweepFile {
     fitness: FitnessConfig,
     #[serde(default)]
     evolve: EvolveConfig,
+    #[serde(default)]
+    coevolution: CoevolutionConfig,
 }
 
 /// The line (1-based) of the first line of `text` that assigns `key`, for error messages.
@@ -138,7 +140,7 @@ fn line_of(text: &str, key: &str) -> Option<usize> {
 pub fn load(path: &Path) -> Result<(Axes, Config)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read sweep file", path.display()))?;
     let f: SweepFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
-    let base = Config { game: f.game, sense: f.sense, net: f.net, mutation: f.mutation, fitness: f.fitness, evolve: f.evolve };
+    let base = Config { game: f.game, sense: f.sense, net: f.net, mutation: f.mutation, fitness: f.fitness, evolve: f.evolve, coevolution: f.coevolution };
     base.validate().with_context(|| format!("{}: invalid base config", path.display()))?;
     let sweep = Sweep { axes: f.sweep.clone(), base: base.clone() };
     if let Err(e) = sweep.cells() {

@@ -41,8 +41,10 @@ fn csv_without_seconds(dir: &Path) -> String {
     std::fs::read_to_string(dir.join("generations.csv")).unwrap().lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
 }
 
+/// A small paper-method run (the tests of the paper's pairing and kb-validated champion).
 fn small_cfg() -> Config {
     let mut cfg = Config::default();
+    cfg.evolve.method = ctf_evo::config::Method::Paper;
     cfg.evolve.population = 10;
     cfg.game.max_steps = 150;
     cfg
@@ -124,7 +126,7 @@ fn resume_after_fewer_generations_equals_an_uninterrupted_run() {
     assert_eq!(std::fs::read_to_string(b.join("generations.csv")).unwrap().lines().count(), 4);
     ok(&evolve(&b, &["--generations", "6", "--checkpoint-every", "2", "--resume"]));
     assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
-    for f in ["checkpoint.json", "best.json", "config.toml"] {
+    for f in ["checkpoint.json", "best.json", "config.toml", "hall.jsonl", "champion.json"] {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }
     for f in ["training.png", "training.svg", "run.json"] {
@@ -166,7 +168,9 @@ fn ctrl_c_checkpoints_and_resume_continues_identically() {
     assert_eq!(ck["generation"].as_u64().unwrap() as usize, rows);
     ok(&evolve(&b, &["--generations", "300", "--checkpoint-every", "100", "--resume"]));
     assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
-    assert_eq!(std::fs::read(a.join("checkpoint.json")).unwrap(), std::fs::read(b.join("checkpoint.json")).unwrap());
+    for f in ["checkpoint.json", "best.json", "hall.jsonl", "champion.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
+    }
     std::fs::remove_dir_all(a).ok();
     std::fs::remove_dir_all(b).ok();
 }
@@ -329,6 +333,7 @@ fn the_champion_is_the_best_validation_record_among_the_final_population_and_bes
 #[test]
 fn evolve_writes_the_champion_and_a_continued_run_picks_it_again() {
     let d = tmp("champion");
+    let evolve = |d: &Path, extra: &[&str]| evolve(d, &[&["--method", "paper"], extra].concat());
     ok(&evolve(&d, &["--generations", "2", "--champion-games", "6"]));
     let run = |d: &Path| -> Value { serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap() };
     let c = run(&d)["champion"].clone();

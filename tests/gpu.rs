@@ -202,7 +202,8 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["state_hash"], "3e4802e2ca7372ce");
     assert!(v["backend"].as_str().unwrap().starts_with("gpu: "));
-    // a whole evolution of 20 generations: the same rows (but the clock), best genome and champion
+    // a whole coevolution run of 20 generations: the same rows (but the clock: progress and diversity
+    // columns included), best genome, hall of fame and champion
     let base = std::env::temp_dir().join(format!("ctf-gpu-evolve-{}", std::process::id()));
     let mut csv = Vec::new();
     let mut best = Vec::new();
@@ -213,12 +214,13 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
         assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
         let text = std::fs::read_to_string(dir.join("generations.csv")).unwrap();
         csv.push(text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect::<Vec<_>>());
-        best.push((std::fs::read(dir.join("best.json")).unwrap(), std::fs::read(dir.join("champion.json")).unwrap()));
+        best.push((std::fs::read(dir.join("best.json")).unwrap(), std::fs::read(dir.join("champion.json")).unwrap(), std::fs::read(dir.join("hall.jsonl")).unwrap()));
     }
     assert_eq!(csv[0].len(), 21);
     assert_eq!(csv[0], csv[1], "generations.csv differs between cpu and gpu");
     assert_eq!(best[0].0, best[1].0, "best.json differs between cpu and gpu");
-    assert_eq!(best[0].1, best[1].1, "champion.json (the validation pick) differs between cpu and gpu");
+    assert_eq!(best[0].1, best[1].1, "champion.json (the panel's pick) differs between cpu and gpu");
+    assert_eq!(best[0].2, best[1].2, "hall.jsonl differs between cpu and gpu");
     std::fs::remove_dir_all(&base).ok();
 }
 

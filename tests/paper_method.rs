@@ -11,7 +11,7 @@ fn run(mode: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ctf-paper-pin-{}-{mode}", std::process::id()));
     std::fs::remove_dir_all(&d).ok();
     let o = Command::new(env!("CARGO_BIN_EXE_ctf"))
-        .args(["evolve", "--mode", mode, "--pop", "12", "--generations", "6", "--max-steps", "200"])
+        .args(["evolve", "--method", "paper", "--mode", mode, "--pop", "12", "--generations", "6", "--max-steps", "200"])
         .args(["--champion-games", "8", "--quiet", "--backend", "cpu", "--out", d.to_str().unwrap()])
         .output()
         .unwrap();

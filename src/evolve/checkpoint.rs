@@ -1,8 +1,14 @@
 //! Checkpoints: the whole state of a run between generations, as one JSON file written atomically.
 //! A resumed run continues exactly as an uninterrupted one (tested). A corrupt checkpoint, or one written
 //! with another config, is refused with the reason, and nothing is changed.
+//!
+//! Version 2 adds the hall of fame. A version 1 checkpoint (written before coevolution existed) is a
+//! `method = "paper"` run with an empty hall before its checkpointed generation; it resumes as such, and
+//! a resume with any other method is refused naming the key.
 
+use super::hall::{self, EntryFile};
 use super::{Best, Evolution, Mode};
+use crate::config::Method;
 use crate::config::Config;
 use crate::net::Genome;
 use anyhow::{bail, Context, Result};
@@ -33,12 +39,14 @@ struct CheckpointFile {
     first_win_win: Option<u32>,
     best: Option<BestFile>,
     population: Vec<serde_json::Value>,
+    #[serde(default)]
+    hall: Vec<EntryFile>,
 }
 
 pub fn save(e: &Evolution, path: &Path) -> Result<()> {
     let f = CheckpointFile {
         format: FORMAT.into(),
-        version: 1,
+        version: 2,
         config: e.cfg.clone(),
         generation: e.generation,
         world: e.world,
@@ -46,6 +54,7 @@ pub fn save(e: &Evolution, path: &Path) -> Result<()> {
         first_win_win: e.first_win_win,
         best: e.best.as_ref().map(|b| BestFile { generation: b.generation, world: b.world, fitness: b.fitness, genome: b.genome.to_value() }),
         population: e.population.iter().map(|g| g.to_value()).collect(),
+        hall: e.hall.iter().map(|h| h.to_file()).collect(),
     };
     crate::report::write_atomic(path, serde_json::to_string(&f)?.as_bytes())
 }
@@ -56,6 +65,10 @@ fn comparable(c: &Config) -> Config {
     let mut c = c.clone();
     c.evolve.generations = 0;
     c.evolve.checkpoint_every = 0;
+    // the paper method uses none of coevolution's options
+    if c.evolve.method == Method::Paper {
+        c.coevolution = Default::default();
+    }
     c
 }
 
@@ -76,13 +89,17 @@ fn differences(a: &Config, b: &Config) -> Vec<String> {
 /// Load a checkpoint and check it against the config of the run that resumes it.
 pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Result<Evolution> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read checkpoint", path.display()))?;
-    let f: CheckpointFile = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {e}", path.display()))?;
-    if f.format != FORMAT || f.version != 1 {
-        bail!("{}: not a ctf-evo checkpoint version 1 (format {:?}, version {})", path.display(), f.format, f.version);
+    let mut f: CheckpointFile = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {e}", path.display()))?;
+    if f.format != FORMAT || !(1..=2).contains(&f.version) {
+        bail!("{}: not a ctf-evo checkpoint of version 1 or 2 (format {:?}, version {})", path.display(), f.format, f.version);
+    }
+    if f.version == 1 {
+        f.config.evolve.method = Method::Paper;
     }
     let diffs = differences(&comparable(&f.config), &comparable(cfg));
     if !diffs.is_empty() {
-        bail!("{}: the checkpoint was written with another config, so resuming would not continue that run:\n  {}", path.display(), diffs.join("\n  "));
+        let old = if f.version == 1 { "\n  (a run directory of an older version resumes only as method = \"paper\": pass --method paper)" } else { "" };
+        bail!("{}: the checkpoint was written with another config, so resuming would not continue that run:\n  {}{old}", path.display(), diffs.join("\n  "));
     }
     let n = cfg.evolve.population as usize;
     if f.population.len() != n || f.world >= worlds.len() {
@@ -90,6 +107,11 @@ pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Resu
     }
     let genome = |v: serde_json::Value, what: &str| Genome::from_value(v, &cfg.net).map(Arc::new).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {what}: {e}", path.display()));
     let population = f.population.into_iter().enumerate().map(|(i, v)| genome(v, &format!("individual {i}"))).collect::<Result<Vec<_>>>()?;
+    if f.hall.len() > f.generation as usize {
+        bail!("{}: corrupt checkpoint: a hall of fame of {} entries at generation {}", path.display(), f.hall.len(), f.generation);
+    }
+    let hall = f.hall.into_iter().map(|h| hall::HallEntry::from_file(h, &cfg.net)).collect::<Result<Vec<_>, _>>().map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
+    hall::check_order(&hall, (!hall.is_empty()).then_some(f.generation)).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
     let best = match f.best {
         Some(b) => Some(Best { generation: b.generation, world: b.world, fitness: b.fitness, genome: genome(b.genome, "best")? }),
         None => None,
@@ -105,5 +127,6 @@ pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Resu
         best,
         first_win_win: f.first_win_win,
         graduations: f.graduations,
+        hall,
     })
 }

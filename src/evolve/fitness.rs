@@ -6,8 +6,8 @@
 //! win-lose 0.5. Information from mode 2 supersedes mode 1 entirely: an individual that won a game gets
 //! its mode 2 score, whatever its mode 1 would have been.
 
-use crate::config::FitnessConfig;
-use crate::game::TeamStats;
+use crate::config::{CoevolutionConfig, FitnessConfig};
+use crate::game::{Outcome, TeamStats};
 
 /// What one game said about one individual (the team it played).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -18,12 +18,71 @@ pub struct GameRecord {
     pub distance: f64,
     pub stuck: bool,
     pub saturated: bool,
+    /// The step at which the team captured the goal (1-based); 0 unless it won.
+    pub capture_step: u32,
 }
 
 impl From<&TeamStats> for GameRecord {
     fn from(t: &TeamStats) -> Self {
-        GameRecord { won: t.result == "win", lost: t.result == "loss", distance: t.best_distance, stuck: t.stuck, saturated: t.saturated }
+        GameRecord { won: t.result == "win", lost: t.result == "loss", distance: t.best_distance, stuck: t.stuck, saturated: t.saturated, capture_step: 0 }
     }
+}
+
+impl GameRecord {
+    /// Team `team`'s record of a finished game (0 red, 1 green).
+    pub fn of(o: &Outcome, team: usize) -> GameRecord {
+        let r = o.result();
+        let mut g = GameRecord::from(if team == 0 { &r.red } else { &r.green });
+        if g.won {
+            g.capture_step = o.capture_step;
+        }
+        g
+    }
+}
+
+/// One reciprocal pair of an individual in coevolution: its opponent (a population index, or
+/// `population + j` for the j-th hall-of-fame opponent of the generation) and its two games.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PairRecord {
+    pub opponent: usize,
+    pub games: [GameRecord; 2],
+}
+
+/// Table 1's points of a pair, plus `capture_bonus · (1 − step / max_steps)` for each game won.
+pub fn pair_points(p: &PairRecord, f: &FitnessConfig, c: &CoevolutionConfig, max_steps: u32) -> f64 {
+    let table = mode2_pair(&p.games[0], &p.games[1], f).unwrap_or(0.0);
+    let early: f64 = p.games.iter().filter(|g| g.won).map(|g| c.capture_bonus * (1.0 - g.capture_step as f64 / max_steps as f64)).sum();
+    table + early
+}
+
+/// The coevolution fitness of every individual from its pairs (all individuals play the same number).
+///
+/// As in the paper, an individual that won a game gets mode 2 only, one that won none the sum of mode 1
+/// over its games (≤ 0). Mode 2 is the sum of [`pair_points`] over its pairs; with `sharing`, each
+/// opponent's points are divided by the number of individuals that scored against that opponent
+/// (Rosin & Belew's competitive fitness sharing), so beating an opponent that few beat is worth more.
+pub fn coevolution_fitness(pairs: &[Vec<PairRecord>], d_min: f64, f: &FitnessConfig, c: &CoevolutionConfig, max_steps: u32) -> Vec<f64> {
+    let points: Vec<Vec<f64>> = pairs.iter().map(|ps| ps.iter().map(|p| pair_points(p, f, c, max_steps)).collect()).collect();
+    let opponents = pairs.iter().flatten().map(|p| p.opponent + 1).max().unwrap_or(0);
+    let mut beaters = vec![0u32; opponents];
+    for (ps, pts) in pairs.iter().zip(&points) {
+        for (p, &x) in ps.iter().zip(pts) {
+            if x > 0.0 {
+                beaters[p.opponent] += 1;
+            }
+        }
+    }
+    pairs
+        .iter()
+        .zip(&points)
+        .map(|(ps, pts)| {
+            if ps.iter().any(|p| p.games.iter().any(|g| g.won)) {
+                ps.iter().zip(pts).map(|(p, &x)| if c.sharing && x > 0.0 { x / beaters[p.opponent] as f64 } else { x }).sum()
+            } else {
+                ps.iter().flat_map(|p| &p.games).map(|g| mode1_game(g, d_min, f)).sum()
+            }
+        })
+        .collect()
 }
 
 /// Mode 1 of one game: `F_dist − s·stuck − m·saturated`, with D the world's minimal competence distance.
@@ -67,7 +126,7 @@ mod tests {
     use super::*;
 
     fn rec(result: &str, distance: f64, stuck: bool, saturated: bool) -> GameRecord {
-        GameRecord { won: result == "win", lost: result == "loss", distance, stuck, saturated }
+        GameRecord { won: result == "win", lost: result == "loss", distance, stuck, saturated, capture_step: if result == "win" { 100 } else { 0 } }
     }
 
     const D: f64 = 12.0;
@@ -138,5 +197,53 @@ mod tests {
         // and any winner ranks above every non-winner, however far the non-winner travelled
         let far = rec("draw", 100.0, false, false);
         assert!(fitness(&w, &l, D, &f) > fitness(&far, &far, D, &f));
+    }
+
+    fn pair(opponent: usize, a: GameRecord, b: GameRecord) -> PairRecord {
+        PairRecord { opponent, games: [a, b] }
+    }
+
+    #[test]
+    fn coevolution_fitness_without_sharing_sums_table_1_or_mode_1() {
+        let f = FitnessConfig::default();
+        let c = CoevolutionConfig { sharing: false, ..Default::default() };
+        let (w, l, d) = (rec("win", 1.0, true, true), rec("loss", 1.0, false, false), rec("draw", 6.0, false, false));
+        let pairs = vec![vec![pair(1, w, w), pair(2, w, l)], vec![pair(0, l, l), pair(2, d, d)], vec![pair(0, l, w), pair(1, d, d)]];
+        let fit = coevolution_fitness(&pairs, D, &f, &c, 1000);
+        assert_eq!(fit[0], 3.5);
+        assert_eq!(fit[1], [l, l, d, d].iter().map(|g| mode1_game(g, D, &f)).sum::<f64>());
+        assert_eq!(fit[2], 0.5);
+    }
+
+    #[test]
+    fn sharing_divides_an_opponents_points_among_those_that_beat_it() {
+        let f = FitnessConfig::default();
+        let c = CoevolutionConfig { sharing: true, ..Default::default() };
+        let (w, l) = (rec("win", 1.0, false, false), rec("loss", 1.0, false, false));
+        // opponents 3 and 4 (hall members): three individuals win-win against 3, only individual 0 against 4
+        let pairs = vec![vec![pair(3, w, w), pair(4, w, w)], vec![pair(3, w, w), pair(4, l, l)], vec![pair(3, w, w), pair(4, l, l)]];
+        let fit = coevolution_fitness(&pairs, D, &f, &c, 1000);
+        assert_eq!(fit, vec![1.0 + 3.0, 1.0, 1.0], "the rare win over opponent 4 is worth three times the common one");
+        // without sharing the two wins are worth the same
+        let plain = coevolution_fitness(&pairs, D, &f, &CoevolutionConfig { sharing: false, ..c.clone() }, 1000);
+        assert_eq!(plain, vec![6.0, 3.0, 3.0]);
+        // a winner still ranks above every non-winner
+        assert!(fit.iter().all(|&x| x > 0.0));
+    }
+
+    #[test]
+    fn capture_bonus_rewards_early_captures_only() {
+        let f = FitnessConfig::default();
+        let c = CoevolutionConfig { sharing: false, capture_bonus: 1.0, ..Default::default() };
+        let mut early = rec("win", 1.0, false, false);
+        early.capture_step = 100;
+        let mut late = early;
+        late.capture_step = 900;
+        let l = rec("loss", 1.0, false, false);
+        let fit = coevolution_fitness(&[vec![pair(1, early, l)], vec![pair(0, late, l)]], D, &f, &c, 1000);
+        assert!((fit[0] - (0.5 + 0.9)).abs() < 1e-12 && (fit[1] - (0.5 + 0.1)).abs() < 1e-12, "{fit:?}");
+        // bonus 0 is Table 1
+        let c0 = CoevolutionConfig { capture_bonus: 0.0, ..c };
+        assert_eq!(coevolution_fitness(&[vec![pair(1, early, l)]], D, &f, &c0, 1000), vec![0.5]);
     }
 }

@@ -3,22 +3,32 @@
 //! batch through the [`Backend`] — then the bimodal fitness ranks it, the fittest half survives and each
 //! survivor's mutated offspring replaces one of the least-fit half.
 //!
+//! That is the paper's method (`evolve.method = "paper"`). The coevolution method (the default) plays
+//! each individual against several distinct peers and a sample of the hall of fame, and may share
+//! fitness among the individuals that beat the same opponent ([`fitness::coevolution_fitness`]).
+//!
 //! Every random choice of generation g comes from streams seeded by (seed, g), so a run resumed from a
 //! checkpoint after generation g continues exactly as an uninterrupted one.
 
 pub mod checkpoint;
+pub mod diversity;
 pub mod fitness;
+pub mod hall;
+pub mod matches;
 pub mod mutate;
+pub mod panel;
 pub mod run;
 
 use crate::backend::Backend;
-use crate::config::Config;
+use crate::config::{Config, Method};
 use crate::game::{Batch, Controller, GameSpec, Outcome};
 use crate::net::Genome;
 use crate::rng::{derive, Rng};
 use crate::world::World;
 use anyhow::Result;
-use fitness::GameRecord;
+use diversity::Diversity;
+use fitness::{GameRecord, PairRecord};
+use hall::HallEntry;
 use rayon::prelude::*;
 use std::sync::Arc;
 use std::time::Instant;
@@ -27,6 +37,7 @@ const STREAM_INIT: u64 = 0x494e4954;
 const STREAM_PAIR: u64 = 0x50414952;
 const STREAM_RANK: u64 = 0x52414e4b;
 const STREAM_MUTATE: u64 = 0x4d555441;
+const STREAM_HALL: u64 = 0x48414c4c;
 
 /// The world schedule: incremental (01 → 07, then 01 again) or all-in-one (07 only).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -77,6 +88,19 @@ pub struct GenerationStats {
     pub robot_steps: u64,
     /// The population graduated to the next world after this generation.
     pub graduated: bool,
+    /// Coevolution runs: the population's diversity before selection.
+    pub diversity: Option<Diversity>,
+    /// Coevolution runs, every `coevolution.progress_every` generations: the generation champion's
+    /// records on fixed validation starts (measurement only).
+    pub progress: Option<Progress>,
+}
+
+/// A generation champion's records against kb and against earlier generations' champions (the
+/// champion's wins, losses, draws), on fixed starts in 07-maze. Never used by selection.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Progress {
+    pub kb: [u32; 3],
+    pub past: [u32; 3],
 }
 
 /// A generation's games, scored: per individual its fitness and its two games' records.
@@ -112,6 +136,8 @@ pub struct Evolution {
     /// The first generation in which an individual won both its games.
     pub first_win_win: Option<u32>,
     pub graduations: u32,
+    /// Every finished generation's champion, generation 1 first.
+    pub hall: Vec<HallEntry>,
 }
 
 impl Evolution {
@@ -138,6 +164,7 @@ impl Evolution {
             best: None,
             first_win_win: None,
             graduations: 0,
+            hall: Vec::new(),
         })
     }
 
@@ -157,9 +184,18 @@ impl Evolution {
         }
     }
 
-    /// The games of the next generation: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal
-    /// pair on one start (and one layout, where the stage has several).
+    /// The games of the next generation, in reciprocal pairs (games 2k and 2k+1 share start and layout,
+    /// colours swapped). In `who`, an index at or past the population size is a hall-of-fame opponent.
     pub fn pairing(&self) -> Pairing {
+        match self.cfg.evolve.method {
+            Method::Paper => self.paper_pairing(),
+            Method::Coevolution => self.coevolution_pairing(),
+        }
+    }
+
+    /// The paper's games: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal pair on one start
+    /// (and one layout, where the stage has several).
+    fn paper_pairing(&self) -> Pairing {
         let layouts = self.stage_worlds().len() as u64;
         let n = self.population.len();
         let mut rng = Rng::new(self.gen_seed(), STREAM_PAIR);
@@ -185,6 +221,64 @@ impl Evolution {
         (specs, who)
     }
 
+    /// The hall-of-fame entries the next generation plays against (indices into `hall`): drawn
+    /// uniformly, without repeats while the hall has enough entries. None in generation 1.
+    pub fn hall_draw(&self) -> Vec<usize> {
+        let k = (self.cfg.coevolution.hall_opponents as usize).min(self.hall.len());
+        let mut rng = Rng::new(self.gen_seed(), STREAM_HALL);
+        let mut picked: Vec<usize> = Vec::with_capacity(k);
+        while picked.len() < k {
+            let i = rng.below(self.hall.len() as u64) as usize;
+            if !picked.contains(&i) {
+                picked.push(i);
+            }
+        }
+        picked
+    }
+
+    /// Coevolution's games. Peers: `coevolution.peers` rounds of the circle method of round-robin
+    /// scheduling over a seeded shuffle (slot 0 fixed, the others rotated by one each round; slot i meets
+    /// slot n−1−i), so every individual meets that many distinct peers, one reciprocal pair each on its
+    /// own start. Hall: every individual plays one reciprocal pair against each drawn hall entry, all on
+    /// the same start per entry, so their records against it compare.
+    fn coevolution_pairing(&self) -> Pairing {
+        let layouts = self.stage_worlds().len() as u64;
+        let n = self.population.len();
+        let mut rng = Rng::new(self.gen_seed(), STREAM_PAIR);
+        let mut order: Vec<usize> = (0..n).collect();
+        for i in (1..n).rev() {
+            let j = rng.below(i as u64 + 1) as usize;
+            order.swap(i, j);
+        }
+        let peers = self.cfg.coevolution.peers as usize;
+        let drawn = self.hall_draw();
+        let mut specs = Vec::with_capacity(n * (peers + 2 * drawn.len()));
+        let mut who = Vec::with_capacity(specs.capacity());
+        let ctrl = |i: usize| if i < n { Controller::Net(self.population[i].clone()) } else { Controller::Net(self.hall[drawn[i - n]].genome.clone()) };
+        let mut push = |a: usize, b: usize, world: usize, start_seed: u64| {
+            specs.push(GameSpec { world, start_seed, red: ctrl(a), green: ctrl(b) });
+            specs.push(GameSpec { world, start_seed, red: ctrl(b), green: ctrl(a) });
+            who.push((a, b));
+            who.push((b, a));
+        };
+        let slot = |r: usize, k: usize| if k == 0 { order[0] } else { order[1 + (k - 1 + r) % (n - 1)] };
+        for r in 0..peers {
+            for i in 0..n / 2 {
+                let start_seed = rng.next_u64();
+                let world = if layouts > 1 { rng.below(layouts) as usize } else { 0 };
+                push(slot(r, i), slot(r, n - 1 - i), world, start_seed);
+            }
+        }
+        for j in 0..drawn.len() {
+            let start_seed = rng.next_u64();
+            let world = if layouts > 1 { rng.below(layouts) as usize } else { 0 };
+            for i in 0..n {
+                push(i, n + j, world, start_seed);
+            }
+        }
+        (specs, who)
+    }
+
     /// Play the next generation's games and score every individual (nothing changes yet).
     pub fn evaluate(&self, backend: &dyn Backend) -> Result<Evaluation> {
         let (specs, who) = self.pairing();
@@ -196,16 +290,48 @@ impl Evolution {
     /// Score the next generation from the outcomes of its games ([`Evolution::pairing`]'s `specs` and
     /// `who`, in order).
     pub fn score(&self, specs: &[GameSpec], who: &[(usize, usize)], outcomes: &[Outcome]) -> Evaluation {
+        match self.cfg.evolve.method {
+            Method::Paper => self.paper_score(specs, who, outcomes),
+            Method::Coevolution => self.coevolution_score(who, outcomes),
+        }
+    }
+
+    /// Coevolution's scores: every individual's pairs, then [`fitness::coevolution_fitness`].
+    fn coevolution_score(&self, who: &[(usize, usize)], outcomes: &[Outcome]) -> Evaluation {
+        let n = self.population.len();
+        let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * 2 * self.cfg.game.team_size as u64;
+        let mut pairs: Vec<Vec<PairRecord>> = vec![Vec::new(); n];
+        for (k, pair) in outcomes.chunks(2).enumerate() {
+            let (a, b) = who[2 * k];
+            // game 2k: a red, b green; game 2k+1: b red, a green
+            let rec = |team_first: usize| [GameRecord::of(&pair[0], team_first), GameRecord::of(&pair[1], 1 - team_first)];
+            if a < n {
+                pairs[a].push(PairRecord { opponent: b, games: rec(0) });
+            }
+            if b < n {
+                pairs[b].push(PairRecord { opponent: a, games: rec(1) });
+            }
+        }
+        let draws = outcomes.iter().filter(|o| o.outcome == crate::game::DRAW).count() as u32;
+        let d_min = self.stage_worlds()[0].min_competence_distance();
+        let (f, c) = (&self.cfg.fitness, &self.cfg.coevolution);
+        let fitness = fitness::coevolution_fitness(&pairs, d_min, f, c, self.cfg.game.max_steps);
+        let records = pairs.iter().map(|ps| ps.iter().flat_map(|p| p.games).collect()).collect();
+        let games = outcomes.len() as u32;
+        Evaluation { fitness, records, wins: games - draws, draws, games, robot_steps }
+    }
+
+    /// The paper's scores: Table 1 over each individual's pairs, or mode 1.
+    fn paper_score(&self, specs: &[GameSpec], who: &[(usize, usize)], outcomes: &[Outcome]) -> Evaluation {
         let worlds = self.stage_worlds();
         let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * 2 * self.cfg.game.team_size as u64;
         let n = self.population.len();
         let mut records: Vec<Vec<GameRecord>> = vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
         let (mut wins, mut draws) = (0u32, 0u32);
         for (o, &(red, green)) in outcomes.iter().zip(who) {
-            let r = o.result();
-            records[red].push(GameRecord::from(&r.red));
-            records[green].push(GameRecord::from(&r.green));
-            if r.outcome == "draw" {
+            records[red].push(GameRecord::of(o, 0));
+            records[green].push(GameRecord::of(o, 1));
+            if o.outcome == crate::game::DRAW {
                 draws += 1;
             } else {
                 wins += 1;
@@ -244,6 +370,9 @@ impl Evolution {
         if self.first_win_win.is_none() && records.iter().any(|r| r.chunks(2).any(|p| p[0].won && p[1].won)) {
             self.first_win_win = Some(generation);
         }
+        let diversity = (self.cfg.evolve.method == Method::Coevolution).then(|| diversity::measure(&self.population, &records, gen_seed));
+        let world_name = self.worlds[self.world].name.clone();
+        self.hall.push(HallEntry { generation, world: world_name.clone(), fitness: best_f, genome: self.population[ranked[0]].clone() });
 
         // the fittest half survives, in rank order; survivor i's offspring replaces a least-fit one
         let half = n / 2;
@@ -257,7 +386,6 @@ impl Evolution {
         next.extend(offspring);
         self.population = next;
 
-        let world_name = self.worlds[self.world].name.clone();
         let graduated = self.mode == Mode::Incremental && wins as f64 >= self.cfg.evolve.graduation_fraction * games as f64;
         if graduated {
             self.world = (self.world + 1) % self.worlds.len();
@@ -276,6 +404,8 @@ impl Evolution {
             seconds: t0.elapsed().as_secs_f64(),
             robot_steps,
             graduated,
+            diversity,
+            progress: None,
         }
     }
 }

@@ -6,13 +6,17 @@
 //! - `checkpoint.json`: the state after the last checkpointed generation (atomic);
 //! - `training.svg`, `training.png`: the Figure 5 panels;
 //! - `run.json`: a summary (best fitness and where, first win-win, graduations, the champion's record);
-//! - `champion.json`: at the end, the member of the final population (or the fittest genome so far)
-//!   with the best record in a validation tournament against kb in world 07 ([`pick_champion`]).
+//! - `champion.json`: at the end, the run's champion: with `method = "paper"` (or
+//!   `coevolution.champion = "kb"`) the member of the final population (or the fittest genome so far)
+//!   with the best record in a validation tournament against kb in world 07 ([`pick_champion`]); with
+//!   coevolution's default the winner of the kb-free champion panel ([`super::panel::pick_champion`]);
+//! - `hall.jsonl`: every generation's champion ([`super::hall`]).
 //!
 //! Resuming truncates `generations.csv` to the checkpoint's generation and continues; every row but the
 //! `seconds` column is then identical to an uninterrupted run's.
 
 use super::{checkpoint, step_together, Evolution, GenerationStats};
+use crate::config::{ChampionRule, Method};
 use crate::game::Controller;
 use crate::net::Genome;
 use std::sync::Arc;
@@ -25,28 +29,56 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
 
+/// The paper method's columns (`seconds`, the wall clock, is always last).
 pub const CSV_HEADER: &str = "generation,world,best,mean,worst,wins,draws,games,seconds";
+/// Coevolution's columns: the paper's, then the progress records of the generation champion (empty
+/// when not measured that generation) and the diversity measures, then `seconds`.
+pub const CSV_HEADER_COEVOLUTION: &str =
+    "generation,world,best,mean,worst,wins,draws,games,kb_wins,kb_losses,kb_draws,past_wins,past_losses,past_draws,distinct,distance,spread,seconds";
 
-pub fn csv_row(s: &GenerationStats) -> String {
-    format!("{},{},{},{},{},{},{},{},{:.3}", s.generation, s.world, s.best, s.mean, s.worst, s.wins, s.draws, s.games, s.seconds)
+pub fn csv_header(m: Method) -> &'static str {
+    match m {
+        Method::Paper => CSV_HEADER,
+        Method::Coevolution => CSV_HEADER_COEVOLUTION,
+    }
 }
 
-/// Parse the rows of a `generations.csv` (after its header).
+pub fn csv_row(s: &GenerationStats) -> String {
+    let head = format!("{},{},{},{},{},{},{},{}", s.generation, s.world, s.best, s.mean, s.worst, s.wins, s.draws, s.games);
+    let Some(d) = &s.diversity else { return format!("{head},{:.3}", s.seconds) };
+    let progress = match &s.progress {
+        Some(p) => format!("{},{},{},{},{},{}", p.kb[0], p.kb[1], p.kb[2], p.past[0], p.past[1], p.past[2]),
+        None => ",,,,,".into(),
+    };
+    format!("{head},{progress},{:.4},{:.4},{:.4},{:.3}", d.distinct, d.distance, d.spread, s.seconds)
+}
+
+/// Parse the rows of a `generations.csv` (after its header) of either method.
 pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
     let mut lines = text.lines();
-    if lines.next() != Some(CSV_HEADER) {
-        bail!("{}: not a generations.csv (the first line must be {CSV_HEADER:?})", path.display());
-    }
+    let header = lines.next();
+    let cols = match header {
+        Some(CSV_HEADER) => 9,
+        Some(CSV_HEADER_COEVOLUTION) => 18,
+        _ => bail!("{}: not a generations.csv (the first line must be {CSV_HEADER:?} or {CSV_HEADER_COEVOLUTION:?})", path.display()),
+    };
     lines
         .enumerate()
         .map(|(i, l)| {
             let f: Vec<&str> = l.split(',').collect();
             let bad = || anyhow::anyhow!("{}:{}: malformed row {l:?}", path.display(), i + 2);
-            if f.len() != 9 {
+            if f.len() != cols {
                 return Err(bad());
             }
-            let num = |k: usize| f[k].parse::<f64>().map_err(|_| bad());
+            let num = |k: usize| f[k].parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(bad);
             let int = |k: usize| f[k].parse::<u32>().map_err(|_| bad());
+            let (diversity, progress) = if cols == 18 {
+                let d = super::diversity::Diversity { distinct: num(14)?, distance: num(15)?, spread: num(16)? };
+                let p = if f[8].is_empty() { None } else { Some(super::Progress { kb: [int(8)?, int(9)?, int(10)?], past: [int(11)?, int(12)?, int(13)?] }) };
+                (Some(d), p)
+            } else {
+                (None, None)
+            };
             Ok(GenerationStats {
                 generation: int(0)?,
                 world: f[1].to_string(),
@@ -56,9 +88,11 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
                 wins: int(5)?,
                 draws: int(6)?,
                 games: int(7)?,
-                seconds: num(8)?,
+                seconds: num(cols - 1)?,
                 robot_steps: 0,
                 graduated: false,
+                diversity,
+                progress,
             })
         })
         .collect()
@@ -111,6 +145,13 @@ pub struct Champion {
     pub wins: u32,
     pub losses: u32,
     pub draws: u32,
+    /// Whom the candidates played: "kb", or the champion panel of a coevolution run.
+    #[serde(default = "kb_label")]
+    pub against: String,
+}
+
+fn kb_label() -> String {
+    "kb".into()
 }
 
 /// The run's champion. `best.json` is the fittest individual of one generation: two games against one
@@ -146,7 +187,7 @@ pub fn pick_champion_batched(e: &Evolution, backend: &dyn Backend, batch_games: 
     let score = |r: &crate::eval::Record| (r.wins as i64 - r.losses as i64, r.wins);
     // max_by keeps the last of equals: scan in reverse so the earliest candidate wins ties
     let (i, r) = recs.iter().enumerate().rev().max_by(|a, b| score(a.1).cmp(&score(b.1))).expect("candidates");
-    let c = Champion { generation: e.generation, candidate: cands[i].0.clone(), world: world.name.clone(), seed: CHAMPION_SEED, games: r.games, wins: r.wins, losses: r.losses, draws: r.draws };
+    let c = Champion { generation: e.generation, candidate: cands[i].0.clone(), world: world.name.clone(), seed: CHAMPION_SEED, games: r.games, wins: r.wins, losses: r.losses, draws: r.draws, against: kb_label() };
     Ok(Some((c, cands[i].1.clone())))
 }
 
@@ -157,6 +198,7 @@ struct Paths {
     config: PathBuf,
     summary: PathBuf,
     champion: PathBuf,
+    hall: PathBuf,
 }
 
 impl Paths {
@@ -168,6 +210,7 @@ impl Paths {
             config: dir.join("config.toml"),
             summary: dir.join("run.json"),
             champion: dir.join("champion.json"),
+            hall: dir.join("hall.jsonl"),
         }
     }
 }
@@ -217,7 +260,10 @@ impl RunDir {
             }
             rows.truncate(e.generation as usize);
             // drop the rows of generations played after the checkpoint: they will be played again
-            let mut kept = String::from(CSV_HEADER);
+            if !text.starts_with(csv_header(cfg.evolve.method)) {
+                bail!("{}: its columns are not those of method = {:?}: the files do not belong together", p.csv.display(), cfg.evolve.method.name());
+            }
+            let mut kept = String::from(csv_header(cfg.evolve.method));
             kept.push('\n');
             for line in text.lines().skip(1).take(e.generation as usize) {
                 kept.push_str(line);
@@ -232,7 +278,7 @@ impl RunDir {
             }
             let e = Evolution::new(cfg, worlds)?;
             std::fs::create_dir_all(dir).with_context(|| format!("{}: cannot create", dir.display()))?;
-            write_atomic(&p.csv, format!("{CSV_HEADER}\n").as_bytes())?;
+            write_atomic(&p.csv, format!("{}\n", csv_header(cfg.evolve.method)).as_bytes())?;
             (e, Vec::new())
         };
         write_atomic(&p.config, toml::to_string(cfg)?.as_bytes())?;
@@ -261,18 +307,20 @@ impl RunDir {
         if let Some(b) = &e.best {
             b.genome.save(&p.best)?;
         }
+        write_atomic(&p.hall, super::hall::to_jsonl(&e.hall).as_bytes())?;
         let names: Vec<String> = e.worlds.iter().map(|w| w.name.clone()).collect();
         let title = format!("{} evolution, seed {}, population {}", e.mode.name(), e.cfg.evolve.seed, e.population.len());
         let svg = crate::plot::training_svg(&title, &self.rows, &names);
         write_picture(&dir.join("training.svg"), &svg)?;
         write_picture(&dir.join("training.png"), &svg)?;
         let summary = serde_json::json!({
-            "mode": e.mode.name(), "seed": e.cfg.evolve.seed, "population": e.population.len(),
+            "method": e.cfg.evolve.method.name(), "mode": e.mode.name(), "seed": e.cfg.evolve.seed, "population": e.population.len(),
             "generations": e.generation, "backend": backend,
             "best": e.best.as_ref().map(|b| serde_json::json!({"fitness": b.fitness, "generation": b.generation, "world": e.worlds[b.world].name})),
             "first_win_win": e.first_win_win, "graduations": e.graduations,
             "current_world": e.worlds[e.world].name,
             "champion": self.champion.as_ref().map(|c| &c.0),
+            "champion_rule": champion_rule(&e.cfg),
         });
         // a champion of an earlier generation (a finished run continued) is not this run's any more
         match &self.champion {
@@ -286,9 +334,22 @@ impl RunDir {
     /// Pick the champion of a finished run unless it is already picked for this generation.
     fn crown(&mut self, backend: &dyn Backend) -> Result<()> {
         if self.finished() && self.champion.as_ref().is_none_or(|c| c.0.generation != self.evolution.generation) {
-            self.champion = pick_champion(&self.evolution, backend)?;
+            let e = &self.evolution;
+            self.champion = match champion_rule(&e.cfg) {
+                ChampionRule::Kb => pick_champion(e, backend)?,
+                ChampionRule::Panel => super::panel::pick_champion(e, backend)?,
+                ChampionRule::None => None,
+            };
         }
         Ok(())
+    }
+}
+
+/// How a run's champion is chosen: the paper method always validates against kb.
+pub fn champion_rule(cfg: &Config) -> ChampionRule {
+    match cfg.evolve.method {
+        Method::Paper => ChampionRule::Kb,
+        Method::Coevolution => cfg.coevolution.champion,
     }
 }
 
@@ -346,8 +407,13 @@ pub fn run_together(mut dirs: Vec<RunDir>, progress: bool, interrupt: &AtomicBoo
             let best = stats.iter().map(|s| s.best).fold(f64::NEG_INFINITY, f64::max);
             bar.set_message(format!("{} cells running, best {best:.2}, wins {wins}/{games}, {:.0} games/s, host {:.0}%", active.len(), games as f64 / (timing.host_s + timing.play_s).max(1e-9), 100.0 * timing.host_s / (timing.host_s + timing.play_s).max(1e-9)));
         }
-        for (&i, s) in active.iter().zip(stats) {
+        for (&i, mut s) in active.iter().zip(stats) {
             robot_steps[i] += s.robot_steps;
+            let e = &dirs[i].evolution;
+            let every = e.cfg.coevolution.progress_every;
+            if e.cfg.evolve.method == Method::Coevolution && every > 0 && e.generation % every == 0 {
+                s.progress = super::panel::progress(e, backend)?;
+            }
             dirs[i].record(s, &name)?;
         }
         bar.inc(active.len() as u64);

@@ -1,0 +1,280 @@
+//! The coevolution method: distinct peers, hall-of-fame opponents, each individual scored from its own
+//! games, the hall of fame in the run directory, the kb-free champion panel (kb never plays in training
+//! or selection), the progress and diversity columns, and older run directories.
+
+use ctf_evo::backend::cpu::CpuBackend;
+use ctf_evo::backend::Backend;
+use ctf_evo::config::{ChampionRule, Config, Method};
+use ctf_evo::evolve::Evolution;
+use ctf_evo::game::{Batch, Controller, Outcome, CTRL_KB, DRAW, GREEN_WINS, RED_WINS};
+use ctf_evo::world;
+use serde_json::Value;
+use std::collections::HashSet;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+
+fn ctf(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
+}
+
+fn ok(o: &Output) {
+    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ctf-coevo-{}-{name}", std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    d
+}
+
+fn small() -> Config {
+    let mut cfg = Config::default();
+    cfg.evolve.population = 10;
+    cfg.game.max_steps = 150;
+    cfg.coevolution.peers = 3;
+    cfg.coevolution.hall_opponents = 2;
+    cfg
+}
+
+/// The CPU backend, counting the games that a kb team played.
+struct Spy {
+    cpu: CpuBackend,
+    kb_games: AtomicUsize,
+    games: AtomicUsize,
+}
+
+impl Backend for Spy {
+    fn name(&self) -> String {
+        "spy".into()
+    }
+    fn play_steps(&self, batch: &mut Batch, steps: u32) -> anyhow::Result<()> {
+        self.kb_games.fetch_add(batch.games.iter().filter(|g| g.controller.contains(&CTRL_KB)).count(), Ordering::SeqCst);
+        self.games.fetch_add(batch.games.len(), Ordering::SeqCst);
+        self.cpu.play_steps(batch, steps)
+    }
+}
+
+fn net(c: &Controller) -> &Arc<ctf_evo::net::Genome> {
+    match c {
+        Controller::Net(g) => g,
+        _ => panic!("a network"),
+    }
+}
+
+#[test]
+fn every_individual_meets_distinct_peers_and_the_same_hall_opponents() {
+    let be = CpuBackend::new(None).unwrap();
+    let mut e = Evolution::new(&small(), world::training_worlds()).unwrap();
+    // generation 1: no hall yet, three rounds of peers
+    let (specs, who) = e.pairing();
+    assert_eq!(specs.len(), 10 * 3);
+    let mut peers = vec![HashSet::new(); 10];
+    for k in 0..specs.len() / 2 {
+        let (a, b) = who[2 * k];
+        assert_eq!(who[2 * k + 1], (b, a), "colours swapped");
+        assert_eq!(specs[2 * k].start_seed, specs[2 * k + 1].start_seed);
+        assert!(Arc::ptr_eq(net(&specs[2 * k].red), &e.population[a]) && Arc::ptr_eq(net(&specs[2 * k + 1].red), &e.population[b]));
+        assert!(a != b && a < 10 && b < 10);
+        assert!(peers[a].insert(b) && peers[b].insert(a), "peer {a}-{b} met twice");
+    }
+    assert!(peers.iter().all(|p| p.len() == 3), "{peers:?}");
+    for _ in 0..3 {
+        e.step(&be).unwrap();
+    }
+    assert_eq!(e.hall.len(), 3);
+    let (specs, who) = e.pairing();
+    assert_eq!(specs.len(), 10 * 3 + 10 * 2 * 2, "peers, then a reciprocal pair per individual per hall opponent");
+    let drawn = e.hall_draw();
+    assert_eq!(drawn.len(), 2);
+    assert_ne!(drawn[0], drawn[1]);
+    let hall_games: Vec<usize> = (0..who.len()).step_by(2).filter(|&g| who[g].1 >= 10).collect();
+    assert_eq!(hall_games.len(), 20);
+    for &g in &hall_games {
+        let (i, h) = who[g];
+        assert!(Arc::ptr_eq(net(&specs[g].green), &e.hall[drawn[h - 10]].genome));
+        assert!(Arc::ptr_eq(net(&specs[g].red), &e.population[i]));
+        // every individual plays hall opponent j on the same start
+        assert_eq!(specs[g].start_seed, specs[hall_games[(h - 10) * 10]].start_seed);
+    }
+    // a peer count the population cannot give is refused
+    let mut cfg = small();
+    cfg.coevolution.peers = 10;
+    assert!(format!("{:#}", Evolution::new(&cfg, world::training_worlds()).unwrap_err()).contains("coevolution.peers = 10"));
+}
+
+/// An outcome where `winner` (0 red, 1 green, None: a draw) wins at step 100.
+fn outcome(winner: Option<usize>) -> Outcome {
+    let (o, step) = match winner {
+        Some(0) => (RED_WINS, 100),
+        Some(_) => (GREEN_WINS, 100),
+        None => (DRAW, 150),
+    };
+    Outcome { outcome: o, step, capture_step: if winner.is_some() { 100 } else { 0 }, flags: 0, best_d2: [64 * 64 * 4, 64 * 64 * 4], pad: [0; 2] }
+}
+
+#[test]
+fn each_individual_is_scored_from_its_own_games() {
+    for sharing in [false, true] {
+        let mut cfg = small();
+        cfg.coevolution.sharing = sharing;
+        let be = CpuBackend::new(None).unwrap();
+        let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+        e.step(&be).unwrap();
+        let (specs, who) = e.pairing();
+        // individual 3 wins every game it plays, as red or green; every other game is a draw
+        let outcomes: Vec<Outcome> = who.iter().map(|&(red, green)| outcome(if red == 3 { Some(0) } else if green == 3 { Some(1) } else { None })).collect();
+        let ev = e.score(&specs, &who, &outcomes);
+        assert!(ev.fitness[3] > 0.0, "the winner scores mode 2");
+        assert_eq!(ev.records[3].len(), 2 * 4, "three peers and one hall opponent (the hall has one entry)");
+        assert!(ev.records[3].iter().all(|g| g.won));
+        for i in (0..10).filter(|&i| i != 3) {
+            assert!(ev.fitness[i] <= 0.0, "{i} won nothing yet scored {}", ev.fitness[i]);
+            assert!(ev.records[i].iter().all(|g| !g.won));
+        }
+        // its peers lost to it: they are the only individuals with losses
+        let losers: HashSet<usize> = (0..10).filter(|&i| ev.records[i].iter().any(|g| g.lost)).collect();
+        let peers: HashSet<usize> = who.iter().filter(|w| w.0 == 3 && w.1 < 10).map(|w| w.1).collect();
+        assert_eq!(losers, peers);
+        assert_eq!(ev.wins, outcomes.iter().filter(|o| o.outcome != DRAW).count() as u32);
+    }
+}
+
+#[test]
+fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick() {
+    let mut cfg = small();
+    cfg.evolve.generations = 5;
+    cfg.coevolution.progress_every = 0;
+    cfg.coevolution.panel_size = 3;
+    cfg.coevolution.finalists = 4;
+    let spy = Spy { cpu: CpuBackend::new(None).unwrap(), kb_games: AtomicUsize::new(0), games: AtomicUsize::new(0) };
+    let d = tmp("no-kb");
+    let interrupt: &'static std::sync::atomic::AtomicBool = Box::leak(Box::new(std::sync::atomic::AtomicBool::new(false)));
+    let opts = ctf_evo::evolve::run::RunOptions { out: d.clone(), resume: false, progress: false, interrupt };
+    let s = ctf_evo::evolve::run::run(&cfg, &opts, &spy).unwrap();
+    assert!(spy.games.load(Ordering::SeqCst) > 0);
+    assert_eq!(spy.kb_games.load(Ordering::SeqCst), 0, "kb played in training or selection");
+    let (c, g) = s.champion.expect("a champion");
+    assert!(c.against.starts_with("panel of 3 champions"), "{}", c.against);
+    // the panel's pick, replayed by hand: every candidate's first-round record against the panel
+    let e = ctf_evo::evolve::checkpoint::load(&d.join("checkpoint.json"), &cfg, world::training_worlds()).unwrap();
+    assert_eq!(ctf_evo::evolve::panel::pick_champion(&e, &spy.cpu).unwrap().unwrap(), (c.clone(), g.clone()));
+    let panel = ctf_evo::evolve::panel::panel(&e);
+    assert_eq!(panel, vec![1, 3, 4]);
+    let run: Value = serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap();
+    assert_eq!((run["method"].as_str(), run["champion_rule"].as_str()), (Some("coevolution"), Some("panel")));
+    assert_eq!(c.games, (3 * 2 * 2) * 5, "two pairs per panel member, then eight more");
+    // with the champion rule "kb" (reported apart), kb does play, only in the pick
+    cfg.coevolution.champion = ChampionRule::Kb;
+    cfg.evolve.champion_games = 6;
+    let spy2 = Spy { cpu: CpuBackend::new(None).unwrap(), kb_games: AtomicUsize::new(0), games: AtomicUsize::new(0) };
+    let d2 = tmp("kb-rule");
+    let s2 = ctf_evo::evolve::run::run(&cfg, &ctf_evo::evolve::run::RunOptions { out: d2.clone(), ..opts }, &spy2).unwrap();
+    assert_eq!(spy2.kb_games.load(Ordering::SeqCst), 6 * 11, "the final population and best, 6 games each");
+    assert_eq!(s2.champion.unwrap().0.against, "kb");
+    std::fs::remove_dir_all(d).ok();
+    std::fs::remove_dir_all(d2).ok();
+}
+
+fn evolve(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["evolve", "--out", out.to_str().unwrap(), "--pop", "8", "--max-steps", "150", "--quiet", "--backend", "cpu"];
+    args.extend_from_slice(extra);
+    ctf(&args)
+}
+
+#[test]
+fn the_hall_of_fame_progress_and_diversity_are_in_the_run_directory() {
+    let d = tmp("hall");
+    let cfgfile = d.with_extension("toml");
+    std::fs::write(&cfgfile, "[coevolution]\nprogress_every = 2\nprogress_games = 6\n").unwrap();
+    ok(&evolve(&d, &["--generations", "5", "--config", cfgfile.to_str().unwrap()]));
+    let hall = std::fs::read_to_string(d.join("hall.jsonl")).unwrap();
+    assert_eq!(hall.lines().count(), 5);
+    let ck: Value = serde_json::from_str(&std::fs::read_to_string(d.join("checkpoint.json")).unwrap()).unwrap();
+    let csv = std::fs::read_to_string(d.join("generations.csv")).unwrap();
+    let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    assert_eq!(csv.lines().next().unwrap(), ctf_evo::evolve::run::CSV_HEADER_COEVOLUTION);
+    for (i, (line, row)) in hall.lines().zip(&rows).enumerate() {
+        let h: Value = serde_json::from_str(line).unwrap();
+        assert_eq!(h["generation"], i + 1);
+        // the hall entry is the generation's fittest individual
+        assert_eq!(h["fitness"].as_f64().unwrap(), row[2].parse::<f64>().unwrap());
+        // progress every second generation: 6 games against kb and 6 against earlier champions
+        let measured: Vec<u32> = row[8..14].iter().filter(|x| !x.is_empty()).map(|x| x.parse().unwrap()).collect();
+        if (i + 1) % 2 == 0 {
+            assert_eq!(measured.len(), 6);
+            assert_eq!(measured[..3].iter().sum::<u32>(), 6);
+            assert_eq!(measured[3..].iter().sum::<u32>(), 6);
+        } else {
+            assert!(measured.is_empty(), "{row:?}");
+        }
+        let distinct: f64 = row[14].parse().unwrap();
+        assert!(distinct > 0.0 && distinct <= 1.0);
+        assert!(row[15].parse::<f64>().unwrap() >= 0.0 && row[16].parse::<f64>().unwrap() >= 0.0);
+    }
+    assert_eq!(ck["hall"].as_array().unwrap().len(), 5);
+    // a hall entry is a controller
+    let spec = format!("{}@3", d.join("hall.jsonl").display());
+    ok(&ctf(&["play", "--red", &spec, "--games", "2", "--max-steps", "50", "--backend", "cpu"]));
+    let o = ctf(&["play", "--red", &format!("{}@9", d.join("hall.jsonl").display()), "--games", "2", "--backend", "cpu"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("generations 1 to 5"));
+    // different options, different runs: sharing off changes the trajectory
+    let e = tmp("no-sharing");
+    std::fs::write(&cfgfile, "[coevolution]\nprogress_every = 2\nprogress_games = 6\nsharing = false\n").unwrap();
+    ok(&evolve(&e, &["--generations", "5", "--config", cfgfile.to_str().unwrap()]));
+    assert_ne!(std::fs::read(d.join("hall.jsonl")).unwrap(), std::fs::read(e.join("hall.jsonl")).unwrap());
+    std::fs::remove_file(cfgfile).ok();
+    std::fs::remove_dir_all(d).ok();
+    std::fs::remove_dir_all(e).ok();
+}
+
+#[test]
+fn an_older_run_directory_resumes_as_the_paper_method_only() {
+    let d = tmp("old");
+    ok(&evolve(&d, &["--generations", "2", "--method", "paper", "--champion-games", "4"]));
+    // make it a checkpoint of the first version: no hall, no method key, no coevolution section
+    let path = d.join("checkpoint.json");
+    let mut ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    ck["version"] = 1.into();
+    ck.as_object_mut().unwrap().remove("hall");
+    ck["config"].as_object_mut().unwrap().remove("coevolution");
+    ck["config"]["evolve"].as_object_mut().unwrap().remove("method");
+    std::fs::write(&path, serde_json::to_string(&ck).unwrap()).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    let o = evolve(&d, &["--generations", "4", "--resume", "--champion-games", "4"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("evolve.method = \"paper\" in the checkpoint") && err.contains("--method paper"), "{err}");
+    assert_eq!(std::fs::read(&path).unwrap(), before, "a refused resume changes nothing");
+    ok(&evolve(&d, &["--generations", "4", "--resume", "--method", "paper", "--champion-games", "4"]));
+    let hall = std::fs::read_to_string(d.join("hall.jsonl")).unwrap();
+    assert_eq!(hall.lines().map(|l| serde_json::from_str::<Value>(l).unwrap()["generation"].as_u64().unwrap()).collect::<Vec<_>>(), vec![3, 4]);
+    let ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(ck["version"], 2);
+    // and it resumes once more from its own version 2 checkpoint
+    ok(&evolve(&d, &["--generations", "5", "--resume", "--method", "paper", "--champion-games", "4"]));
+    assert_eq!(std::fs::read_to_string(d.join("hall.jsonl")).unwrap().lines().count(), 3);
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
+fn paper_and_coevolution_configs_are_checked() {
+    let d = tmp("badcfg");
+    let f = d.with_extension("toml");
+    for (text, want) in [
+        ("[evolve]\nmethod = \"sideways\"\n", "unknown variant `sideways`"),
+        ("[coevolution]\nprogress_games = 3\n", "coevolution.progress_games = 3 must be even"),
+        ("[coevolution]\nchampion = \"best\"\n", "unknown variant `best`"),
+        ("[coevolution]\npeers = 0\n", "coevolution.peers = 0"),
+    ] {
+        std::fs::write(&f, text).unwrap();
+        let o = evolve(&d, &["--config", f.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(want), "{text}: {err}");
+        assert!(!d.exists());
+    }
+    let o = evolve(&d, &["--method", "sideways"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("evolve.method = \"sideways\""));
+    assert_eq!(Config::default().evolve.method, Method::Coevolution);
+    std::fs::remove_file(f).ok();
+}
