@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The paper's experiment with this program (README, "Reproducing the paper"): four populations with the
-# defaults — two incremental, two all-in-one, seeds 1 and 2, population 400 — then each population's
+# paper method (--method paper) — two incremental, two all-in-one, seeds 1 and 2, population 400 — then each population's
 # champion (champion.json: its validation pick in world 07) against the knowledge-based controller on the
 # same 240 starts in the evaluation world.
 # Usage: docs/reproduce.sh [OUT]   (default runs/reproduction; about 35 minutes on 2 cores)
@@ -11,7 +11,7 @@ ctf=${CTF:-target/release/ctf}
 for mode in incremental all-in-one; do
   for seed in 1 2; do
     if [ -f "$out/$mode-$seed/checkpoint.json" ]; then resume=--resume; else resume=; fi
-    "$ctf" evolve --mode "$mode" --seed "$seed" --out "$out/$mode-$seed" $resume
+    "$ctf" evolve --method paper --pop 400 --generations 300 --mode "$mode" --seed "$seed" --out "$out/$mode-$seed" $resume
   done
 done
 "$ctf" tournament \

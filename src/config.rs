@@ -126,8 +126,9 @@ impl Default for FitnessConfig {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EvolveConfig {
-    /// Population size (even, at least 4). 400, not the 40 first chosen: at 40 no run's best beat kb; at
-    /// 400 two of four do (docs/REPRODUCTION.md), at about 7 minutes a run on 2 cores.
+    /// Population size (even, at least 4). 100 for the coevolution default (each individual plays 6
+    /// games a generation, 400 games in all); the paper method's reproduction uses 400 (`--pop 400`:
+    /// at 40 no run's best beat kb, at 400 two of four did; docs/REPRODUCTION.md).
     pub population: u32,
     pub generations: u32,
     /// "incremental" (worlds 01 → 07, then again) or "all-in-one" (world 07 throughout).
@@ -209,6 +210,9 @@ pub struct CoevolutionConfig {
     /// Points added per won game for an early capture: `capture_bonus · (1 − step / max_steps)`.
     /// 0 is the paper's Table 1.
     pub capture_bonus: f64,
+    /// m of mode 1 in coevolution runs, in place of `fitness.saturation_penalty` (the paper's m, which
+    /// the paper method uses): 0 lets networks drive at full speed while they learn to move.
+    pub saturation_penalty: f64,
     /// How `champion.json` is chosen.
     pub champion: ChampionRule,
     /// Members of the champion panel: generation champions evenly spaced over the run, the last included.
@@ -227,9 +231,10 @@ impl Default for CoevolutionConfig {
     fn default() -> Self {
         CoevolutionConfig {
             peers: 2,
-            hall_opponents: 2,
+            hall_opponents: 1,
             sharing: true,
-            capture_bonus: 0.0,
+            capture_bonus: 1.0,
+            saturation_penalty: 0.0,
             champion: ChampionRule::Panel,
             panel_size: 8,
             panel_pairs: 2,
@@ -243,8 +248,8 @@ impl Default for CoevolutionConfig {
 impl Default for EvolveConfig {
     fn default() -> Self {
         EvolveConfig {
-            population: 400,
-            generations: 300,
+            population: 100,
+            generations: 200,
             mode: "incremental".into(),
             seed: 1,
             graduation_fraction: 0.5,
@@ -352,6 +357,7 @@ impl Config {
         }
         check("coevolution.hall_opponents", c.hall_opponents as f64, 0.0, 64.0)?;
         check("coevolution.capture_bonus", c.capture_bonus, 0.0, 100.0)?;
+        check("coevolution.saturation_penalty", c.saturation_penalty, 0.0, 100.0)?;
         check("coevolution.panel_size", c.panel_size as f64, 1.0, 256.0)?;
         check("coevolution.panel_pairs", c.panel_pairs as f64, 1.0, 1000.0)?;
         check("coevolution.finalists", c.finalists as f64, 1.0, 100_000.0)?;

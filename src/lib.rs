@@ -5,6 +5,7 @@
 //! results. [`report`] and `cli` sit at the edges.
 
 pub mod backend;
+pub mod behaviour;
 pub mod bench;
 pub mod config;
 pub mod control;

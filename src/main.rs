@@ -45,6 +45,55 @@ enum Cmd {
     Tournament(TournamentArgs),
     /// Evolve every cell of seeds × modes × populations × team sizes at once, in shared batches.
     Sweep(SweepArgs),
+    /// CIAO matrix of a run: its champions of every k-th generation against each other (heat map, CSV).
+    Ciao(CiaoArgs),
+    /// Master tournament of a run: each generation's champion against the run's champions (plot, CSV).
+    Master(MasterArgs),
+}
+
+#[derive(Args)]
+struct CiaoArgs {
+    /// A run directory written by `ctf evolve` (its config.toml and hall.jsonl).
+    run: PathBuf,
+    /// The champions of every this many generations (and the last).
+    #[arg(long, default_value_t = 10)]
+    every: usize,
+    /// Reciprocal pairs per cell.
+    #[arg(long, default_value_t = 4)]
+    pairs: usize,
+    /// The heat map, .png or .svg (default RUN/ciao.png); the CSV goes beside it as .csv.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    #[arg(long)]
+    quiet: bool,
+    #[arg(long, default_value = "auto")]
+    backend: String,
+    #[arg(long)]
+    threads: Option<usize>,
+}
+
+#[derive(Args)]
+struct MasterArgs {
+    /// A run directory written by `ctf evolve` (its config.toml and hall.jsonl).
+    run: PathBuf,
+    /// Play the champions of every this many generations (1: all).
+    #[arg(long, default_value_t = 1)]
+    every: usize,
+    /// The opponents: the champions of every this many generations (and the last).
+    #[arg(long, default_value_t = 10)]
+    opponents_every: usize,
+    /// Reciprocal pairs against each opponent.
+    #[arg(long, default_value_t = 1)]
+    pairs: usize,
+    /// The plot, .png or .svg (default RUN/master.png); the CSV goes beside it as .csv.
+    #[arg(short, long)]
+    output: Option<PathBuf>,
+    #[arg(long)]
+    quiet: bool,
+    #[arg(long, default_value = "auto")]
+    backend: String,
+    #[arg(long)]
+    threads: Option<usize>,
 }
 
 #[derive(Args)]
@@ -574,12 +623,13 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     );
     if let Some((c, _)) = &s.champion {
         println!(
-            "champion ({}): {} wins, {} losses, {} draws in {} validation games against kb in {} -> {}",
+            "champion ({}): {} wins, {} losses, {} draws in {} validation games against {} in {} -> {}",
             c.candidate,
             c.wins,
             c.losses,
             c.draws,
             c.games,
+            c.against,
             c.world,
             out.join("champion.json").display()
         );
@@ -606,6 +656,21 @@ fn cmd_tournament(a: TournamentArgs) -> Result<()> {
         report::write_picture(p, &ctf_evo::plot::tournament_svg(&title, &a.vs, &records))?;
     }
     if a.json {
+        // what the controllers do, from the same games replayed on the CPU (outside the hashed state)
+        let specs: Vec<GameSpec> = controllers.iter().flat_map(|(_, c)| ctf_evo::eval::tournament_specs(c, &opponent, a.games, a.seed)).collect();
+        let team_of: Vec<usize> = (0..specs.len()).map(|i| (i % a.games) % 2).collect();
+        let group: Vec<usize> = (0..specs.len()).map(|i| i / a.games).collect();
+        let behaviour = ctf_evo::behaviour::measure(&cfg, std::slice::from_ref(&w), &specs, &team_of, &group, controllers.len())?;
+        let records: Vec<serde_json::Value> = records
+            .iter()
+            .zip(&behaviour)
+            .map(|(r, (mine, theirs))| {
+                let mut v = serde_json::to_value(r).expect("records serialise");
+                v["behaviour"] = serde_json::to_value(mine).expect("serialises");
+                v["opponent_behaviour"] = serde_json::to_value(theirs).expect("serialises");
+                v
+            })
+            .collect();
         let out = serde_json::json!({
             "world": w.name, "games": a.games, "seed": a.seed, "opponent": a.vs, "backend": backend.name(),
             "records": records, "config": cfg,
@@ -622,6 +687,78 @@ fn cmd_tournament(a: TournamentArgs) -> Result<()> {
             println!("chart written to {}", p.display());
         }
     }
+    Ok(())
+}
+
+/// A run directory's config and hall of fame, and the world its last stage plays in.
+fn load_run(dir: &Path) -> Result<(Config, Vec<ctf_evo::evolve::hall::HallEntry>, World)> {
+    let cfg = Config::load(&dir.join("config.toml"))?;
+    let hall = ctf_evo::evolve::hall::load(&dir.join("hall.jsonl"), &cfg.net)?;
+    let w = world::training_worlds().swap_remove(ctf_evo::evolve::run::CHAMPION_WORLD);
+    Ok((cfg, hall, w))
+}
+
+fn bar(show: bool, what: &str) -> indicatif::ProgressBar {
+    let b = if show { indicatif::ProgressBar::new(1000) } else { indicatif::ProgressBar::hidden() };
+    b.set_style(indicatif::ProgressStyle::with_template(&format!("{{bar:40}} {what} {{percent}}% [{{elapsed}}<{{eta}}]")).expect("valid template"));
+    b
+}
+
+fn cmd_ciao(a: CiaoArgs) -> Result<()> {
+    use ctf_evo::evolve::ancestry;
+    if a.every == 0 || a.pairs == 0 {
+        bail!("--every and --pairs must be at least 1");
+    }
+    let (cfg, hall, w) = load_run(&a.run)?;
+    let picked = ancestry::every(&hall, a.every);
+    let backend = backend::select(&a.backend, a.threads)?;
+    let b = bar(!a.quiet, &format!("{} × {} champions", picked.len(), picked.len()));
+    let m = ancestry::matrix(&cfg, &w, &picked, &picked, a.pairs, ancestry::CIAO_SEED, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
+    b.finish_and_clear();
+    let out = a.output.unwrap_or_else(|| a.run.join("ciao.png"));
+    let mut csv = String::from("generation,opponent_generation,wins,losses,draws,score\n");
+    for (r, row) in picked.iter().zip(&m) {
+        for (c, rec) in picked.iter().zip(row) {
+            csv.push_str(&format!("{},{},{},{},{},{:.4}\n", r.generation, c.generation, rec[0], rec[1], rec[2], ancestry::score(rec)));
+        }
+    }
+    report::write_atomic(&out.with_extension("csv"), csv.as_bytes())?;
+    let labels: Vec<String> = picked.iter().map(|h| h.generation.to_string()).collect();
+    let scores: Vec<Vec<f64>> = m.iter().map(|row| row.iter().map(ancestry::score).collect()).collect();
+    let title = format!("CIAO: {} champions, {} reciprocal pairs a cell, {}", picked.len(), a.pairs, w.name);
+    report::write_picture(&out, &ctf_evo::plot::heatmap_svg(&title, "opponent's generation", "champion's generation", &labels, &scores))?;
+    println!("{} and {} written ({} games)", out.display(), out.with_extension("csv").display(), picked.len() * picked.len() * a.pairs * 2);
+    Ok(())
+}
+
+fn cmd_master(a: MasterArgs) -> Result<()> {
+    use ctf_evo::evolve::ancestry;
+    if a.every == 0 || a.opponents_every == 0 || a.pairs == 0 {
+        bail!("--every, --opponents-every and --pairs must be at least 1");
+    }
+    let (cfg, hall, w) = load_run(&a.run)?;
+    let players = ancestry::every(&hall, a.every);
+    let opponents = ancestry::every(&hall, a.opponents_every);
+    let backend = backend::select(&a.backend, a.threads)?;
+    let b = bar(!a.quiet, &format!("{} champions against {}", players.len(), opponents.len()));
+    let m = ancestry::matrix(&cfg, &w, &players, &opponents, a.pairs, ancestry::MASTER_SEED, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
+    b.finish_and_clear();
+    let out = a.output.unwrap_or_else(|| a.run.join("master.png"));
+    let mut csv = String::from("generation,games,wins,losses,draws,score\n");
+    let mut win = Vec::new();
+    let mut loss = Vec::new();
+    for (p, row) in players.iter().zip(&m) {
+        let t = ctf_evo::evolve::matches::total(row);
+        let n = t.iter().sum::<u32>();
+        csv.push_str(&format!("{},{n},{},{},{},{:.4}\n", p.generation, t[0], t[1], t[2], ancestry::score(&t)));
+        win.push((p.generation as f64, t[0] as f64 / n as f64));
+        loss.push((p.generation as f64, t[1] as f64 / n as f64));
+    }
+    report::write_atomic(&out.with_extension("csv"), csv.as_bytes())?;
+    let curves = [ctf_evo::plot::Curve { label: "wins".into(), points: win }, ctf_evo::plot::Curve { label: "losses".into(), points: loss }];
+    let title = format!("Master tournament: each champion against {} of the run's champions, {}", opponents.len(), w.name);
+    report::write_picture(&out, &ctf_evo::plot::lines_svg(&title, "generation", "share of games", &curves, 0.0, 1.0))?;
+    println!("{} and {} written ({} games)", out.display(), out.with_extension("csv").display(), players.len() * opponents.len() * a.pairs * 2);
     Ok(())
 }
 
@@ -663,6 +800,8 @@ fn run() -> Result<bool> {
         Cmd::Evolve(a) => return cmd_evolve(a),
         Cmd::Tournament(a) => cmd_tournament(a)?,
         Cmd::Sweep(a) => cmd_sweep(a)?,
+        Cmd::Ciao(a) => cmd_ciao(a)?,
+        Cmd::Master(a) => cmd_master(a)?,
     }
     Ok(true)
 }

@@ -278,3 +278,51 @@ fn paper_and_coevolution_configs_are_checked() {
     assert_eq!(Config::default().evolve.method, Method::Coevolution);
     std::fs::remove_file(f).ok();
 }
+
+#[test]
+fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
+    let d = tmp("ciao");
+    ok(&evolve(&d, &["--generations", "9"]));
+    ok(&ctf(&["ciao", d.to_str().unwrap(), "--every", "3", "--pairs", "2", "--quiet", "--backend", "cpu"]));
+    let csv = std::fs::read_to_string(d.join("ciao.csv")).unwrap();
+    let cells: Vec<Vec<i64>> = csv.lines().skip(1).map(|l| l.split(',').take(5).map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(cells.len(), 9, "generations 3, 6, 9 against each other");
+    for c in &cells {
+        assert_eq!(c[2] + c[3] + c[4], 4, "two reciprocal pairs a cell");
+        // a reciprocal pair of i against j is the same two games as j against i: the matrix is antisymmetric
+        let mirror = cells.iter().find(|m| m[0] == c[1] && m[1] == c[0]).unwrap();
+        assert_eq!((c[2], c[3], c[4]), (mirror[3], mirror[2], mirror[4]), "{c:?} {mirror:?}");
+    }
+    // cell (9, 3) is what `play` gives on the cell's starts
+    let hall = d.join("hall.jsonl");
+    let cfg = Config::load(&d.join("config.toml")).unwrap();
+    let h = ctf_evo::evolve::hall::load(&hall, &cfg.net).unwrap();
+    let w = world::training_worlds().swap_remove(6);
+    let ms: Vec<_> = (0..2).map(|p| ctf_evo::evolve::matches::Match { a: Controller::Net(h[8].genome.clone()), b: Controller::Net(h[2].genome.clone()), world: 0, start_seed: ctf_evo::evolve::ancestry::start_seed(ctf_evo::evolve::ancestry::CIAO_SEED, 9, 3, p) }).collect();
+    let want = ctf_evo::evolve::matches::total(&ctf_evo::evolve::matches::play(&cfg, &[w], &ms, &CpuBackend::new(None).unwrap()).unwrap());
+    let cell = cells.iter().find(|c| c[0] == 9 && c[1] == 3).unwrap();
+    assert_eq!([cell[2] as u32, cell[3] as u32, cell[4] as u32], want);
+    // every cell has starts of its own
+    assert_ne!(ctf_evo::evolve::ancestry::start_seed(1, 3, 9, 0), ctf_evo::evolve::ancestry::start_seed(1, 3, 6, 0));
+    assert_eq!(ctf_evo::evolve::ancestry::start_seed(1, 3, 9, 1), ctf_evo::evolve::ancestry::start_seed(1, 9, 3, 1));
+    assert_eq!(&std::fs::read(d.join("ciao.png")).unwrap()[..4], b"\x89PNG");
+    let svg = d.join("c.svg");
+    ok(&ctf(&["ciao", d.to_str().unwrap(), "--every", "4", "-o", svg.to_str().unwrap(), "--quiet", "--backend", "cpu"]));
+    assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg") && d.join("c.csv").exists());
+    ok(&ctf(&["master", d.to_str().unwrap(), "--opponents-every", "3", "--pairs", "2", "--quiet", "--backend", "cpu"]));
+    let csv = std::fs::read_to_string(d.join("master.csv")).unwrap();
+    let rows: Vec<Vec<f64>> = csv.lines().skip(1).map(|l| l.split(',').map(|x| x.parse().unwrap()).collect()).collect();
+    assert_eq!(rows.iter().map(|r| r[0] as u32).collect::<Vec<_>>(), (1..=9).collect::<Vec<_>>());
+    for r in &rows {
+        assert_eq!((r[1], r[2] + r[3] + r[4]), (12.0, 12.0), "three opponents, two pairs each");
+        assert!((r[5] - (r[2] - r[3]) / 12.0).abs() < 1e-4);
+    }
+    assert_eq!(&std::fs::read(d.join("master.png")).unwrap()[..4], b"\x89PNG");
+    // no hall of fame: a clear error
+    let o = ctf(&["ciao", "/nonexistent-run", "--backend", "cpu"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("config.toml"));
+    std::fs::write(d.join("hall.jsonl"), "{\"generation\": 1}\n").unwrap();
+    let o = ctf(&["master", d.to_str().unwrap(), "--backend", "cpu"]);
+    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("hall.jsonl:1: not a hall-of-fame entry"), "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(d).ok();
+}

@@ -2,6 +2,8 @@
 //! (by generations and by Ctrl-C), refusal of corrupt or mismatched checkpoints, the run's files, the
 //! tournament, and bad input refused before any work.
 
+mod common;
+
 use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::config::Config;
 use ctf_evo::evolve::Evolution;
@@ -26,7 +28,8 @@ fn tmp(name: &str) -> PathBuf {
 const SMALL: &[&str] = &["--pop", "8", "--max-steps", "150", "--quiet", "--backend", "cpu"];
 
 fn evolve(out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec!["evolve", "--out", out.to_str().unwrap()];
+    let quick = common::quick_config();
+    let mut args = vec!["evolve", "--out", out.to_str().unwrap(), "--config", quick.to_str().unwrap()];
     args.extend_from_slice(SMALL);
     args.extend_from_slice(extra);
     ctf(&args)
@@ -151,6 +154,7 @@ fn ctrl_c_checkpoints_and_resume_continues_identically() {
     ok(&evolve(&a, &["--generations", "300", "--checkpoint-every", "100"]));
     let mut args = vec!["evolve".to_string(), "--out".into(), b.to_str().unwrap().into(), "--generations".into(), "300".into(), "--checkpoint-every".into(), "100".into()];
     args.extend(SMALL.iter().map(|s| s.to_string()));
+    args.extend(["--config".to_string(), common::quick_config().to_str().unwrap().to_string()]);
     let child = Command::new(env!("CARGO_BIN_EXE_ctf")).args(&args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
     let csv = b.join("generations.csv");
     let t0 = std::time::Instant::now();
@@ -247,6 +251,16 @@ fn tournament_reports_records_with_intervals_and_plots() {
         }
     }
     assert_eq!(recs[0]["wins"], 0, "idle never wins");
+    // behaviour, from the same games replayed on the CPU: idle never moves nor captures; kb (its
+    // opponent) captures exactly in the games it won
+    let (idle, kb) = (&recs[0]["behaviour"], &recs[0]["opponent_behaviour"]);
+    assert_eq!((idle["capture_share"].as_f64(), idle["path_length"].as_f64(), idle["straightness"].as_f64()), (Some(0.0), Some(0.0), Some(0.0)));
+    assert_eq!(kb["capture_share"].as_f64().unwrap(), recs[0]["losses"].as_f64().unwrap() / 24.0);
+    let steps: Vec<u64> = kb["capture_steps"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
+    assert!(steps.len() == 5 && steps.windows(2).all(|w| w[0] <= w[1]) && steps[4] <= 300, "{steps:?}");
+    assert!(kb["path_length"].as_f64().unwrap() > 1.0 && kb["straightness"].as_f64().unwrap() > 0.0 && kb["straightness"].as_f64().unwrap() <= 1.0);
+    assert!(kb["spread"].as_f64().unwrap() > 0.0 && (0.0..=1.0).contains(&idle["near_own_goal"].as_f64().unwrap()));
+    assert_eq!(idle["contact_steps"], kb["contact_steps"], "a contact touches both teams");
     assert!(recs[0]["losses"].as_u64().unwrap() > 0, "kb captures against idle");
     assert_eq!(&std::fs::read(&plot).unwrap()[..4], b"\x89PNG");
     // same starts for every controller: the same controller twice gives the same record

@@ -210,7 +210,8 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
     for b in ["cpu", "gpu"] {
         let dir = base.join(b);
         std::fs::remove_dir_all(&dir).ok();
-        let out = ctf(&["evolve", "--generations", "20", "--pop", "12", "--max-steps", "250", "--quiet", "--backend", b, "--out", dir.to_str().unwrap()]);
+        let quick = common::quick_config();
+        let out = ctf(&["evolve", "--generations", "20", "--pop", "12", "--max-steps", "250", "--quiet", "--backend", b, "--config", quick.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
         assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
         let text = std::fs::read_to_string(dir.join("generations.csv")).unwrap();
         csv.push(text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect::<Vec<_>>());
@@ -237,7 +238,7 @@ fn a_sweep_gives_the_same_summary_on_both_backends() {
         std::fs::remove_dir_all(&dir).ok();
         let out = ctf(&[
             "sweep", "--seeds", "1..2", "--mode", "incremental,all-in-one", "--pop", "4,8", "--generations", "4", "--max-steps", "120",
-            "--tournament-games", "16", "--quiet", "--backend", b, "--out", dir.to_str().unwrap(),
+            "--tournament-games", "16", "--quiet", "--backend", b, "--config", common::quick_config().to_str().unwrap(), "--out", dir.to_str().unwrap(),
         ]);
         assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
         summaries.push(std::fs::read_to_string(dir.join("summary.csv")).unwrap());
@@ -311,6 +312,7 @@ fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
     let run = |dir: &std::path::Path, gens: &str, backend: &str, resume: bool, limit: Option<&str>| {
         let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"));
         c.args(["evolve", "--pop", "8", "--max-steps", "150", "--quiet", "--checkpoint-every", "2", "--generations", gens, "--backend", backend, "--out", dir.to_str().unwrap()]);
+        c.args(["--config", common::quick_config().to_str().unwrap()]);
         if resume {
             c.arg("--resume");
         }

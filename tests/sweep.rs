@@ -1,6 +1,8 @@
 //! `ctf sweep` end to end: every cell is the evolution `ctf evolve` would run alone, the summary,
 //! resume after Ctrl-C, shards and merge, and bad input refused before any work.
 
+mod common;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
@@ -23,7 +25,8 @@ fn ok(o: &Output) -> String {
 const SMALL: &[&str] = &["--seeds", "1..2", "--mode", "incremental,all-in-one", "--pop", "4,6", "--max-steps", "80", "--tournament-games", "8", "--quiet", "--backend", "cpu"];
 
 fn sweep(out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec!["sweep", "--out", out.to_str().unwrap()];
+    let quick = common::quick_config();
+    let mut args = vec!["sweep", "--out", out.to_str().unwrap(), "--config", quick.to_str().unwrap()];
     args.extend_from_slice(SMALL);
     args.extend_from_slice(extra);
     ctf(&args)
@@ -63,10 +66,10 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
     // two cells against `ctf evolve` alone: the same generations (but the seconds), best genome, checkpoint and champion
     for (mode, pop, seed) in [("incremental", "6", "2"), ("all-in-one", "4", "1")] {
         let alone = tmp(&format!("alone-{mode}-{pop}-{seed}"));
-        ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", mode, "--pop", pop, "--seed", seed, "--generations", "4", "--max-steps", "80", "--quiet", "--backend", "cpu"]));
+        ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", mode, "--pop", pop, "--seed", seed, "--generations", "4", "--max-steps", "80", "--quiet", "--backend", "cpu", "--config", common::quick_config().to_str().unwrap()]));
         let cell = d.join("cells").join(format!("{mode}-p{pop}-t3-s{seed}"));
         assert_eq!(without_seconds(&cell.join("generations.csv")), without_seconds(&alone.join("generations.csv")), "{mode} p{pop} s{seed}");
-        for f in ["best.json", "checkpoint.json", "champion.json"] {
+        for f in ["best.json", "checkpoint.json", "champion.json", "hall.jsonl"] {
             assert_eq!(std::fs::read(cell.join(f)).unwrap(), std::fs::read(alone.join(f)).unwrap(), "{f} of {mode} p{pop} s{seed}");
         }
         std::fs::remove_dir_all(alone).ok();
@@ -89,7 +92,8 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
 fn ctrl_c_checkpoints_every_cell_and_resume_ends_as_an_uninterrupted_sweep() {
     let (a, b) = (tmp("int-full"), tmp("int-split"));
     ok(&sweep(&a, &["--generations", "150"]));
-    let mut args: Vec<String> = ["sweep", "--out", b.to_str().unwrap(), "--generations", "150"].iter().map(|s| s.to_string()).collect();
+    let quick = common::quick_config();
+    let mut args: Vec<String> = ["sweep", "--out", b.to_str().unwrap(), "--generations", "150", "--config", quick.to_str().unwrap()].iter().map(|s| s.to_string()).collect();
     args.extend(SMALL.iter().map(|s| s.to_string()));
     let child = Command::new(env!("CARGO_BIN_EXE_ctf")).args(&args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
     let csv = b.join("cells").join(CELLS[7]).join("generations.csv");
@@ -142,10 +146,10 @@ fn shards_cover_the_sweep_and_merge_to_its_summary() {
 #[test]
 fn cells_of_different_team_sizes_each_play_their_own_game() {
     let d = tmp("teams");
-    ok(&ctf(&["sweep", "--out", d.to_str().unwrap(), "--seeds", "1", "--mode", "all-in-one", "--pop", "4", "--team-sizes", "1,3", "--generations", "3", "--max-steps", "80", "--tournament-games", "4", "--quiet", "--backend", "cpu"]));
+    ok(&ctf(&["sweep", "--out", d.to_str().unwrap(), "--seeds", "1", "--mode", "all-in-one", "--pop", "4", "--team-sizes", "1,3", "--generations", "3", "--max-steps", "80", "--tournament-games", "4", "--quiet", "--backend", "cpu", "--config", common::quick_config().to_str().unwrap()]));
     for k in ["1", "3"] {
         let alone = tmp(&format!("teams-alone-{k}"));
-        ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", "all-in-one", "--pop", "4", "--team-size", k, "--generations", "3", "--max-steps", "80", "--quiet", "--backend", "cpu"]));
+        ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", "all-in-one", "--pop", "4", "--team-size", k, "--generations", "3", "--max-steps", "80", "--quiet", "--backend", "cpu", "--config", common::quick_config().to_str().unwrap()]));
         let cell = d.join("cells").join(format!("all-in-one-p4-t{k}-s1"));
         assert_eq!(without_seconds(&cell.join("generations.csv")), without_seconds(&alone.join("generations.csv")), "team size {k}");
         assert_eq!(std::fs::read(cell.join("checkpoint.json")).unwrap(), std::fs::read(alone.join("checkpoint.json")).unwrap(), "team size {k}");

@@ -61,7 +61,9 @@ pub fn pair_points(p: &PairRecord, f: &FitnessConfig, c: &CoevolutionConfig, max
 /// over its games (≤ 0). Mode 2 is the sum of [`pair_points`] over its pairs; with `sharing`, each
 /// opponent's points are divided by the number of individuals that scored against that opponent
 /// (Rosin & Belew's competitive fitness sharing), so beating an opponent that few beat is worth more.
+/// Mode 1 uses `c.saturation_penalty` as m.
 pub fn coevolution_fitness(pairs: &[Vec<PairRecord>], d_min: f64, f: &FitnessConfig, c: &CoevolutionConfig, max_steps: u32) -> Vec<f64> {
+    let mode1 = FitnessConfig { saturation_penalty: c.saturation_penalty, ..f.clone() };
     let points: Vec<Vec<f64>> = pairs.iter().map(|ps| ps.iter().map(|p| pair_points(p, f, c, max_steps)).collect()).collect();
     let opponents = pairs.iter().flatten().map(|p| p.opponent + 1).max().unwrap_or(0);
     let mut beaters = vec![0u32; opponents];
@@ -79,7 +81,7 @@ pub fn coevolution_fitness(pairs: &[Vec<PairRecord>], d_min: f64, f: &FitnessCon
             if ps.iter().any(|p| p.games.iter().any(|g| g.won)) {
                 ps.iter().zip(pts).map(|(p, &x)| if c.sharing && x > 0.0 { x / beaters[p.opponent] as f64 } else { x }).sum()
             } else {
-                ps.iter().flat_map(|p| &p.games).map(|g| mode1_game(g, d_min, f)).sum()
+                ps.iter().flat_map(|p| &p.games).map(|g| mode1_game(g, d_min, &mode1)).sum()
             }
         })
         .collect()
@@ -206,19 +208,24 @@ mod tests {
     #[test]
     fn coevolution_fitness_without_sharing_sums_table_1_or_mode_1() {
         let f = FitnessConfig::default();
-        let c = CoevolutionConfig { sharing: false, ..Default::default() };
+        let c = CoevolutionConfig { sharing: false, capture_bonus: 0.0, saturation_penalty: 0.5, ..Default::default() };
         let (w, l, d) = (rec("win", 1.0, true, true), rec("loss", 1.0, false, false), rec("draw", 6.0, false, false));
         let pairs = vec![vec![pair(1, w, w), pair(2, w, l)], vec![pair(0, l, l), pair(2, d, d)], vec![pair(0, l, w), pair(1, d, d)]];
         let fit = coevolution_fitness(&pairs, D, &f, &c, 1000);
         assert_eq!(fit[0], 3.5);
         assert_eq!(fit[1], [l, l, d, d].iter().map(|g| mode1_game(g, D, &f)).sum::<f64>());
         assert_eq!(fit[2], 0.5);
+        // coevolution's own m: a saturated non-winner loses less with m = 0
+        let sat = rec("draw", 12.0, false, true);
+        let m0 = CoevolutionConfig { saturation_penalty: 0.0, ..c.clone() };
+        assert_eq!(coevolution_fitness(&[vec![pair(1, sat, sat)]], D, &f, &c, 1000), vec![-1.0]);
+        assert_eq!(coevolution_fitness(&[vec![pair(1, sat, sat)]], D, &f, &m0, 1000), vec![0.0]);
     }
 
     #[test]
     fn sharing_divides_an_opponents_points_among_those_that_beat_it() {
         let f = FitnessConfig::default();
-        let c = CoevolutionConfig { sharing: true, ..Default::default() };
+        let c = CoevolutionConfig { sharing: true, capture_bonus: 0.0, ..Default::default() };
         let (w, l) = (rec("win", 1.0, false, false), rec("loss", 1.0, false, false));
         // opponents 3 and 4 (hall members): three individuals win-win against 3, only individual 0 against 4
         let pairs = vec![vec![pair(3, w, w), pair(4, w, w)], vec![pair(3, w, w), pair(4, l, l)], vec![pair(3, w, w), pair(4, l, l)]];

@@ -10,6 +10,7 @@
 //! Every random choice of generation g comes from streams seeded by (seed, g), so a run resumed from a
 //! checkpoint after generation g continues exactly as an uninterrupted one.
 
+pub mod ancestry;
 pub mod checkpoint;
 pub mod diversity;
 pub mod fitness;

@@ -113,3 +113,15 @@ pub fn conformance(backend: &dyn Backend, games_per_size: usize, max_steps: u32)
     }
     games
 }
+
+/// A config file for quick coevolution runs in tests: the defaults but a champion panel of three with
+/// few games, so that a run of a few generations is not dominated by its champion's pick.
+pub fn quick_config() -> std::path::PathBuf {
+    let p = std::env::temp_dir().join(format!("ctf-quick-{}.toml", std::process::id()));
+    if !p.exists() {
+        let tmp = p.with_extension(format!("{:?}.tmp", std::thread::current().id()).replace(|c: char| !c.is_alphanumeric() && c != '.', ""));
+        std::fs::write(&tmp, "[coevolution]\npanel_size = 3\npanel_pairs = 1\nfinalists = 2\nprogress_every = 5\nprogress_games = 4\n").unwrap();
+        std::fs::rename(&tmp, &p).unwrap();
+    }
+    p
+}

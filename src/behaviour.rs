@@ -1,0 +1,143 @@
+//! What controllers do in a tournament's games, measured by replaying them on the CPU step by step
+//! (outside the hashed game state: no game's result or `state_hash` changes): how often a team reaches
+//! the goal and when, how long and straight its robots' paths are, how much time they spend near their
+//! own goal (defence), how often they touch an opponent (blocking), and how far apart they keep.
+
+use crate::backend::cpu;
+use crate::config::Config;
+use crate::fixed::POS_ONE;
+use crate::game::{Batch, GameSpec, GREEN_WINS, RED_WINS, RUNNING};
+use crate::world::World;
+use anyhow::Result;
+use rayon::prelude::*;
+use serde::Serialize;
+
+/// A robot within this distance of its own goal's centre is defending it (units).
+pub const NEAR_GOAL: f64 = 3.0;
+/// Two robots of opposite teams whose centres are within `2 · robot_radius + CONTACT_GAP` touch.
+pub const CONTACT_GAP: f64 = 0.1;
+
+/// One team's behaviour over a set of games (means over games, robots and steps as named).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Behaviour {
+    pub games: u32,
+    /// Share of games in which the team captured the opponent goal.
+    pub capture_share: f64,
+    /// The capture steps of those games: minimum, quartiles, maximum (empty when none).
+    pub capture_steps: Vec<u32>,
+    /// Mean path length of a robot per game, in units.
+    pub path_length: f64,
+    /// Mean over robots of (distance from start to end) / path length, in [0, 1] (robots that did not
+    /// move count as 0).
+    pub straightness: f64,
+    /// Share of robot-steps spent within [`NEAR_GOAL`] of the team's own goal.
+    pub near_own_goal: f64,
+    /// Steps per game in which some robot of the team touches an opponent robot.
+    pub contact_steps: f64,
+    /// Mean distance between two robots of the team, over steps (units; 0 for a team of one).
+    pub spread: f64,
+}
+
+#[derive(Default, Clone)]
+struct Acc {
+    games: u32,
+    captures: Vec<u32>,
+    path: f64,
+    straight: f64,
+    near: f64,
+    robot_steps: f64,
+    contact: f64,
+    spread: f64,
+    spread_n: f64,
+}
+
+/// Replay every game and measure team `team_of[g]` (0 red, 1 green) of game g, and its opponent.
+/// Returns per game (the measured team's, its opponent's) accumulators merged over the games of each
+/// group: `group[g]` says which of `groups` results game g adds to.
+pub fn measure(cfg: &Config, worlds: &[World], specs: &[GameSpec], team_of: &[usize], group: &[usize], groups: usize) -> Result<Vec<(Behaviour, Behaviour)>> {
+    let mut batch = Batch::new(cfg, worlds, specs)?;
+    let k = cfg.game.team_size as usize;
+    let unit = POS_ONE as f64;
+    let touch = (2.0 * cfg.game.robot_radius + CONTACT_GAP) * unit;
+    let (sh, mut parts) = cpu::split_games(&mut batch);
+    let per_game: Vec<[Acc; 2]> = parts
+        .par_iter_mut()
+        .map(|(g, r, a)| {
+            let mut acc = [Acc::default(), Acc::default()];
+            let starts: Vec<(f64, f64)> = r.iter().map(|x| (x.x as f64, x.y as f64)).collect();
+            let mut prev = starts.clone();
+            let mut path = vec![0.0; r.len()];
+            while g.outcome == RUNNING {
+                cpu::step_game(&sh, g, r, a, None);
+                for (i, x) in r.iter().enumerate() {
+                    let t = i / k;
+                    let (px, py) = (x.x as f64, x.y as f64);
+                    path[i] += ((px - prev[i].0).powi(2) + (py - prev[i].1).powi(2)).sqrt() / unit;
+                    prev[i] = (px, py);
+                    let d_goal = ((px - g.goal_x[t] as f64).powi(2) + (py - g.goal_y[t] as f64).powi(2)).sqrt() / unit;
+                    acc[t].near += (d_goal < NEAR_GOAL) as u32 as f64;
+                    acc[t].robot_steps += 1.0;
+                }
+                for t in 0..2 {
+                    let mine = &r[t * k..(t + 1) * k];
+                    let theirs = &r[(1 - t) * k..(2 - t) * k];
+                    let touching = mine.iter().any(|m| theirs.iter().any(|o| ((m.x as f64 - o.x as f64).powi(2) + (m.y as f64 - o.y as f64).powi(2)).sqrt() < touch));
+                    acc[t].contact += touching as u32 as f64;
+                    for i in 0..k {
+                        for j in i + 1..k {
+                            acc[t].spread += ((mine[i].x as f64 - mine[j].x as f64).powi(2) + (mine[i].y as f64 - mine[j].y as f64).powi(2)).sqrt() / unit;
+                            acc[t].spread_n += 1.0;
+                        }
+                    }
+                }
+            }
+            for t in 0..2 {
+                acc[t].games = 1;
+                if g.outcome == [RED_WINS, GREEN_WINS][t] {
+                    acc[t].captures.push(g.capture_step);
+                }
+                for i in t * k..(t + 1) * k {
+                    acc[t].path += path[i] / k as f64;
+                    let net = ((prev[i].0 - starts[i].0).powi(2) + (prev[i].1 - starts[i].1).powi(2)).sqrt() / unit;
+                    acc[t].straight += if path[i] > 1e-9 { net / path[i] } else { 0.0 } / k as f64;
+                }
+            }
+            acc
+        })
+        .collect();
+    let mut sums = vec![(Acc::default(), Acc::default()); groups];
+    for ((acc, &t), &gi) in per_game.iter().zip(team_of).zip(group) {
+        add(&mut sums[gi].0, &acc[t]);
+        add(&mut sums[gi].1, &acc[1 - t]);
+    }
+    Ok(sums.into_iter().map(|(a, b)| (finish(a), finish(b))).collect())
+}
+
+fn add(s: &mut Acc, a: &Acc) {
+    s.games += a.games;
+    s.captures.extend(&a.captures);
+    s.path += a.path;
+    s.straight += a.straight;
+    s.near += a.near;
+    s.robot_steps += a.robot_steps;
+    s.contact += a.contact;
+    s.spread += a.spread;
+    s.spread_n += a.spread_n;
+}
+
+fn finish(mut a: Acc) -> Behaviour {
+    let n = a.games.max(1) as f64;
+    a.captures.sort_unstable();
+    let q = |f: f64| a.captures[((a.captures.len() - 1) as f64 * f).round() as usize];
+    let capture_steps = if a.captures.is_empty() { Vec::new() } else { vec![q(0.0), q(0.25), q(0.5), q(0.75), q(1.0)] };
+    Behaviour {
+        games: a.games,
+        capture_share: a.captures.len() as f64 / n,
+        capture_steps,
+        path_length: a.path / n,
+        straightness: a.straight / n,
+        near_own_goal: a.near / a.robot_steps.max(1.0),
+        contact_steps: a.contact / n,
+        spread: a.spread / a.spread_n.max(1.0),
+    }
+}
