@@ -53,15 +53,22 @@ enum Cmd {
 
 #[derive(Args)]
 struct CiaoArgs {
-    /// A run directory written by `ctf evolve` (its config.toml and hall.jsonl).
-    run: PathBuf,
     /// The champions of every this many generations (and the last).
     #[arg(long, default_value_t = 10)]
     every: usize,
     /// Reciprocal pairs per cell.
     #[arg(long, default_value_t = 4)]
     pairs: usize,
-    /// The heat map, .png or .svg (default RUN/ciao.png); the CSV goes beside it as .csv.
+    #[command(flatten)]
+    view: RunView,
+}
+
+/// What `ciao` and `master` read and where they write.
+#[derive(Args)]
+struct RunView {
+    /// A run directory written by `ctf evolve` (its config.toml and hall.jsonl).
+    run: PathBuf,
+    /// The picture, .png or .svg (default RUN/ciao.png or RUN/master.png); the CSV goes beside it as .csv.
     #[arg(short, long)]
     output: Option<PathBuf>,
     #[arg(long)]
@@ -74,8 +81,6 @@ struct CiaoArgs {
 
 #[derive(Args)]
 struct MasterArgs {
-    /// A run directory written by `ctf evolve` (its config.toml and hall.jsonl).
-    run: PathBuf,
     /// Play the champions of every this many generations (1: all).
     #[arg(long, default_value_t = 1)]
     every: usize,
@@ -85,15 +90,8 @@ struct MasterArgs {
     /// Reciprocal pairs against each opponent.
     #[arg(long, default_value_t = 1)]
     pairs: usize,
-    /// The plot, .png or .svg (default RUN/master.png); the CSV goes beside it as .csv.
-    #[arg(short, long)]
-    output: Option<PathBuf>,
-    #[arg(long)]
-    quiet: bool,
-    #[arg(long, default_value = "auto")]
-    backend: String,
-    #[arg(long)]
-    threads: Option<usize>,
+    #[command(flatten)]
+    view: RunView,
 }
 
 #[derive(Args)]
@@ -709,13 +707,13 @@ fn cmd_ciao(a: CiaoArgs) -> Result<()> {
     if a.every == 0 || a.pairs == 0 {
         bail!("--every and --pairs must be at least 1");
     }
-    let (cfg, hall, w) = load_run(&a.run)?;
+    let (cfg, hall, w) = load_run(&a.view.run)?;
     let picked = ancestry::every(&hall, a.every);
-    let backend = backend::select(&a.backend, a.threads)?;
-    let b = bar(!a.quiet, &format!("{} × {} champions", picked.len(), picked.len()));
-    let m = ancestry::matrix(&cfg, &w, &picked, &picked, a.pairs, ancestry::CIAO_SEED, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
+    let backend = backend::select(&a.view.backend, a.view.threads)?;
+    let b = bar(!a.view.quiet, &format!("{} × {} champions", picked.len(), picked.len()));
+    let m = ancestry::matrix(&cfg, &w, &picked, &picked, ancestry::Cells { pairs: a.pairs, seed: ancestry::CIAO_SEED }, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
     b.finish_and_clear();
-    let out = a.output.unwrap_or_else(|| a.run.join("ciao.png"));
+    let out = a.view.output.unwrap_or_else(|| a.view.run.join("ciao.png"));
     let mut csv = String::from("generation,opponent_generation,wins,losses,draws,score\n");
     for (r, row) in picked.iter().zip(&m) {
         for (c, rec) in picked.iter().zip(row) {
@@ -736,14 +734,14 @@ fn cmd_master(a: MasterArgs) -> Result<()> {
     if a.every == 0 || a.opponents_every == 0 || a.pairs == 0 {
         bail!("--every, --opponents-every and --pairs must be at least 1");
     }
-    let (cfg, hall, w) = load_run(&a.run)?;
+    let (cfg, hall, w) = load_run(&a.view.run)?;
     let players = ancestry::every(&hall, a.every);
     let opponents = ancestry::every(&hall, a.opponents_every);
-    let backend = backend::select(&a.backend, a.threads)?;
-    let b = bar(!a.quiet, &format!("{} champions against {}", players.len(), opponents.len()));
-    let m = ancestry::matrix(&cfg, &w, &players, &opponents, a.pairs, ancestry::MASTER_SEED, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
+    let backend = backend::select(&a.view.backend, a.view.threads)?;
+    let b = bar(!a.view.quiet, &format!("{} champions against {}", players.len(), opponents.len()));
+    let m = ancestry::matrix(&cfg, &w, &players, &opponents, ancestry::Cells { pairs: a.pairs, seed: ancestry::MASTER_SEED }, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
     b.finish_and_clear();
-    let out = a.output.unwrap_or_else(|| a.run.join("master.png"));
+    let out = a.view.output.unwrap_or_else(|| a.view.run.join("master.png"));
     let mut csv = String::from("generation,games,wins,losses,draws,score\n");
     let mut win = Vec::new();
     let mut loss = Vec::new();

@@ -528,7 +528,7 @@ pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progre
         sizes.sort_unstable();
         sizes.dedup();
         for k in sizes {
-            // each cell's champion (its validation pick), or its best genome where it has none
+            // each cell's champion (as its method and champion rule chose it), or its best genome where it has none
             let pick = |i: usize| runs[i].champion.as_ref().map(|c| c.1.clone()).or_else(|| runs[i].best.clone());
             let idx: Vec<usize> = (0..cells.len()).filter(|&i| cells[i].cfg.game.team_size == k && pick(i).is_some()).collect();
             let Some(&first) = idx.first() else { continue };

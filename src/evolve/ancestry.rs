@@ -34,9 +34,17 @@ pub fn score(r: &Wld) -> f64 {
     }
 }
 
-/// Every entry of `rows` against every entry of `cols`, `pairs` reciprocal pairs each; `m[i][j]` is
-/// row i's record against column j. `progress` is called with the share done after each batch.
-pub fn matrix(cfg: &Config, world: &World, rows: &[&HallEntry], cols: &[&HallEntry], pairs: usize, seed: u64, backend: &dyn Backend, progress: &dyn Fn(f64)) -> Result<Vec<Vec<Wld>>> {
+/// How many reciprocal pairs each cell of a matrix plays, and the seed of their starts.
+#[derive(Debug, Clone, Copy)]
+pub struct Cells {
+    pub pairs: usize,
+    pub seed: u64,
+}
+
+/// Every entry of `rows` against every entry of `cols`, `cells.pairs` reciprocal pairs each; `m[i][j]`
+/// is row i's record against column j. `progress` is called with the share done after each batch.
+pub fn matrix(cfg: &Config, world: &World, rows: &[&HallEntry], cols: &[&HallEntry], cells: Cells, backend: &dyn Backend, progress: &dyn Fn(f64)) -> Result<Vec<Vec<Wld>>> {
+    let Cells { pairs, seed } = cells;
     let mut ms = Vec::with_capacity(rows.len() * cols.len() * pairs);
     for r in rows {
         for c in cols {

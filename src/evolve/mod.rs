@@ -194,17 +194,24 @@ impl Evolution {
         }
     }
 
+    /// The pairing stream of the next generation and a seeded shuffle of the population drawn from it
+    /// first (Fisher–Yates); both methods pair from it.
+    fn shuffled(&self) -> (Rng, Vec<usize>) {
+        let mut rng = Rng::new(self.gen_seed(), STREAM_PAIR);
+        let mut order: Vec<usize> = (0..self.population.len()).collect();
+        for i in (1..order.len()).rev() {
+            let j = rng.below(i as u64 + 1) as usize;
+            order.swap(i, j);
+        }
+        (rng, order)
+    }
+
     /// The paper's games: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal pair on one start
     /// (and one layout, where the stage has several).
     fn paper_pairing(&self) -> Pairing {
         let layouts = self.stage_worlds().len() as u64;
         let n = self.population.len();
-        let mut rng = Rng::new(self.gen_seed(), STREAM_PAIR);
-        let mut order: Vec<usize> = (0..n).collect();
-        for i in (1..n).rev() {
-            let j = rng.below(i as u64 + 1) as usize;
-            order.swap(i, j);
-        }
+        let (mut rng, order) = self.shuffled();
         let mut specs = Vec::with_capacity(n);
         let mut who = Vec::with_capacity(n);
         for p in 0..n / 2 {
@@ -245,12 +252,7 @@ impl Evolution {
     fn coevolution_pairing(&self) -> Pairing {
         let layouts = self.stage_worlds().len() as u64;
         let n = self.population.len();
-        let mut rng = Rng::new(self.gen_seed(), STREAM_PAIR);
-        let mut order: Vec<usize> = (0..n).collect();
-        for i in (1..n).rev() {
-            let j = rng.below(i as u64 + 1) as usize;
-            order.swap(i, j);
-        }
+        let (mut rng, order) = self.shuffled();
         let peers = self.cfg.coevolution.peers as usize;
         let drawn = self.hall_draw();
         let mut specs = Vec::with_capacity(n * (peers + 2 * drawn.len()));
