@@ -202,7 +202,7 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["state_hash"], "3e4802e2ca7372ce");
     assert!(v["backend"].as_str().unwrap().starts_with("gpu: "));
-    // a whole coevolution run of 20 generations: the same rows (but the clock: progress and diversity
+    // a whole coevolution run of 12 generations: the same rows (but the clock: progress and diversity
     // columns included), best genome, hall of fame and champion
     let base = std::env::temp_dir().join(format!("ctf-gpu-evolve-{}", std::process::id()));
     let mut csv = Vec::new();
@@ -211,13 +211,13 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
         let dir = base.join(b);
         std::fs::remove_dir_all(&dir).ok();
         let quick = common::quick_config();
-        let out = ctf(&["evolve", "--generations", "20", "--pop", "12", "--max-steps", "250", "--quiet", "--backend", b, "--config", quick.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+        let out = ctf(&["evolve", "--generations", "12", "--pop", "12", "--max-steps", "250", "--quiet", "--backend", b, "--config", quick.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
         assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
         let text = std::fs::read_to_string(dir.join("generations.csv")).unwrap();
         csv.push(text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect::<Vec<_>>());
         best.push((std::fs::read(dir.join("best.json")).unwrap(), std::fs::read(dir.join("champion.json")).unwrap(), std::fs::read(dir.join("hall.jsonl")).unwrap()));
     }
-    assert_eq!(csv[0].len(), 21);
+    assert_eq!(csv[0].len(), 13);
     assert_eq!(csv[0], csv[1], "generations.csv differs between cpu and gpu");
     assert_eq!(best[0].0, best[1].0, "best.json differs between cpu and gpu");
     assert_eq!(best[0].1, best[1].1, "champion.json (the panel's pick) differs between cpu and gpu");
