@@ -2,6 +2,9 @@
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
+use cli::ancestry::{CiaoArgs, MasterArgs};
+use cli::bench::BenchArgs;
+use cli::sweep::SweepArgs;
 use ctf_evo::backend::{self, cpu, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
@@ -12,6 +15,8 @@ use ctf_evo::world::{self, World};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
+
+mod cli;
 
 #[derive(Parser)]
 #[command(name = "ctf", version, about = "Evolve neural robot controllers for Capture the Flag")]
@@ -49,93 +54,6 @@ enum Cmd {
     Ciao(CiaoArgs),
     /// Master tournament of a run: each generation's champion against the run's champions (plot, CSV).
     Master(MasterArgs),
-}
-
-#[derive(Args)]
-struct CiaoArgs {
-    /// The champions of every this many generations (and the last).
-    #[arg(long, default_value_t = 10)]
-    every: usize,
-    /// Reciprocal pairs per cell.
-    #[arg(long, default_value_t = 4)]
-    pairs: usize,
-    #[command(flatten)]
-    view: RunView,
-}
-
-/// What `ciao` and `master` read and where they write.
-#[derive(Args)]
-struct RunView {
-    /// A run directory written by `ctf evolve` (its config.toml and hall.jsonl).
-    run: PathBuf,
-    /// The picture, .png or .svg (default RUN/ciao.png or RUN/master.png); the CSV goes beside it as .csv.
-    #[arg(short, long)]
-    output: Option<PathBuf>,
-    #[arg(long)]
-    quiet: bool,
-    #[arg(long, default_value = "auto")]
-    backend: String,
-    #[arg(long)]
-    threads: Option<usize>,
-}
-
-#[derive(Args)]
-struct MasterArgs {
-    /// Play the champions of every this many generations (1: all).
-    #[arg(long, default_value_t = 1)]
-    every: usize,
-    /// The opponents: the champions of every this many generations (and the last).
-    #[arg(long, default_value_t = 10)]
-    opponents_every: usize,
-    /// Reciprocal pairs against each opponent.
-    #[arg(long, default_value_t = 1)]
-    pairs: usize,
-    #[command(flatten)]
-    view: RunView,
-}
-
-#[derive(Args)]
-struct SweepArgs {
-    /// A sweep file: a config file with a [sweep] table of axes (see docs/SWEEPS.md).
-    file: Option<PathBuf>,
-    /// Seeds: a list (1,2,5) or an inclusive range (1..8); overrides the file.
-    #[arg(long)]
-    seeds: Option<String>,
-    /// Modes, comma-separated (incremental,all-in-one); overrides the file.
-    #[arg(long, value_delimiter = ',')]
-    mode: Option<Vec<String>>,
-    /// Population sizes, comma-separated (40,400,4000); overrides the file.
-    #[arg(long, value_delimiter = ',')]
-    pop: Option<Vec<u32>>,
-    /// Team sizes, comma-separated (1,3); overrides the file and --team-size.
-    #[arg(long, value_delimiter = ',')]
-    team_sizes: Option<Vec<u32>>,
-    /// Generations of every cell.
-    #[arg(long)]
-    generations: Option<u32>,
-    /// Games of each cell's champion (or best genome) against kb at the end (0: none).
-    #[arg(long)]
-    tournament_games: Option<u32>,
-    /// Sweep directory (default runs/sweep).
-    #[arg(long, default_value = "runs/sweep")]
-    out: PathBuf,
-    /// Continue the sweep in --out where it stopped, cell by cell.
-    #[arg(long)]
-    resume: bool,
-    /// Run only shard K of N (1-based): cells K, K+N, K+2N, …
-    #[arg(long)]
-    shard: Option<String>,
-    /// Join the summaries of these shard directories into --out instead of running anything.
-    #[arg(long, num_args = 1..)]
-    merge: Option<Vec<PathBuf>>,
-    /// Print the cells and exit.
-    #[arg(long)]
-    list: bool,
-    /// No progress bar.
-    #[arg(long)]
-    quiet: bool,
-    #[command(flatten)]
-    common: Common,
 }
 
 #[derive(Args)]
@@ -270,31 +188,6 @@ struct PlayArgs {
     common: Common,
 }
 
-#[derive(Args)]
-struct BenchArgs {
-    /// Games per batch; a list (1,64,4096) measures each size in turn.
-    #[arg(long, value_delimiter = ',', default_value = "1000")]
-    games: Vec<usize>,
-    /// Connections per random network.
-    #[arg(long, default_value_t = 50)]
-    connections: usize,
-    /// Timed repetitions; the median is reported.
-    #[arg(long, default_value_t = 3)]
-    repeats: usize,
-    #[arg(long, default_value_t = 1)]
-    seed: u64,
-    #[arg(long)]
-    json: bool,
-    /// Write every measurement as CSV (backend, games, team size, robot-steps, rates).
-    #[arg(long)]
-    csv: Option<PathBuf>,
-    /// Draw robot-steps/s against batch size, one line per backend (.svg or .png).
-    #[arg(long)]
-    plot: Option<PathBuf>,
-    /// `--backend` may name several backends here, comma-separated (cpu,gpu), to compare them.
-    #[command(flatten)]
-    common: Common,
-}
 
 fn parse_method(s: &str) -> Result<ctf_evo::config::Method> {
     use ctf_evo::config::Method;
@@ -420,163 +313,7 @@ fn cmd_play(a: PlayArgs) -> Result<()> {
 }
 
 /// One `ctf bench` measurement: a backend, a batch size and the median of the repeats.
-#[derive(serde::Serialize)]
-struct BenchRun {
-    backend: String,
-    games: usize,
-    robot_steps: u64,
-    robot_steps_per_s: f64,
-    games_per_s: f64,
-    all_robot_steps_per_s: Vec<f64>,
-    outcome_hash: String,
-}
-
-fn cmd_bench(a: BenchArgs) -> Result<()> {
-    let cfg = a.common.config()?;
-    if a.games.contains(&0) || a.repeats == 0 {
-        bail!("--games and --repeats must be at least 1");
-    }
-    let mut backends = Vec::new();
-    for name in a.common.backend.split(',') {
-        let c = Common { backend: name.trim().to_string(), ..a.common.clone() };
-        backends.push(c.backend()?);
-    }
-    let bar = indicatif::ProgressBar::new((backends.len() * a.games.len() * a.repeats) as u64);
-    bar.set_style(indicatif::ProgressStyle::with_template("bench {bar:30} {pos}/{len} {msg}").unwrap());
-    let mut runs = Vec::new();
-    for backend in &backends {
-        for &games in &a.games {
-            bar.set_message(format!("{games} games on {}", backend.name()));
-            let (mut rates, mut game_rates, mut robot_steps, mut hash) = (Vec::new(), Vec::new(), 0, String::new());
-            for rep in 0..a.repeats {
-                let batch = ctf_evo::bench::workload(&cfg, games, a.connections, a.seed)?;
-                let per_game = batch.robots_per_game() as u64;
-                if rep == 0 {
-                    backend.prepare(&batch)?;
-                }
-                let t0 = Instant::now();
-                let outcomes = backend.play_outcomes(batch)?;
-                let s = t0.elapsed().as_secs_f64();
-                robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * per_game;
-                rates.push(robot_steps as f64 / s);
-                game_rates.push(games as f64 / s);
-                hash = format!("{:016x}", ctf_evo::game::Outcome::hash(&outcomes));
-                bar.inc(1);
-            }
-            let all = rates.clone();
-            let (rs, gs) = (median(&mut rates), median(&mut game_rates));
-            if !a.json {
-                let line = format!("{}: {games} games of {k} v {k}, random networks of {} connections: {:.3} M robot-steps/s, {:.1} games/s (median of {}; {} robot-steps per run)", backend.name(), a.connections, rs / 1e6, gs, a.repeats, robot_steps, k = cfg.game.team_size);
-                if bar.is_hidden() {
-                    println!("{line}");
-                } else {
-                    bar.println(line);
-                }
-            }
-            runs.push(BenchRun { backend: backend.name(), games, robot_steps, robot_steps_per_s: rs, games_per_s: gs, all_robot_steps_per_s: all, outcome_hash: hash });
-        }
-    }
-    bar.finish_and_clear();
-    if let Some(p) = &a.csv {
-        let mut out = String::from("backend,games,team_size,connections,max_steps,robot_steps,robot_steps_per_s,games_per_s\n");
-        for r in &runs {
-            out += &format!("\"{}\",{},{},{},{},{},{:.0},{:.2}\n", r.backend, r.games, cfg.game.team_size, a.connections, cfg.game.max_steps, r.robot_steps, r.robot_steps_per_s, r.games_per_s);
-        }
-        report::write_atomic(p, out.as_bytes())?;
-    }
-    if let Some(p) = &a.plot {
-        let curves: Vec<ctf_evo::plot::Curve> = backends
-            .iter()
-            .map(|b| ctf_evo::plot::Curve { label: b.name(), points: runs.iter().filter(|r| r.backend == b.name()).map(|r| (r.games as f64, r.robot_steps_per_s / 1e6)).collect() })
-            .collect();
-        let title = format!("Throughput, {k} v {k}, random networks of {} connections, games of at most {} steps", a.connections, cfg.game.max_steps, k = cfg.game.team_size);
-        report::write_picture(p, &ctf_evo::plot::curves_svg(&title, "games per batch", "M robot-steps/s", &curves))?;
-    }
-    if a.json {
-        let mut out = serde_json::json!({
-            "games": a.games, "team_size": cfg.game.team_size, "connections": a.connections, "repeats": a.repeats,
-            "runs": &runs, "config": cfg,
-        });
-        if let [r] = runs.as_slice() {
-            // one measurement: its fields at the top level too, as before lists were allowed
-            for (k, v) in serde_json::to_value(r)?.as_object().unwrap() {
-                out[k] = v.clone();
-            }
-        }
-        println!("{}", serde_json::to_string_pretty(&out)?);
-    }
-    Ok(())
-}
-
 static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-fn cmd_sweep(a: SweepArgs) -> Result<()> {
-    use ctf_evo::sweep;
-    if let Some(dirs) = &a.merge {
-        let (m, rows, missing) = sweep::merge(dirs)?;
-        std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create", a.out.display()))?;
-        report::write_atomic(&a.out.join("sweep.json"), serde_json::to_string_pretty(&m)?.as_bytes())?;
-        let games = rows.first().map_or(0, |r| r.kb_games);
-        sweep::write_summary(&a.out, &rows, &format!("Sweep (merged): each cell's champion against kb, {games} games"))?;
-        println!("merged {} cells from {} shards into {}", rows.len(), dirs.len(), a.out.join("summary.csv").display());
-        if !missing.is_empty() {
-            bail!("{} cells of the sweep are in none of the shards: {}", missing.len(), missing.join(", "));
-        }
-        return Ok(());
-    }
-    let (mut axes, mut base) = match &a.file {
-        Some(f) => sweep::load(f)?,
-        None => (sweep::Axes::default(), a.common.config()?),
-    };
-    if a.file.is_some() && a.common.config.is_some() {
-        bail!("give either a sweep file or --config, not both (the sweep file holds the base config)");
-    }
-    if let Some(m) = a.common.max_steps {
-        base.game.max_steps = m;
-    }
-    if let Some(s) = &a.seeds {
-        axes.seeds = sweep::Seeds::List(sweep::parse_seeds(s)?);
-    }
-    if let Some(m) = &a.mode {
-        axes.modes = m.clone();
-    }
-    if let Some(p) = &a.pop {
-        axes.populations = p.clone();
-    }
-    if let Some(k) = a.team_sizes.clone().or(a.common.team_size.map(|k| vec![k])) {
-        axes.team_sizes = k;
-    }
-    if let Some(g) = a.generations {
-        axes.generations = g;
-    }
-    if let Some(t) = a.tournament_games {
-        axes.tournament_games = t;
-    }
-    let sw = sweep::Sweep { axes, base };
-    let cells = sw.cells().context("invalid sweep")?;
-    let shard = a.shard.as_deref().map(sweep::Shard::parse).transpose()?;
-    if a.list {
-        for c in cells.iter().filter(|c| shard.is_none_or(|s| s.keeps(c.index))) {
-            println!("{}", c.name);
-        }
-        return Ok(());
-    }
-    let backend = a.common.backend()?;
-    ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
-    let o = sweep::run(&sw, shard, &a.out, a.resume, !a.quiet, &INTERRUPT, backend.as_ref())?;
-    let rate = o.robot_steps as f64 / o.seconds.max(1e-9);
-    println!("{}: {:.1} s, {:.2} M robot-steps/s, host share {:.1}%", a.out.display(), o.seconds, rate / 1e6, 100.0 * o.host_seconds / o.seconds.max(1e-9));
-    if o.interrupted {
-        eprintln!("interrupted: every cell checkpointed; continue with `ctf sweep --resume --out {}` (and the same options)", a.out.display());
-        std::process::exit(130);
-    }
-    println!("{:<28} {:>10} {:>10} {:>8} {:>6} {:>14}", "cell", "final best", "best ever", "1st w-w", "grads", "vs kb W-L-D");
-    for r in &o.rows {
-        println!("{:<28} {:>10.3} {:>10.3} {:>8} {:>6} {:>14}", r.cell, r.final_best, r.best_ever, r.first_win_win.map_or("-".into(), |g| g.to_string()), r.graduations, format!("{}-{}-{}", r.kb_wins, r.kb_losses, r.kb_draws));
-    }
-    println!("summary written to {} and summary.png", a.out.join("summary.csv").display());
-    Ok(())
-}
 
 fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     let mut cfg = a.common.config()?;
@@ -688,78 +425,6 @@ fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     Ok(())
 }
 
-/// A run directory's config and hall of fame, and the world its last stage plays in.
-fn load_run(dir: &Path) -> Result<(Config, Vec<ctf_evo::evolve::hall::HallEntry>, World)> {
-    let cfg = Config::load(&dir.join("config.toml"))?;
-    let hall = ctf_evo::evolve::hall::load(&dir.join("hall.jsonl"), &cfg.net)?;
-    let w = world::training_worlds().swap_remove(ctf_evo::evolve::run::CHAMPION_WORLD);
-    Ok((cfg, hall, w))
-}
-
-fn bar(show: bool, what: &str) -> indicatif::ProgressBar {
-    let b = if show { indicatif::ProgressBar::new(1000) } else { indicatif::ProgressBar::hidden() };
-    b.set_style(indicatif::ProgressStyle::with_template(&format!("{{bar:40}} {what} {{percent}}% [{{elapsed}}<{{eta}}]")).expect("valid template"));
-    b
-}
-
-fn cmd_ciao(a: CiaoArgs) -> Result<()> {
-    use ctf_evo::evolve::ancestry;
-    if a.every == 0 || a.pairs == 0 {
-        bail!("--every and --pairs must be at least 1");
-    }
-    let (cfg, hall, w) = load_run(&a.view.run)?;
-    let picked = ancestry::every(&hall, a.every);
-    let backend = backend::select(&a.view.backend, a.view.threads)?;
-    let b = bar(!a.view.quiet, &format!("{} × {} champions", picked.len(), picked.len()));
-    let m = ancestry::matrix(&cfg, &w, &picked, &picked, ancestry::Cells { pairs: a.pairs, seed: ancestry::CIAO_SEED }, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
-    b.finish_and_clear();
-    let out = a.view.output.unwrap_or_else(|| a.view.run.join("ciao.png"));
-    let mut csv = String::from("generation,opponent_generation,wins,losses,draws,score\n");
-    for (r, row) in picked.iter().zip(&m) {
-        for (c, rec) in picked.iter().zip(row) {
-            csv.push_str(&format!("{},{},{},{},{},{:.4}\n", r.generation, c.generation, rec[0], rec[1], rec[2], ancestry::score(rec)));
-        }
-    }
-    report::write_atomic(&out.with_extension("csv"), csv.as_bytes())?;
-    let labels: Vec<String> = picked.iter().map(|h| h.generation.to_string()).collect();
-    let scores: Vec<Vec<f64>> = m.iter().map(|row| row.iter().map(ancestry::score).collect()).collect();
-    let title = format!("CIAO: {} champions, {} reciprocal pairs a cell, {}", picked.len(), a.pairs, w.name);
-    report::write_picture(&out, &ctf_evo::plot::heatmap_svg(&title, "opponent's generation", "champion's generation", &labels, &scores))?;
-    println!("{} and {} written ({} games)", out.display(), out.with_extension("csv").display(), picked.len() * picked.len() * a.pairs * 2);
-    Ok(())
-}
-
-fn cmd_master(a: MasterArgs) -> Result<()> {
-    use ctf_evo::evolve::ancestry;
-    if a.every == 0 || a.opponents_every == 0 || a.pairs == 0 {
-        bail!("--every, --opponents-every and --pairs must be at least 1");
-    }
-    let (cfg, hall, w) = load_run(&a.view.run)?;
-    let players = ancestry::every(&hall, a.every);
-    let opponents = ancestry::every(&hall, a.opponents_every);
-    let backend = backend::select(&a.view.backend, a.view.threads)?;
-    let b = bar(!a.view.quiet, &format!("{} champions against {}", players.len(), opponents.len()));
-    let m = ancestry::matrix(&cfg, &w, &players, &opponents, ancestry::Cells { pairs: a.pairs, seed: ancestry::MASTER_SEED }, backend.as_ref(), &|f| b.set_position((f * 1000.0) as u64))?;
-    b.finish_and_clear();
-    let out = a.view.output.unwrap_or_else(|| a.view.run.join("master.png"));
-    let mut csv = String::from("generation,games,wins,losses,draws,score\n");
-    let mut win = Vec::new();
-    let mut loss = Vec::new();
-    for (p, row) in players.iter().zip(&m) {
-        let t = ctf_evo::evolve::matches::total(row);
-        let n = t.iter().sum::<u32>();
-        csv.push_str(&format!("{},{n},{},{},{},{:.4}\n", p.generation, t[0], t[1], t[2], ancestry::score(&t)));
-        win.push((p.generation as f64, t[0] as f64 / n as f64));
-        loss.push((p.generation as f64, t[1] as f64 / n as f64));
-    }
-    report::write_atomic(&out.with_extension("csv"), csv.as_bytes())?;
-    let curves = [ctf_evo::plot::Curve { label: "wins".into(), points: win }, ctf_evo::plot::Curve { label: "losses".into(), points: loss }];
-    let title = format!("Master tournament: each champion against {} of the run's champions, {}", opponents.len(), w.name);
-    report::write_picture(&out, &ctf_evo::plot::lines_svg(&title, "generation", "share of games", &curves, 0.0, 1.0))?;
-    println!("{} and {} written ({} games)", out.display(), out.with_extension("csv").display(), players.len() * opponents.len() * a.pairs * 2);
-    Ok(())
-}
-
 fn cmd_worlds_check(files: Vec<PathBuf>) -> Result<bool> {
     let mut all_ok = true;
     let report = |r: std::result::Result<World, world::WorldError>, label: &str| match r {
@@ -794,12 +459,12 @@ fn run() -> Result<bool> {
             report::write_picture(&output, &r.to_svg())?;
             println!("{} written", output.display());
         }
-        Cmd::Bench(a) => cmd_bench(a)?,
+        Cmd::Bench(a) => cli::bench::cmd_bench(a)?,
         Cmd::Evolve(a) => return cmd_evolve(a),
         Cmd::Tournament(a) => cmd_tournament(a)?,
-        Cmd::Sweep(a) => cmd_sweep(a)?,
-        Cmd::Ciao(a) => cmd_ciao(a)?,
-        Cmd::Master(a) => cmd_master(a)?,
+        Cmd::Sweep(a) => cli::sweep::cmd_sweep(a)?,
+        Cmd::Ciao(a) => cli::ancestry::cmd_ciao(a)?,
+        Cmd::Master(a) => cli::ancestry::cmd_master(a)?,
     }
     Ok(true)
 }

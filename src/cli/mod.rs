@@ -1,0 +1,5 @@
+//! The `ctf` subcommands that live in files of their own.
+
+pub mod ancestry;
+pub mod bench;
+pub mod sweep;
