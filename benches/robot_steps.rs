@@ -46,7 +46,9 @@ fn batch_sizes(c: &mut Criterion, group: &str, backend: &dyn Backend) {
         let mut probe = batch.clone();
         backend.play(&mut probe).unwrap();
         g.throughput(Throughput::Elements(probe.robot_steps()));
-        g.bench_function(format!("{games}_games"), |b| b.iter_batched(|| batch.clone(), |bt| backend.play_outcomes(bt).unwrap(), BatchSize::LargeInput));
+        g.bench_function(format!("{games}_games"), |b| {
+            b.iter_batched(|| batch.clone(), |bt| backend.play_outcomes(bt).unwrap(), BatchSize::LargeInput)
+        });
     }
     g.finish();
 }

@@ -54,7 +54,14 @@ struct Acc {
 /// Replay every game and measure team `team_of[g]` (0 red, 1 green) of game g, and its opponent.
 /// Returns per game (the measured team's, its opponent's) accumulators merged over the games of each
 /// group: `group[g]` says which of `groups` results game g adds to.
-pub fn measure(cfg: &Config, worlds: &[World], specs: &[GameSpec], team_of: &[usize], group: &[usize], groups: usize) -> Result<Vec<(Behaviour, Behaviour)>> {
+pub fn measure(
+    cfg: &Config,
+    worlds: &[World],
+    specs: &[GameSpec],
+    team_of: &[usize],
+    group: &[usize],
+    groups: usize,
+) -> Result<Vec<(Behaviour, Behaviour)>> {
     let mut batch = Batch::new(cfg, worlds, specs)?;
     let k = cfg.game.team_size as usize;
     let unit = POS_ONE as f64;
@@ -81,11 +88,18 @@ pub fn measure(cfg: &Config, worlds: &[World], specs: &[GameSpec], team_of: &[us
                 for t in 0..2 {
                     let mine = &r[t * k..(t + 1) * k];
                     let theirs = &r[(1 - t) * k..(2 - t) * k];
-                    let touching = mine.iter().any(|m| theirs.iter().any(|o| ((m.x as f64 - o.x as f64).powi(2) + (m.y as f64 - o.y as f64).powi(2)).sqrt() < touch));
+                    let touching = mine.iter().any(|m| {
+                        theirs.iter().any(|o| {
+                            ((m.x as f64 - o.x as f64).powi(2) + (m.y as f64 - o.y as f64).powi(2)).sqrt() < touch
+                        })
+                    });
                     acc[t].contact += touching as u32 as f64;
                     for i in 0..k {
                         for j in i + 1..k {
-                            acc[t].spread += ((mine[i].x as f64 - mine[j].x as f64).powi(2) + (mine[i].y as f64 - mine[j].y as f64).powi(2)).sqrt() / unit;
+                            acc[t].spread += ((mine[i].x as f64 - mine[j].x as f64).powi(2)
+                                + (mine[i].y as f64 - mine[j].y as f64).powi(2))
+                            .sqrt()
+                                / unit;
                             acc[t].spread_n += 1.0;
                         }
                     }

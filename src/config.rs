@@ -97,7 +97,14 @@ pub struct MutationConfig {
 
 impl Default for MutationConfig {
     fn default() -> Self {
-        MutationConfig { weight_rate: 0.1, weight_sigma: 0.3, add_connection: 0.3, remove_connection: 0.2, add_neuron: 0.1, remove_neuron: 0.05 }
+        MutationConfig {
+            weight_rate: 0.1,
+            weight_sigma: 0.3,
+            add_connection: 0.3,
+            remove_connection: 0.2,
+            add_neuron: 0.1,
+            remove_neuron: 0.05,
+        }
     }
 }
 
@@ -118,7 +125,14 @@ pub struct FitnessConfig {
 
 impl Default for FitnessConfig {
     fn default() -> Self {
-        FitnessConfig { alpha_d: 1.0, stuck_penalty: 0.5, saturation_penalty: 0.5, win_win: 3.0, win_draw: 1.0, win_lose: 0.5 }
+        FitnessConfig {
+            alpha_d: 1.0,
+            stuck_penalty: 0.5,
+            saturation_penalty: 0.5,
+            win_win: 3.0,
+            win_draw: 1.0,
+            win_lose: 0.5,
+        }
     }
 }
 
@@ -287,7 +301,8 @@ impl Config {
     /// Load a TOML config; the error names the file and the key.
     pub fn load(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read config", path.display()))?;
-        let cfg: Config = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
+        let cfg: Config =
+            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
         cfg.validate().with_context(|| format!("{}: invalid config", path.display()))?;
         Ok(cfg)
     }
@@ -328,15 +343,24 @@ impl Config {
         }
         check("mutation.weight_sigma", m.weight_sigma, 0.0, 8.0)?;
         let f = &self.fitness;
-        for (k, v) in [("fitness.alpha_d", f.alpha_d), ("fitness.stuck_penalty", f.stuck_penalty), ("fitness.saturation_penalty", f.saturation_penalty)] {
+        for (k, v) in [
+            ("fitness.alpha_d", f.alpha_d),
+            ("fitness.stuck_penalty", f.stuck_penalty),
+            ("fitness.saturation_penalty", f.saturation_penalty),
+        ] {
             check(k, v, 0.0, 100.0)?;
         }
-        for (k, v) in [("fitness.win_win", f.win_win), ("fitness.win_draw", f.win_draw), ("fitness.win_lose", f.win_lose)] {
+        for (k, v) in
+            [("fitness.win_win", f.win_win), ("fitness.win_draw", f.win_draw), ("fitness.win_lose", f.win_lose)]
+        {
             check(k, v, 0.0, 1000.0)?;
         }
         let e = &self.evolve;
         if e.population < 4 || e.population % 2 != 0 {
-            bail!("evolve.population = {} must be even and at least 4 (individuals play in pairs, half survive)", e.population);
+            bail!(
+                "evolve.population = {} must be even and at least 4 (individuals play in pairs, half survive)",
+                e.population
+            );
         }
         check("evolve.population", e.population as f64, 4.0, 1_000_000.0)?;
         check("evolve.generations", e.generations as f64, 1.0, 10_000_000.0)?;
@@ -353,7 +377,12 @@ impl Config {
         let c = &self.coevolution;
         check("coevolution.peers", c.peers as f64, 1.0, 64.0)?;
         if e.method == Method::Coevolution && c.peers >= e.population {
-            bail!("coevolution.peers = {} must be below evolve.population = {}: an individual has only {} distinct peers", c.peers, e.population, e.population - 1);
+            bail!(
+                "coevolution.peers = {} must be below evolve.population = {}: an individual has only {} distinct peers",
+                c.peers,
+                e.population,
+                e.population - 1
+            );
         }
         check("coevolution.hall_opponents", c.hall_opponents as f64, 0.0, 64.0)?;
         check("coevolution.capture_bonus", c.capture_bonus, 0.0, 100.0)?;

@@ -51,7 +51,8 @@ pub fn kb(readings: &[i32]) -> (i32, i32) {
     // most open sector; ties go to the one nearest the heading
     let mut open = SECTORS / 2;
     for s in 0..SECTORS {
-        let better = obstacle[s] < obstacle[open] || (obstacle[s] == obstacle[open] && side(s).abs() < side(open).abs());
+        let better =
+            obstacle[s] < obstacle[open] || (obstacle[s] == obstacle[open] && side(s).abs() < side(open).abs());
         if better {
             open = s;
         }

@@ -41,16 +41,29 @@ pub struct Record {
 pub fn tournament_specs(controller: &Controller, opponent: &Controller, games: usize, seed: u64) -> Vec<GameSpec> {
     (0..games as u64)
         .map(|i| {
-            let (red, green) = if i % 2 == 0 { (controller.clone(), opponent.clone()) } else { (opponent.clone(), controller.clone()) };
+            let (red, green) = if i % 2 == 0 {
+                (controller.clone(), opponent.clone())
+            } else {
+                (opponent.clone(), controller.clone())
+            };
             GameSpec { world: 0, start_seed: derive(seed, i), red, green }
         })
         .collect()
 }
 
 /// Play every controller's tournament, all in one batch.
-pub fn tournament(cfg: &Config, world: &World, controllers: &[(String, Controller)], opponent: &Controller, games: usize, seed: u64, backend: &dyn Backend) -> Result<Vec<Record>> {
+pub fn tournament(
+    cfg: &Config,
+    world: &World,
+    controllers: &[(String, Controller)],
+    opponent: &Controller,
+    games: usize,
+    seed: u64,
+    backend: &dyn Backend,
+) -> Result<Vec<Record>> {
     anyhow::ensure!(games > 0, "a tournament needs at least one game");
-    let specs: Vec<GameSpec> = controllers.iter().flat_map(|(_, c)| tournament_specs(c, opponent, games, seed)).collect();
+    let specs: Vec<GameSpec> =
+        controllers.iter().flat_map(|(_, c)| tournament_specs(c, opponent, games, seed)).collect();
     let batch = Batch::new(cfg, std::slice::from_ref(world), &specs)?;
     let results: Vec<_> = backend.play_outcomes(batch)?.iter().map(|o| o.result()).collect();
     Ok(controllers
@@ -67,7 +80,16 @@ pub fn tournament(cfg: &Config, world: &World, controllers: &[(String, Controlle
                 }
             }
             let n = games as u32;
-            Record { label: label.clone(), games: n, wins: w, losses: l, draws: d, wins_ci: wilson(w, n, 1.96), losses_ci: wilson(l, n, 1.96), draws_ci: wilson(d, n, 1.96) }
+            Record {
+                label: label.clone(),
+                games: n,
+                wins: w,
+                losses: l,
+                draws: d,
+                wins_ci: wilson(w, n, 1.96),
+                losses_ci: wilson(l, n, 1.96),
+                draws_ci: wilson(d, n, 1.96),
+            }
         })
         .collect())
 }
@@ -93,6 +115,9 @@ mod tests {
         assert!(matches!((&s[0].red, &s[0].green), (Controller::Kb, Controller::Idle)));
         assert!(matches!((&s[1].red, &s[1].green), (Controller::Idle, Controller::Kb)));
         let t = tournament_specs(&Controller::Idle, &Controller::Kb, 6, 9);
-        assert_eq!(s.iter().map(|g| g.start_seed).collect::<Vec<_>>(), t.iter().map(|g| g.start_seed).collect::<Vec<_>>());
+        assert_eq!(
+            s.iter().map(|g| g.start_seed).collect::<Vec<_>>(),
+            t.iter().map(|g| g.start_seed).collect::<Vec<_>>()
+        );
     }
 }

@@ -38,7 +38,9 @@ pub struct StepParams {
     pub _pad: [u32; 3],
 }
 
-const _: () = assert!(std::mem::size_of::<StepParams>() == 64 && std::mem::size_of::<Game>() == 64 && std::mem::size_of::<Robot>() == 40);
+const _: () = assert!(
+    std::mem::size_of::<StepParams>() == 64 && std::mem::size_of::<Game>() == 64 && std::mem::size_of::<Robot>() == 40
+);
 
 /// One robot. Positions are Q16, the heading a binary angle (65536 per turn).
 #[repr(C)]
@@ -112,7 +114,12 @@ impl WorldHeader {
 
 /// Append a world's cells, with their wall border, to a packed cell array.
 pub fn pack_world(w: &World, cells: &mut Vec<u32>) -> WorldHeader {
-    let h = WorldHeader { width: w.width as u32, height: w.height as u32, cell_offset: cells.len() as u32, stride: w.width as u32 + 2 };
+    let h = WorldHeader {
+        width: w.width as u32,
+        height: w.height as u32,
+        cell_offset: cells.len() as u32,
+        stride: w.width as u32 + 2,
+    };
     cells.extend(std::iter::repeat_n(1, w.width + 2));
     for row in w.cells.chunks(w.width) {
         cells.push(1);
@@ -194,11 +201,19 @@ pub fn make_start(world: &World, cfg: &crate::config::GameConfig, seed: u64) -> 
                 return Ok((x, y));
             }
         }
-        bail!("world {}: cannot place {what} after {TRIES} tries (too little free space for this team size?)", world.name)
+        bail!(
+            "world {}: cannot place {what} after {TRIES} tries (too little free space for this team size?)",
+            world.name
+        )
     };
     let d = to_geo(world.min_competence_distance());
     let g0 = place(&mut rng, cfg.goal_radius, &|_, _| true, "the red goal")?;
-    let g1 = place(&mut rng, cfg.goal_radius, &|x, y| !closer_than(x >> 6, y >> 6, g0.0 >> 6, g0.1 >> 6, d), "the green goal at distance D from the red one")?;
+    let g1 = place(
+        &mut rng,
+        cfg.goal_radius,
+        &|x, y| !closer_than(x >> 6, y >> 6, g0.0 >> 6, g0.1 >> 6, d),
+        "the green goal at distance D from the red one",
+    )?;
     let goal_clear = to_geo(cfg.start_goal_clearance.max(cfg.robot_radius + cfg.goal_radius + clearance));
     let robot_clear = to_geo(2.0 * cfg.robot_radius + clearance);
     let mut robots: Vec<(i32, i32, i32)> = Vec::new();
@@ -329,7 +344,8 @@ impl Batch {
         // genomes shared between games are packed once
         let mut packed: std::collections::HashMap<*const Genome, u32> = Default::default();
         for (i, s) in specs.iter().enumerate() {
-            let world = worlds.get(s.world).ok_or_else(|| anyhow::anyhow!("game {i}: world index {} out of range", s.world))?;
+            let world =
+                worlds.get(s.world).ok_or_else(|| anyhow::anyhow!("game {i}: world index {} out of range", s.world))?;
             let start = make_start(world, &cfg.game, s.start_seed)?;
             let mut code = |c: &Controller| -> Result<u32> {
                 Ok(match c {
@@ -368,7 +384,18 @@ impl Batch {
                 _pad: [0; 3],
             });
             for &(x, y, h) in &start.robots {
-                robots.push(Robot { x, y, heading: h, start_x: x, start_y: y, anchor_x: x, anchor_y: y, max_d2: 0, stuck: 0, _pad: 0 });
+                robots.push(Robot {
+                    x,
+                    y,
+                    heading: h,
+                    start_x: x,
+                    start_y: y,
+                    anchor_x: x,
+                    anchor_y: y,
+                    max_d2: 0,
+                    stuck: 0,
+                    _pad: 0,
+                });
             }
         }
         if act_len > u32::MAX as usize / 2 {
@@ -399,10 +426,12 @@ impl Batch {
             .iter()
             .zip(self.robots.chunks_exact(2 * k))
             .map(|(g, robots)| {
-                let mut o = Outcome { outcome: g.outcome, step: g.step, capture_step: g.capture_step, ..Outcome::zeroed() };
+                let mut o =
+                    Outcome { outcome: g.outcome, step: g.step, capture_step: g.capture_step, ..Outcome::zeroed() };
                 for (t, rs) in robots.chunks_exact(k).enumerate() {
                     o.best_d2[t] = rs.iter().map(|r| r.max_d2).max().unwrap_or(0);
-                    o.flags |= ((g.saturated[t] != 0) as u32 * (1 << t)) | (rs.iter().any(|r| r.stuck != 0) as u32 * (4 << t));
+                    o.flags |=
+                        ((g.saturated[t] != 0) as u32 * (1 << t)) | (rs.iter().any(|r| r.stuck != 0) as u32 * (4 << t));
                 }
                 o
             })
@@ -436,7 +465,10 @@ impl Batch {
                 let mut g = *g;
                 for c in &mut g.controller {
                     if *c >= CTRL_NET {
-                        *c = CTRL_NET + *remap.entry(*c - CTRL_NET).or_insert_with(|| nets.push_packed(&self.nets, *c - CTRL_NET));
+                        *c = CTRL_NET
+                            + *remap
+                                .entry(*c - CTRL_NET)
+                                .or_insert_with(|| nets.push_packed(&self.nets, *c - CTRL_NET));
                     }
                 }
                 g.act_offset -= act_start as u32;
@@ -499,7 +531,14 @@ pub fn propose(p: &StepParams, r: &Robot, left: i32, right: i32) -> (i32, i32, i
 /// would overlap a wall, a goal, or another robot at its old or its proposed place, so the result does
 /// not depend on the order robots are processed in; rotation always applies. Then capture, stuck
 /// windows, distance records and the step limit.
-pub fn resolve_step(p: &StepParams, world: &WorldHeader, cells: &[u32], game: &mut Game, robots: &mut [Robot], proposals: &[(i32, i32, i32)]) {
+pub fn resolve_step(
+    p: &StepParams,
+    world: &WorldHeader,
+    cells: &[u32],
+    game: &mut Game,
+    robots: &mut [Robot],
+    proposals: &[(i32, i32, i32)],
+) {
     let n = robots.len();
     let k = p.team_size as usize;
     let r = p.robot_radius;
@@ -530,7 +569,8 @@ pub fn resolve_step(p: &StepParams, world: &WorldHeader, cells: &[u32], game: &m
         rb.heading = proposals[i].2;
         let team = i / k;
         let opp = 1 - team;
-        captured[team] |= closer_than(rb.x >> 6, rb.y >> 6, game.goal_x[opp] >> 6, game.goal_y[opp] >> 6, p.capture_radius);
+        captured[team] |=
+            closer_than(rb.x >> 6, rb.y >> 6, game.goal_x[opp] >> 6, game.goal_y[opp] >> 6, p.capture_radius);
         // distances in Q6: |d| < 2^14 for worlds up to 256 units, so d² sums stay below 2^30
         let (dx, dy) = ((rb.x >> 10) - (rb.start_x >> 10), (rb.y >> 10) - (rb.start_y >> 10));
         rb.max_d2 = rb.max_d2.max(dx * dx + dy * dy);
@@ -555,4 +595,3 @@ pub fn resolve_step(p: &StepParams, world: &WorldHeader, cells: &[u32], game: &m
         game.capture_step = step;
     }
 }
-

@@ -188,7 +188,6 @@ struct PlayArgs {
     common: Common,
 }
 
-
 fn parse_method(s: &str) -> Result<ctf_evo::config::Method> {
     use ctf_evo::config::Method;
     match s {
@@ -204,14 +203,22 @@ fn parse_controller(s: &str, cfg: &Config) -> Result<Controller> {
         "idle" => Controller::Idle,
         _ => {
             if let Some(seed) = s.strip_prefix("random:") {
-                let seed: u64 = seed.parse().with_context(|| format!("controller {s:?}: the seed must be a whole number"))?;
+                let seed: u64 =
+                    seed.parse().with_context(|| format!("controller {s:?}: the seed must be a whole number"))?;
                 Controller::Net(Arc::new(Genome::random_default(seed)))
             } else if Path::new(s).exists() {
                 Controller::Net(Arc::new(Genome::load(Path::new(s), &cfg.net)?))
             } else if let Some((file, g)) = s.rsplit_once('@').filter(|(f, _)| Path::new(f).exists()) {
-                let g: u32 = g.parse().with_context(|| format!("controller {s:?}: after @ comes a generation number"))?;
+                let g: u32 =
+                    g.parse().with_context(|| format!("controller {s:?}: after @ comes a generation number"))?;
                 let hall = ctf_evo::evolve::hall::load(Path::new(file), &cfg.net)?;
-                let e = hall.iter().find(|h| h.generation == g).with_context(|| format!("controller {s:?}: {file} holds generations {} to {}", hall[0].generation, hall[hall.len() - 1].generation))?;
+                let e = hall.iter().find(|h| h.generation == g).with_context(|| {
+                    format!(
+                        "controller {s:?}: {file} holds generations {} to {}",
+                        hall[0].generation,
+                        hall[hall.len() - 1].generation
+                    )
+                })?;
                 Controller::Net(e.genome.clone())
             } else {
                 bail!("unknown controller {s:?}: expected kb, idle, random:SEED, a genome file or RUN/hall.jsonl@GENERATION")
@@ -224,7 +231,9 @@ fn parse_controller(s: &str, cfg: &Config) -> Result<Controller> {
 fn play_with_progress(b: &dyn Backend, batch: &mut Batch, show: bool) -> Result<()> {
     let max = batch.params.max_steps as u64;
     let bar = if show { indicatif::ProgressBar::new(max) } else { indicatif::ProgressBar::hidden() };
-    bar.set_style(indicatif::ProgressStyle::with_template("{bar:40} step {pos}/{len} {msg} [{elapsed}]").expect("valid template"));
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} step {pos}/{len} {msg} [{elapsed}]").expect("valid template"),
+    );
     loop {
         // chunks of 200 steps: a progress update without re-uploading a GPU batch too often
         b.play_steps(batch, 200)?;
@@ -274,8 +283,9 @@ fn cmd_play(a: PlayArgs) -> Result<()> {
     let red = parse_controller(&a.red, &cfg)?;
     let green = parse_controller(&a.green, &cfg)?;
     let backend = a.common.backend()?;
-    let specs: Vec<GameSpec> =
-        (0..a.games as u64).map(|i| GameSpec { world: 0, start_seed: derive(a.seed, i), red: red.clone(), green: green.clone() }).collect();
+    let specs: Vec<GameSpec> = (0..a.games as u64)
+        .map(|i| GameSpec { world: 0, start_seed: derive(a.seed, i), red: red.clone(), green: green.clone() })
+        .collect();
     let mut batch = Batch::new(&cfg, std::slice::from_ref(&w), &specs)?;
     let t0 = Instant::now();
     play_with_progress(backend.as_ref(), &mut batch, !a.json)?;
@@ -341,8 +351,14 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     cfg.validate().context("invalid parameters")?;
     let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode, cfg.evolve.seed)));
     let backend = a.common.backend()?;
-    ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
-    let opts = ctf_evo::evolve::run::RunOptions { out: out.clone(), resume: a.resume, progress: !a.quiet, interrupt: &INTERRUPT };
+    ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst))
+        .context("cannot install the Ctrl-C handler")?;
+    let opts = ctf_evo::evolve::run::RunOptions {
+        out: out.clone(),
+        resume: a.resume,
+        progress: !a.quiet,
+        interrupt: &INTERRUPT,
+    };
     let s = ctf_evo::evolve::run::run(&cfg, &opts, backend.as_ref())?;
     let rate = s.robot_steps as f64 / s.seconds.max(1e-9);
     println!(
@@ -370,7 +386,10 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
         );
     }
     if s.interrupted {
-        eprintln!("interrupted: checkpoint written; continue with `ctf evolve --resume --out {}` (and the same options)", out.display());
+        eprintln!(
+            "interrupted: checkpoint written; continue with `ctf evolve --resume --out {}` (and the same options)",
+            out.display()
+        );
         std::process::exit(130);
     }
     Ok(true)
@@ -383,7 +402,8 @@ fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     }
     let w = world::resolve(&a.world)?;
     let opponent = parse_controller(&a.vs, &cfg)?;
-    let controllers = a.controller.iter().map(|c| Ok((c.clone(), parse_controller(c, &cfg)?))).collect::<Result<Vec<_>>>()?;
+    let controllers =
+        a.controller.iter().map(|c| Ok((c.clone(), parse_controller(c, &cfg)?))).collect::<Result<Vec<_>>>()?;
     let backend = a.common.backend()?;
     let records = ctf_evo::eval::tournament(&cfg, &w, &controllers, &opponent, a.games, a.seed, backend.as_ref())?;
     if let Some(p) = &a.plot {
@@ -392,10 +412,14 @@ fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     }
     if a.json {
         // what the controllers do, from the same games replayed on the CPU (outside the hashed state)
-        let specs: Vec<GameSpec> = controllers.iter().flat_map(|(_, c)| ctf_evo::eval::tournament_specs(c, &opponent, a.games, a.seed)).collect();
+        let specs: Vec<GameSpec> = controllers
+            .iter()
+            .flat_map(|(_, c)| ctf_evo::eval::tournament_specs(c, &opponent, a.games, a.seed))
+            .collect();
         let team_of: Vec<usize> = (0..specs.len()).map(|i| (i % a.games) % 2).collect();
         let group: Vec<usize> = (0..specs.len()).map(|i| i / a.games).collect();
-        let behaviour = ctf_evo::behaviour::measure(&cfg, std::slice::from_ref(&w), &specs, &team_of, &group, controllers.len())?;
+        let behaviour =
+            ctf_evo::behaviour::measure(&cfg, std::slice::from_ref(&w), &specs, &team_of, &group, controllers.len())?;
         let records: Vec<serde_json::Value> = records
             .iter()
             .zip(&behaviour)
@@ -412,11 +436,24 @@ fn cmd_tournament(a: TournamentArgs) -> Result<()> {
         });
         println!("{}", serde_json::to_string_pretty(&out)?);
     } else {
-        println!("{} games per controller against {} in {} (seed {}), backend {}", a.games, a.vs, w.name, a.seed, backend.name());
+        println!(
+            "{} games per controller against {} in {} (seed {}), backend {}",
+            a.games,
+            a.vs,
+            w.name,
+            a.seed,
+            backend.name()
+        );
         println!("{:<36} {:>18} {:>18} {:>18}", "controller", "wins [95% CI]", "losses [95% CI]", "draws [95% CI]");
         let cell = |k: u32, ci: (f64, f64)| format!("{k:>3} [{:>3.0}%–{:>3.0}%]", ci.0 * 100.0, ci.1 * 100.0);
         for r in &records {
-            println!("{:<36} {:>18} {:>18} {:>18}", r.label, cell(r.wins, r.wins_ci), cell(r.losses, r.losses_ci), cell(r.draws, r.draws_ci));
+            println!(
+                "{:<36} {:>18} {:>18} {:>18}",
+                r.label,
+                cell(r.wins, r.wins_ci),
+                cell(r.losses, r.losses_ci),
+                cell(r.draws, r.draws_ci)
+            );
         }
         if let Some(p) = &a.plot {
             println!("chart written to {}", p.display());

@@ -79,10 +79,16 @@ impl Genome {
                 return Err(format!("connection {i}: unknown source node {} (the genome has {nodes} nodes)", c.from));
             }
             if c.to < N_INPUTS as u32 || c.to >= nodes {
-                return Err(format!("connection {i}: target node {} is not a hidden or output neuron ({}..{nodes})", c.to, N_INPUTS));
+                return Err(format!(
+                    "connection {i}: target node {} is not a hidden or output neuron ({}..{nodes})",
+                    c.to, N_INPUTS
+                ));
             }
             if c.weight.abs() > MAX_WEIGHT_Q {
-                return Err(format!("connection {i}: weight {} is outside [-{MAX_WEIGHT}, {MAX_WEIGHT}]", c.weight as f64 / VAL_ONE as f64));
+                return Err(format!(
+                    "connection {i}: weight {} is outside [-{MAX_WEIGHT}, {MAX_WEIGHT}]",
+                    c.weight as f64 / VAL_ONE as f64
+                ));
             }
             if !seen.insert((c.from, c.to)) {
                 return Err(format!("connection {i}: duplicate connection {} -> {}", c.from, c.to));
@@ -103,7 +109,11 @@ impl Genome {
             inputs: N_INPUTS,
             hidden: self.hidden,
             outputs: N_OUTPUTS,
-            connections: self.connections.iter().map(|c| ConnectionFile { from: c.from, to: c.to, weight: c.weight as f64 / VAL_ONE as f64 }).collect(),
+            connections: self
+                .connections
+                .iter()
+                .map(|c| ConnectionFile { from: c.from, to: c.to, weight: c.weight as f64 / VAL_ONE as f64 })
+                .collect(),
         };
         serde_json::to_value(&f).expect("genome serialises")
     }
@@ -145,7 +155,8 @@ impl Genome {
     }
 
     pub fn load(path: &Path, caps: &NetConfig) -> anyhow::Result<Genome> {
-        let text = std::fs::read_to_string(path).map_err(|e| anyhow::anyhow!("{}: cannot read genome: {e}", path.display()))?;
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot read genome: {e}", path.display()))?;
         Genome::from_json(&text, caps).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
     }
 
@@ -226,7 +237,11 @@ impl PackedNets {
     /// Append a genome; returns its index.
     pub fn push(&mut self, g: &Genome) -> u32 {
         let idx = self.headers.len() as u32;
-        self.headers.push(NetHeader { neuron_offset: self.neurons.len() as u32, hidden: g.hidden as u32, _pad: [0; 2] });
+        self.headers.push(NetHeader {
+            neuron_offset: self.neurons.len() as u32,
+            hidden: g.hidden as u32,
+            _pad: [0; 2],
+        });
         let mut by_target: Vec<&Connection> = g.connections.iter().collect();
         by_target.sort_by_key(|c| c.to); // stable: connections of one neuron keep their order
         let mut it = by_target.into_iter().peekable();

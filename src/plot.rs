@@ -52,38 +52,87 @@ impl Panel {
     }
 
     fn axes(&self, s: &mut String, title: &str, xlabel: &str, ylabel: &str, integer_y: bool, x_ticks: bool) {
-        let _ = writeln!(s, r##"<rect x="{}" y="{}" width="{}" height="{}" fill="#ffffff" stroke="#444" stroke-width="1"/>"##, self.x0, self.y0, self.w, self.h);
-        let _ = writeln!(s, r##"<text x="{}" y="{}" font-size="14" font-weight="bold" fill="#222">{title}</text>"##, self.x0, self.y0 - 8.0);
-        let ys = if integer_y { tick_step(self.ymax - self.ymin, 5.0).max(1.0) } else { tick_step(self.ymax - self.ymin, 5.0) };
+        let _ = writeln!(
+            s,
+            r##"<rect x="{}" y="{}" width="{}" height="{}" fill="#ffffff" stroke="#444" stroke-width="1"/>"##,
+            self.x0, self.y0, self.w, self.h
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{}" font-size="14" font-weight="bold" fill="#222">{title}</text>"##,
+            self.x0,
+            self.y0 - 8.0
+        );
+        let ys = if integer_y {
+            tick_step(self.ymax - self.ymin, 5.0).max(1.0)
+        } else {
+            tick_step(self.ymax - self.ymin, 5.0)
+        };
         let mut y = (self.ymin / ys).ceil() * ys;
         while y <= self.ymax + 1e-9 {
             let py = self.py(y);
-            let _ = writeln!(s, r##"<line x1="{}" y1="{py:.1}" x2="{}" y2="{py:.1}" stroke="#e0e0e0" stroke-width="1"/>"##, self.x0, self.x0 + self.w);
-            let _ = writeln!(s, r##"<text x="{}" y="{:.1}" font-size="11" text-anchor="end" fill="#333">{}</text>"##, self.x0 - 5.0, py + 4.0, fmt_tick(y, ys));
+            let _ = writeln!(
+                s,
+                r##"<line x1="{}" y1="{py:.1}" x2="{}" y2="{py:.1}" stroke="#e0e0e0" stroke-width="1"/>"##,
+                self.x0,
+                self.x0 + self.w
+            );
+            let _ = writeln!(
+                s,
+                r##"<text x="{}" y="{:.1}" font-size="11" text-anchor="end" fill="#333">{}</text>"##,
+                self.x0 - 5.0,
+                py + 4.0,
+                fmt_tick(y, ys)
+            );
             y += ys;
         }
         let xs = tick_step(self.xmax - self.xmin, 8.0).max(1.0);
         let mut x = (self.xmin / xs).ceil() * xs;
         while x_ticks && x <= self.xmax + 1e-9 {
             let px = self.px(x);
-            let _ = writeln!(s, r##"<line x1="{px:.1}" y1="{}" x2="{px:.1}" y2="{}" stroke="#444" stroke-width="1"/>"##, self.y0 + self.h, self.y0 + self.h + 4.0);
-            let _ = writeln!(s, r##"<text x="{px:.1}" y="{}" font-size="11" text-anchor="middle" fill="#333">{}</text>"##, self.y0 + self.h + 16.0, fmt_tick(x, xs));
+            let _ = writeln!(
+                s,
+                r##"<line x1="{px:.1}" y1="{}" x2="{px:.1}" y2="{}" stroke="#444" stroke-width="1"/>"##,
+                self.y0 + self.h,
+                self.y0 + self.h + 4.0
+            );
+            let _ = writeln!(
+                s,
+                r##"<text x="{px:.1}" y="{}" font-size="11" text-anchor="middle" fill="#333">{}</text>"##,
+                self.y0 + self.h + 16.0,
+                fmt_tick(x, xs)
+            );
             x += xs;
         }
-        let _ = writeln!(s, r##"<text x="{}" y="{}" font-size="12" text-anchor="middle" fill="#333">{xlabel}</text>"##, self.x0 + self.w / 2.0, self.y0 + self.h + 32.0);
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{}" font-size="12" text-anchor="middle" fill="#333">{xlabel}</text>"##,
+            self.x0 + self.w / 2.0,
+            self.y0 + self.h + 32.0
+        );
         let (lx, ly) = (self.x0 - 44.0, self.y0 + self.h / 2.0);
-        let _ = writeln!(s, r##"<text x="{lx}" y="{ly}" font-size="12" text-anchor="middle" fill="#333" transform="rotate(-90 {lx} {ly})">{ylabel}</text>"##);
+        let _ = writeln!(
+            s,
+            r##"<text x="{lx}" y="{ly}" font-size="12" text-anchor="middle" fill="#333" transform="rotate(-90 {lx} {ly})">{ylabel}</text>"##
+        );
     }
 
     fn line(&self, s: &mut String, pts: impl Iterator<Item = (f64, f64)>, color: &str, width: f64) {
         let p: Vec<String> = pts.map(|(x, y)| format!("{:.1},{:.1}", self.px(x), self.py(y))).collect();
-        let _ = writeln!(s, r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="{width}" stroke-linejoin="round"/>"#, p.join(" "));
+        let _ = writeln!(
+            s,
+            r#"<polyline points="{}" fill="none" stroke="{color}" stroke-width="{width}" stroke-linejoin="round"/>"#,
+            p.join(" ")
+        );
     }
 }
 
 fn header(w: f64, h: f64) -> String {
     let mut s = String::new();
-    let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="{FONT_FAMILY}">"#);
+    let _ = writeln!(
+        s,
+        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" viewBox="0 0 {w} {h}" font-family="{FONT_FAMILY}">"#
+    );
     let _ = writeln!(s, r##"<rect width="{w}" height="{h}" fill="#fafafa"/>"##);
     s
 }
@@ -91,7 +140,11 @@ fn header(w: f64, h: f64) -> String {
 fn legend(s: &mut String, x: f64, y: f64, items: &[(&str, &str)]) {
     let mut cx = x;
     for (label, color) in items {
-        let _ = writeln!(s, r##"<rect x="{cx}" y="{}" width="14" height="10" fill="{color}" stroke="#444" stroke-width="0.5"/>"##, y - 9.0);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{cx}" y="{}" width="14" height="10" fill="{color}" stroke="#444" stroke-width="0.5"/>"##,
+            y - 9.0
+        );
         let _ = writeln!(s, r##"<text x="{}" y="{y}" font-size="11" fill="#333">{label}</text>"##, cx + 18.0);
         cx += 28.0 + 7.0 * label.len() as f64;
     }
@@ -104,7 +157,11 @@ pub fn training_svg(title: &str, rows: &[GenerationStats], world_names: &[String
     let extra = rows.iter().any(|r| r.diversity.is_some());
     let h = 60.0 + if extra { 5.0 } else { 3.0 } * (ph + 70.0);
     let mut s = header(w, h);
-    let _ = writeln!(s, r##"<text x="{}" y="26" font-size="16" font-weight="bold" text-anchor="middle" fill="#111">{title}</text>"##, w / 2.0);
+    let _ = writeln!(
+        s,
+        r##"<text x="{}" y="26" font-size="16" font-weight="bold" text-anchor="middle" fill="#111">{title}</text>"##,
+        w / 2.0
+    );
     let gmax = rows.last().map_or(1.0, |r| r.generation as f64).max(1.0);
     let (x0, pw) = (80.0, w - 110.0);
     // fitness
@@ -113,7 +170,11 @@ pub fn training_svg(title: &str, rows: &[GenerationStats], world_names: &[String
     let p = Panel { x0, y0: 70.0, w: pw, h: ph, xmin: 0.0, xmax: gmax, ymin: fmin, ymax: fmax };
     p.axes(&mut s, "Selection fitness", "generation", "fitness", false, true);
     let zero = p.py(0.0);
-    let _ = writeln!(s, r##"<line x1="{x0}" y1="{zero:.1}" x2="{}" y2="{zero:.1}" stroke="#999" stroke-dasharray="3 3"/>"##, x0 + pw);
+    let _ = writeln!(
+        s,
+        r##"<line x1="{x0}" y1="{zero:.1}" x2="{}" y2="{zero:.1}" stroke="#999" stroke-dasharray="3 3"/>"##,
+        x0 + pw
+    );
     p.line(&mut s, rows.iter().map(|r| (r.generation as f64, r.worst)), "#bdbdbd", 1.2);
     p.line(&mut s, rows.iter().map(|r| (r.generation as f64, r.mean)), "#1e88e5", 1.4);
     p.line(&mut s, rows.iter().map(|r| (r.generation as f64, r.best)), "#212121", 1.8);
@@ -125,7 +186,11 @@ pub fn training_svg(title: &str, rows: &[GenerationStats], world_names: &[String
     let bw = (pw / gmax).max(1.0);
     for r in rows {
         let (x, y) = (p.px(r.generation as f64) - bw, p.py(r.wins as f64));
-        let _ = writeln!(s, r##"<rect x="{x:.1}" y="{y:.1}" width="{bw:.1}" height="{:.1}" fill="#43a047"/>"##, p.py(0.0) - y);
+        let _ = writeln!(
+            s,
+            r##"<rect x="{x:.1}" y="{y:.1}" width="{bw:.1}" height="{:.1}" fill="#43a047"/>"##,
+            p.py(0.0) - y
+        );
     }
     // current world
     let nw = world_names.len().max(1) as f64;
@@ -142,23 +207,46 @@ pub fn training_svg(title: &str, rows: &[GenerationStats], world_names: &[String
     if extra {
         // progress: the generation champion's (wins − losses) / games on fixed validation starts
         let p = Panel { x0, y0: 70.0 + 3.0 * (ph + 70.0), w: pw, h: ph, xmin: 0.0, xmax: gmax, ymin: -1.0, ymax: 1.0 };
-        p.axes(&mut s, "Generation champion on fixed starts in 07-maze (measurement only): (wins − losses) / games", "generation", "score", false, true);
+        p.axes(
+            &mut s,
+            "Generation champion on fixed starts in 07-maze (measurement only): (wins − losses) / games",
+            "generation",
+            "score",
+            false,
+            true,
+        );
         let zero = p.py(0.0);
-        let _ = writeln!(s, r##"<line x1="{x0}" y1="{zero:.1}" x2="{}" y2="{zero:.1}" stroke="#999" stroke-dasharray="3 3"/>"##, x0 + pw);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{x0}" y1="{zero:.1}" x2="{}" y2="{zero:.1}" stroke="#999" stroke-dasharray="3 3"/>"##,
+            x0 + pw
+        );
         let score = |r: &[u32; 3]| (r[0] as f64 - r[1] as f64) / (r.iter().sum::<u32>().max(1) as f64);
-        let measured: Vec<(f64, &crate::evolve::Progress)> = rows.iter().filter_map(|r| r.progress.as_ref().map(|p| (r.generation as f64, p))).collect();
+        let measured: Vec<(f64, &crate::evolve::Progress)> =
+            rows.iter().filter_map(|r| r.progress.as_ref().map(|p| (r.generation as f64, p))).collect();
         p.line(&mut s, measured.iter().map(|(g, q)| (*g, score(&q.kb))), "#e53935", 1.6);
         p.line(&mut s, measured.iter().map(|(g, q)| (*g, score(&q.past))), "#3949ab", 1.6);
-        legend(&mut s, x0 + pw - 330.0, 70.0 + 3.0 * (ph + 70.0) + 20.0, &[("against kb", "#e53935"), ("against earlier champions", "#3949ab")]);
+        legend(
+            &mut s,
+            x0 + pw - 330.0,
+            70.0 + 3.0 * (ph + 70.0) + 20.0,
+            &[("against kb", "#e53935"), ("against earlier champions", "#3949ab")],
+        );
         // diversity
         let dmax = rows.iter().filter_map(|r| r.diversity.map(|d| d.distance)).fold(1.0f64, f64::max);
         let p = Panel { x0, y0: 70.0 + 4.0 * (ph + 70.0), w: pw, h: ph, xmin: 0.0, xmax: gmax, ymin: 0.0, ymax: 1.0 };
         p.axes(&mut s, &format!("Diversity: distinct genomes (share), mean genome distance (/ {dmax:.1}), spread of distance travelled (/ 10)"), "generation", "share", false, true);
-        let div: Vec<(f64, crate::evolve::diversity::Diversity)> = rows.iter().filter_map(|r| r.diversity.map(|d| (r.generation as f64, d))).collect();
+        let div: Vec<(f64, crate::evolve::diversity::Diversity)> =
+            rows.iter().filter_map(|r| r.diversity.map(|d| (r.generation as f64, d))).collect();
         p.line(&mut s, div.iter().map(|(g, d)| (*g, d.distinct)), "#212121", 1.6);
         p.line(&mut s, div.iter().map(|(g, d)| (*g, d.distance / dmax)), "#8e24aa", 1.4);
         p.line(&mut s, div.iter().map(|(g, d)| (*g, (d.spread / 10.0).min(1.0))), "#00897b", 1.4);
-        legend(&mut s, x0 + pw - 330.0, 70.0 + 4.0 * (ph + 70.0) + 20.0, &[("distinct", "#212121"), ("distance", "#8e24aa"), ("spread", "#00897b")]);
+        legend(
+            &mut s,
+            x0 + pw - 330.0,
+            70.0 + 4.0 * (ph + 70.0) + 20.0,
+            &[("distinct", "#212121"), ("distance", "#8e24aa"), ("spread", "#00897b")],
+        );
     }
     s.push_str("</svg>\n");
     s
@@ -172,7 +260,11 @@ pub fn tournament_svg(title: &str, opponent: &str, records: &[Record]) -> String
     let w = 140.0 + n * group;
     let h = 420.0;
     let mut s = header(w, h);
-    let _ = writeln!(s, r##"<text x="{}" y="26" font-size="16" font-weight="bold" text-anchor="middle" fill="#111">{title}</text>"##, w / 2.0);
+    let _ = writeln!(
+        s,
+        r##"<text x="{}" y="26" font-size="16" font-weight="bold" text-anchor="middle" fill="#111">{title}</text>"##,
+        w / 2.0
+    );
     let games = records.iter().map(|r| r.games).max().unwrap_or(1) as f64;
     let p = Panel { x0: 80.0, y0: 60.0, w: w - 110.0, h: h - 140.0, xmin: 0.0, xmax: n, ymin: 0.0, ymax: games };
     p.axes(&mut s, "", "", "games", true, false);
@@ -185,19 +277,47 @@ pub fn tournament_svg(title: &str, opponent: &str, records: &[Record]) -> String
             let x = gx + 22.0 + j as f64 * (bw + 6.0);
             let y = p.py(*v as f64);
             let (fill, stroke) = styles[j];
-            let _ = writeln!(s, r#"<rect x="{x:.1}" y="{y:.1}" width="{bw}" height="{:.1}" fill="{fill}" stroke="{stroke}" stroke-width="1.2"/>"#, p.py(0.0) - y);
+            let _ = writeln!(
+                s,
+                r#"<rect x="{x:.1}" y="{y:.1}" width="{bw}" height="{:.1}" fill="{fill}" stroke="{stroke}" stroke-width="1.2"/>"#,
+                p.py(0.0) - y
+            );
             let (lo, hi) = (p.py(ci.0 * r.games as f64), p.py(ci.1 * r.games as f64));
             let cx = x + bw / 2.0;
-            let _ = writeln!(s, r##"<line x1="{cx:.1}" y1="{lo:.1}" x2="{cx:.1}" y2="{hi:.1}" stroke="#d32f2f" stroke-width="1.5"/>"##);
+            let _ = writeln!(
+                s,
+                r##"<line x1="{cx:.1}" y1="{lo:.1}" x2="{cx:.1}" y2="{hi:.1}" stroke="#d32f2f" stroke-width="1.5"/>"##
+            );
             for yy in [lo, hi] {
-                let _ = writeln!(s, r##"<line x1="{:.1}" y1="{yy:.1}" x2="{:.1}" y2="{yy:.1}" stroke="#d32f2f" stroke-width="1.5"/>"##, cx - 6.0, cx + 6.0);
+                let _ = writeln!(
+                    s,
+                    r##"<line x1="{:.1}" y1="{yy:.1}" x2="{:.1}" y2="{yy:.1}" stroke="#d32f2f" stroke-width="1.5"/>"##,
+                    cx - 6.0,
+                    cx + 6.0
+                );
             }
         }
         let label: String = short_label(&r.label).chars().take(22).collect();
-        let _ = writeln!(s, r##"<text x="{:.1}" y="{}" font-size="11" text-anchor="middle" fill="#222">{}</text>"##, gx + group / 2.0, p.y0 + p.h + 18.0, xml_escape(&label));
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="{}" font-size="11" text-anchor="middle" fill="#222">{}</text>"##,
+            gx + group / 2.0,
+            p.y0 + p.h + 18.0,
+            xml_escape(&label)
+        );
     }
-    legend(&mut s, 80.0, h - 30.0, &[("controller wins", "#263238"), (&format!("{opponent} wins"), "#90a4ae"), ("draws", "#ffffff")]);
-    let _ = writeln!(s, r##"<text x="{}" y="{}" font-size="11" fill="#d32f2f">| 95% Wilson interval</text>"##, w - 190.0, h - 30.0);
+    legend(
+        &mut s,
+        80.0,
+        h - 30.0,
+        &[("controller wins", "#263238"), (&format!("{opponent} wins"), "#90a4ae"), ("draws", "#ffffff")],
+    );
+    let _ = writeln!(
+        s,
+        r##"<text x="{}" y="{}" font-size="11" fill="#d32f2f">| 95% Wilson interval</text>"##,
+        w - 190.0,
+        h - 30.0
+    );
     s.push_str("</svg>\n");
     s
 }
@@ -233,25 +353,46 @@ pub fn curves_svg(title: &str, xlabel: &str, ylabel: &str, curves: &[Curve]) -> 
     let mut s = header(w, h);
     let xs: Vec<f64> = curves.iter().flat_map(|c| c.points.iter().map(|p| p.0.max(1e-9).log10())).collect();
     let ymax = curves.iter().flat_map(|c| c.points.iter().map(|p| p.1)).fold(0.0f64, f64::max);
-    let (xmin, xmax) = (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
+    let (xmin, xmax) =
+        (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(f64::NEG_INFINITY, f64::max));
     let (xmin, xmax) = if xmin.is_finite() && xmax > xmin { (xmin, xmax) } else { (0.0, 1.0) };
     let pad = (xmax - xmin) * 0.03;
-    let p = Panel { x0: 80.0, y0: 40.0, w: w - 110.0, h: h - 110.0, xmin: xmin - pad, xmax: xmax + pad, ymin: 0.0, ymax: (ymax * (1.1 + 0.08 * curves.len() as f64)).max(1e-9) };
+    let p = Panel {
+        x0: 80.0,
+        y0: 40.0,
+        w: w - 110.0,
+        h: h - 110.0,
+        xmin: xmin - pad,
+        xmax: xmax + pad,
+        ymin: 0.0,
+        ymax: (ymax * (1.1 + 0.08 * curves.len() as f64)).max(1e-9),
+    };
     p.axes(&mut s, &xml_escape(title), &xml_escape(xlabel), &xml_escape(ylabel), false, false);
     let mut ticks: Vec<f64> = curves.iter().flat_map(|c| c.points.iter().map(|q| q.0)).collect();
     ticks.sort_by(f64::total_cmp);
     ticks.dedup();
     for t in ticks {
         let px = p.px(t.log10());
-        let _ = writeln!(s, r##"<line x1="{px:.1}" y1="{}" x2="{px:.1}" y2="{}" stroke="#444" stroke-width="1"/>"##, p.y0 + p.h, p.y0 + p.h + 4.0);
-        let _ = writeln!(s, r##"<text x="{px:.1}" y="{}" font-size="11" text-anchor="middle" fill="#333">{}</text>"##, p.y0 + p.h + 16.0, t);
+        let _ = writeln!(
+            s,
+            r##"<line x1="{px:.1}" y1="{}" x2="{px:.1}" y2="{}" stroke="#444" stroke-width="1"/>"##,
+            p.y0 + p.h,
+            p.y0 + p.h + 4.0
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{px:.1}" y="{}" font-size="11" text-anchor="middle" fill="#333">{}</text>"##,
+            p.y0 + p.h + 16.0,
+            t
+        );
     }
     let mut items = Vec::new();
     for (i, c) in curves.iter().enumerate() {
         let color = COLORS[i % COLORS.len()];
         p.line(&mut s, c.points.iter().map(|q| (q.0.log10(), q.1)), color, 2.0);
         for q in &c.points {
-            let _ = writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{color}"/>"#, p.px(q.0.log10()), p.py(q.1));
+            let _ =
+                writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="3" fill="{color}"/>"#, p.px(q.0.log10()), p.py(q.1));
         }
         items.push((c.label.clone(), color));
     }
@@ -259,7 +400,11 @@ pub fn curves_svg(title: &str, xlabel: &str, ylabel: &str, curves: &[Curve]) -> 
     // adapter name with its driver runs long)
     let fits = ((p.w - 40.0) / 7.0) as usize;
     for (i, (label, color)) in items.iter().enumerate() {
-        let label = if label.chars().count() > fits { format!("{}…", label.chars().take(fits - 1).collect::<String>()) } else { label.clone() };
+        let label = if label.chars().count() > fits {
+            format!("{}…", label.chars().take(fits - 1).collect::<String>())
+        } else {
+            label.clone()
+        };
         legend(&mut s, p.x0 + 10.0, p.y0 + 18.0 + 16.0 * i as f64, &[(&xml_escape(&label), color)]);
     }
     s.push_str("</svg>\n");
@@ -275,35 +420,91 @@ pub fn heatmap_svg(title: &str, xlabel: &str, ylabel: &str, labels: &[String], m
     let side = cell * n;
     let (w, h) = ((x0 + side + 110.0).max(24.0 + 7.5 * title.chars().count() as f64), y0 + side + 70.0);
     let mut s = header(w, h);
-    let _ = writeln!(s, r##"<text x="{x0}" y="30" font-size="14" font-weight="bold" fill="#222">{}</text>"##, xml_escape(title));
+    let _ = writeln!(
+        s,
+        r##"<text x="{x0}" y="30" font-size="14" font-weight="bold" fill="#222">{}</text>"##,
+        xml_escape(title)
+    );
     let colour = |v: f64| {
         let v = v.clamp(-1.0, 1.0);
-        let (r, g, b) = if v >= 0.0 { (255.0, 255.0 * (1.0 - v), 255.0 * (1.0 - v)) } else { (255.0 * (1.0 + v), 255.0 * (1.0 + v), 255.0) };
+        let (r, g, b) = if v >= 0.0 {
+            (255.0, 255.0 * (1.0 - v), 255.0 * (1.0 - v))
+        } else {
+            (255.0 * (1.0 + v), 255.0 * (1.0 + v), 255.0)
+        };
         format!("#{:02x}{:02x}{:02x}", r as u8, g as u8, b as u8)
     };
     for (i, row) in m.iter().enumerate() {
         for (j, &v) in row.iter().enumerate() {
-            let _ = writeln!(s, r#"<rect x="{:.1}" y="{:.1}" width="{cell:.1}" height="{cell:.1}" fill="{}"/>"#, x0 + j as f64 * cell, y0 + i as f64 * cell, colour(v));
+            let _ = writeln!(
+                s,
+                r#"<rect x="{:.1}" y="{:.1}" width="{cell:.1}" height="{cell:.1}" fill="{}"/>"#,
+                x0 + j as f64 * cell,
+                y0 + i as f64 * cell,
+                colour(v)
+            );
         }
     }
-    let _ = writeln!(s, r##"<rect x="{x0}" y="{y0}" width="{side:.1}" height="{side:.1}" fill="none" stroke="#444"/>"##);
+    let _ =
+        writeln!(s, r##"<rect x="{x0}" y="{y0}" width="{side:.1}" height="{side:.1}" fill="none" stroke="#444"/>"##);
     let step = (14.0 / cell).ceil().max(1.0) as usize;
     for (k, l) in labels.iter().enumerate().filter(|(k, _)| k % step == 0 || *k + 1 == labels.len()) {
         let c = (k as f64 + 0.5) * cell;
-        let _ = writeln!(s, r##"<text x="{:.1}" y="{:.1}" font-size="10" text-anchor="end" fill="#333">{}</text>"##, x0 - 4.0, y0 + c + 3.0, xml_escape(l));
-        let _ = writeln!(s, r##"<text x="{:.1}" y="{:.1}" font-size="10" text-anchor="middle" fill="#333">{}</text>"##, x0 + c, y0 + side + 14.0, xml_escape(l));
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="{:.1}" font-size="10" text-anchor="end" fill="#333">{}</text>"##,
+            x0 - 4.0,
+            y0 + c + 3.0,
+            xml_escape(l)
+        );
+        let _ = writeln!(
+            s,
+            r##"<text x="{:.1}" y="{:.1}" font-size="10" text-anchor="middle" fill="#333">{}</text>"##,
+            x0 + c,
+            y0 + side + 14.0,
+            xml_escape(l)
+        );
     }
-    let _ = writeln!(s, r##"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle" fill="#333">{}</text>"##, x0 + side / 2.0, y0 + side + 34.0, xml_escape(xlabel));
+    let _ = writeln!(
+        s,
+        r##"<text x="{:.1}" y="{:.1}" font-size="12" text-anchor="middle" fill="#333">{}</text>"##,
+        x0 + side / 2.0,
+        y0 + side + 34.0,
+        xml_escape(xlabel)
+    );
     let (lx, ly) = (x0 - 60.0, y0 + side / 2.0);
-    let _ = writeln!(s, r##"<text x="{lx}" y="{ly}" font-size="12" text-anchor="middle" fill="#333" transform="rotate(-90 {lx} {ly})">{}</text>"##, xml_escape(ylabel));
+    let _ = writeln!(
+        s,
+        r##"<text x="{lx}" y="{ly}" font-size="12" text-anchor="middle" fill="#333" transform="rotate(-90 {lx} {ly})">{}</text>"##,
+        xml_escape(ylabel)
+    );
     // the colour key
     let kx = x0 + side + 30.0;
     for k in 0..=20 {
         let v = 1.0 - k as f64 / 10.0;
-        let _ = writeln!(s, r#"<rect x="{kx}" y="{:.1}" width="16" height="{:.1}" fill="{}"/>"#, y0 + k as f64 * side / 21.0, side / 21.0 + 0.5, colour(v));
+        let _ = writeln!(
+            s,
+            r#"<rect x="{kx}" y="{:.1}" width="16" height="{:.1}" fill="{}"/>"#,
+            y0 + k as f64 * side / 21.0,
+            side / 21.0 + 0.5,
+            colour(v)
+        );
     }
     for (v, k) in [("+1 row wins", 0.0), ("0", 10.0), ("−1 column wins", 20.0)] {
-        let _ = writeln!(s, r##"<text x="{}" y="{:.1}" font-size="10" fill="#333">{v}</text>"##, kx - 10.0, y0 + (k + 0.5) * side / 21.0 + 3.0 + if k == 20.0 { 16.0 } else if k == 0.0 { -12.0 } else { 0.0 });
+        let _ = writeln!(
+            s,
+            r##"<text x="{}" y="{:.1}" font-size="10" fill="#333">{v}</text>"##,
+            kx - 10.0,
+            y0 + (k + 0.5) * side / 21.0
+                + 3.0
+                + if k == 20.0 {
+                    16.0
+                } else if k == 0.0 {
+                    -12.0
+                } else {
+                    0.0
+                }
+        );
     }
     s.push_str("</svg>\n");
     s
@@ -336,12 +537,22 @@ mod tests {
     #[test]
     fn a_long_curve_label_is_cut_to_the_plot() {
         let long = "gpu: llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu, llvmpipe Mesa 22.3.6 (LLVM 15.0.6)), lookups in uniform buffers";
-        let curves = [Curve { label: "cpu".into(), points: vec![(1.0, 1.0), (4.0, 2.0)] }, Curve { label: long.into(), points: vec![(1.0, 0.5), (4.0, 1.5)] }];
+        let curves = [
+            Curve { label: "cpu".into(), points: vec![(1.0, 1.0), (4.0, 2.0)] },
+            Curve { label: long.into(), points: vec![(1.0, 0.5), (4.0, 1.5)] },
+        ];
         let svg = curves_svg("t", "x", "y", &curves);
-        assert!(!svg.contains(long) && svg.contains("gpu: llvmpipe (LLVM 15.0.6, 256 bits)") && svg.contains('…'), "{svg}");
+        assert!(
+            !svg.contains(long) && svg.contains("gpu: llvmpipe (LLVM 15.0.6, 256 bits)") && svg.contains('…'),
+            "{svg}"
+        );
         assert!(svg.contains(">cpu<"));
         // each label on its own line
-        let ys: Vec<&str> = svg.lines().filter(|l| l.starts_with("<text") && (l.contains(">cpu<") || l.contains('…'))).map(|l| l.split("y=\"").nth(1).unwrap().split('"').next().unwrap()).collect();
+        let ys: Vec<&str> = svg
+            .lines()
+            .filter(|l| l.starts_with("<text") && (l.contains(">cpu<") || l.contains('…')))
+            .map(|l| l.split("y=\"").nth(1).unwrap().split('"').next().unwrap())
+            .collect();
         assert_eq!(ys.len(), 2);
         assert_ne!(ys[0], ys[1]);
     }

@@ -51,12 +51,24 @@ fn round4(v: f64) -> f64 {
 
 /// Poses of one game's robots as a replay frame.
 pub fn frame(robots: &[Robot]) -> Vec<[f64; 3]> {
-    robots.iter().map(|r| [round4(pos_to_f64(r.x)), round4(pos_to_f64(r.y)), round4(r.heading as f64 * 360.0 / ANGLE_ONE_TURN as f64)]).collect()
+    robots
+        .iter()
+        .map(|r| {
+            [round4(pos_to_f64(r.x)), round4(pos_to_f64(r.y)), round4(r.heading as f64 * 360.0 / ANGLE_ONE_TURN as f64)]
+        })
+        .collect()
 }
 
 impl Replay {
     /// Start a replay of game `gi` of a batch that has not been stepped yet.
-    pub fn begin(batch: &Batch, gi: usize, world: &World, cfg: &crate::config::Config, red: &str, green: &str) -> Replay {
+    pub fn begin(
+        batch: &Batch,
+        gi: usize,
+        world: &World,
+        cfg: &crate::config::Config,
+        red: &str,
+        green: &str,
+    ) -> Replay {
         let g = &batch.games[gi];
         let per = batch.robots_per_game();
         Replay {
@@ -68,7 +80,10 @@ impl Replay {
             robot_radius: cfg.game.robot_radius,
             goal_radius: cfg.game.goal_radius,
             capture_radius: cfg.game.capture_radius,
-            goals: [[pos_to_f64(g.goal_x[0]), pos_to_f64(g.goal_y[0])], [pos_to_f64(g.goal_x[1]), pos_to_f64(g.goal_y[1])]],
+            goals: [
+                [pos_to_f64(g.goal_x[0]), pos_to_f64(g.goal_y[0])],
+                [pos_to_f64(g.goal_x[1]), pos_to_f64(g.goal_y[1])],
+            ],
             red: red.into(),
             green: green.into(),
             outcome: String::new(),
@@ -79,7 +94,8 @@ impl Replay {
 
     pub fn load(path: &Path) -> Result<Replay> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read replay", path.display()))?;
-        let r: Replay = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: not a replay file: {e}", path.display()))?;
+        let r: Replay =
+            serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: not a replay file: {e}", path.display()))?;
         if r.format != REPLAY_FORMAT || r.version != 1 {
             bail!("{}: format {:?} version {} is not a ctf-evo replay version 1", path.display(), r.format, r.version);
         }
@@ -88,8 +104,15 @@ impl Replay {
         if r.frames.is_empty() || r.frames.iter().any(|f| f.len() != n) {
             bail!("{}: every frame must hold {n} robots (2 × team_size)", path.display());
         }
-        let inside = |x: f64, y: f64| x.is_finite() && y.is_finite() && (0.0..=world.width as f64).contains(&x) && (0.0..=world.height as f64).contains(&y);
-        if !r.goals.iter().all(|g| inside(g[0], g[1])) || !r.frames.iter().flatten().all(|p| inside(p[0], p[1]) && p[2].is_finite()) {
+        let inside = |x: f64, y: f64| {
+            x.is_finite()
+                && y.is_finite()
+                && (0.0..=world.width as f64).contains(&x)
+                && (0.0..=world.height as f64).contains(&y)
+        };
+        if !r.goals.iter().all(|g| inside(g[0], g[1]))
+            || !r.frames.iter().flatten().all(|p| inside(p[0], p[1]) && p[2].is_finite())
+        {
             bail!("{}: a pose or goal lies outside the world", path.display());
         }
         Ok(r)
@@ -104,20 +127,51 @@ impl Replay {
         let colors = ["#c62828", "#2e7d32"];
         let light = ["#ef9a9a", "#a5d6a7"];
         let mut s = String::new();
-        let _ = writeln!(s, r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="-8 -8 {} {}">"#, pw + 16.0, ph + 16.0, pw + 16.0, ph + 16.0);
-        let _ = writeln!(s, "<title>{}: red {} vs green {} — {}</title>", self.world_name, self.red, self.green, self.outcome);
+        let _ = writeln!(
+            s,
+            r#"<svg xmlns="http://www.w3.org/2000/svg" width="{}" height="{}" viewBox="-8 -8 {} {}">"#,
+            pw + 16.0,
+            ph + 16.0,
+            pw + 16.0,
+            ph + 16.0
+        );
+        let _ = writeln!(
+            s,
+            "<title>{}: red {} vs green {} — {}</title>",
+            self.world_name, self.red, self.green, self.outcome
+        );
         let _ = writeln!(s, r##"<rect x="-8" y="-8" width="{}" height="{}" fill="#37474f"/>"##, pw + 16.0, ph + 16.0);
         let _ = writeln!(s, r##"<rect x="0" y="0" width="{pw}" height="{ph}" fill="#fafafa"/>"##);
         for (y, row) in self.world.iter().enumerate() {
             for (x, c) in row.chars().enumerate() {
                 if c == '#' {
-                    let _ = writeln!(s, r##"<rect x="{}" y="{}" width="{S}" height="{S}" fill="#37474f"/>"##, x as f64 * S, y as f64 * S);
+                    let _ = writeln!(
+                        s,
+                        r##"<rect x="{}" y="{}" width="{S}" height="{S}" fill="#37474f"/>"##,
+                        x as f64 * S,
+                        y as f64 * S
+                    );
                 }
             }
         }
         for (t, g) in self.goals.iter().enumerate() {
-            let _ = writeln!(s, r#"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="{}" stroke-width="1.5" stroke-dasharray="4 3"/>"#, g[0] * S, g[1] * S, self.capture_radius * S, colors[t]);
-            let _ = writeln!(s, r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}" stroke="#000" stroke-width="1"/>"##, (g[0] - self.goal_radius) * S, (g[1] - self.goal_radius) * S, 2.0 * self.goal_radius * S, 2.0 * self.goal_radius * S, colors[t]);
+            let _ = writeln!(
+                s,
+                r#"<circle cx="{:.1}" cy="{:.1}" r="{:.1}" fill="none" stroke="{}" stroke-width="1.5" stroke-dasharray="4 3"/>"#,
+                g[0] * S,
+                g[1] * S,
+                self.capture_radius * S,
+                colors[t]
+            );
+            let _ = writeln!(
+                s,
+                r##"<rect x="{:.1}" y="{:.1}" width="{:.1}" height="{:.1}" fill="{}" stroke="#000" stroke-width="1"/>"##,
+                (g[0] - self.goal_radius) * S,
+                (g[1] - self.goal_radius) * S,
+                2.0 * self.goal_radius * S,
+                2.0 * self.goal_radius * S,
+                colors[t]
+            );
         }
         let n = 2 * self.team_size;
         for i in 0..n {
@@ -126,14 +180,27 @@ impl Replay {
             for f in &self.frames {
                 let _ = write!(pts, "{:.1},{:.1} ", f[i][0] * S, f[i][1] * S);
             }
-            let _ = writeln!(s, r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2" stroke-opacity="0.8" stroke-linejoin="round"/>"#, pts.trim_end(), colors[t]);
+            let _ = writeln!(
+                s,
+                r#"<polyline points="{}" fill="none" stroke="{}" stroke-width="2" stroke-opacity="0.8" stroke-linejoin="round"/>"#,
+                pts.trim_end(),
+                colors[t]
+            );
         }
         let pose = |s: &mut String, p: &[f64; 3], t: usize, filled: bool| {
             let (cx, cy, r) = (p[0] * S, p[1] * S, self.robot_radius * S);
             let a = p[2].to_radians();
             let fill = if filled { colors[t] } else { light[t] };
-            let _ = writeln!(s, r##"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r:.1}" fill="{fill}" stroke="#000" stroke-width="1"/>"##);
-            let _ = writeln!(s, r##"<line x1="{cx:.1}" y1="{cy:.1}" x2="{:.1}" y2="{:.1}" stroke="#000" stroke-width="2"/>"##, cx + a.cos() * r * 1.4, cy + a.sin() * r * 1.4);
+            let _ = writeln!(
+                s,
+                r##"<circle cx="{cx:.1}" cy="{cy:.1}" r="{r:.1}" fill="{fill}" stroke="#000" stroke-width="1"/>"##
+            );
+            let _ = writeln!(
+                s,
+                r##"<line x1="{cx:.1}" y1="{cy:.1}" x2="{:.1}" y2="{:.1}" stroke="#000" stroke-width="2"/>"##,
+                cx + a.cos() * r * 1.4,
+                cy + a.sin() * r * 1.4
+            );
         };
         for i in 0..n {
             pose(&mut s, &self.frames[0][i], i / self.team_size, false);

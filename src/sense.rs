@@ -88,7 +88,7 @@ pub fn approx_atan2(y: i32, x: i32) -> i32 {
     let (ax, ay) = (x.abs(), y.abs());
     let (mn, mx) = (ax.min(ay), ax.max(ay));
     let z = (mn << 12) / mx; // Q12 in [0, 4096]; mn < 2^15 here
-    // atan(z) ≈ (π/4)·z + 0.273·z·(1 - z) radians, in binary units
+                             // atan(z) ≈ (π/4)·z + 0.273·z·(1 - z) radians, in binary units
     let a = ((8192 * z) >> 12) + ((2848 * ((z * (4096 - z)) >> 12)) >> 12);
     let a = if ay > ax { 16384 - a } else { a };
     let a = if x < 0 { 32768 - a } else { a };
@@ -185,13 +185,32 @@ pub const MAX_RAYS: usize = SECTORS * 4;
 /// do not occlude each other. Circles out of range or behind the robot are culled first; for the rest
 /// only the rays near the circle's bearing are tested ([`CircleRays::Runs`]).
 #[allow(clippy::too_many_arguments)]
-pub fn sense(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32]) {
+pub fn sense(
+    p: &StepParams,
+    w: &WorldHeader,
+    cells: &[u32],
+    game: &Game,
+    robots: &[Robot],
+    me: usize,
+    ray_offsets: &[i32],
+    out: &mut [i32],
+) {
     sense_with(p, w, cells, game, robots, me, ray_offsets, out, CircleRays::Runs)
 }
 
 /// [`sense`] with a choice of the rays tested against each circle (the same readings whichever).
 #[allow(clippy::too_many_arguments)]
-pub fn sense_with(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, robots: &[Robot], me: usize, ray_offsets: &[i32], out: &mut [i32], rays: CircleRays) {
+pub fn sense_with(
+    p: &StepParams,
+    w: &WorldHeader,
+    cells: &[u32],
+    game: &Game,
+    robots: &[Robot],
+    me: usize,
+    ray_offsets: &[i32],
+    out: &mut [i32],
+    rays: CircleRays,
+) {
     let t = tables();
     let k = p.team_size as usize;
     let team = me / k;
@@ -244,7 +263,8 @@ pub fn sense_with(p: &StepParams, w: &WorldHeader, cells: &[u32], game: &Game, r
         };
         let hit = |i: usize| circle_hit(s.wx, s.wy, s.r, fan.dirs[i].0, fan.dirs[i].1);
         if rays != CircleRays::Runs {
-            let groups = if rays == CircleRays::All { u32::MAX } else { group_window(s.wx, s.wy, s.r, hc, hs, fan.n as u32) };
+            let groups =
+                if rays == CircleRays::All { u32::MAX } else { group_window(s.wx, s.wy, s.r, hc, hs, fan.n as u32) };
             for i in (0..fan.n).filter(|i| groups >> (i / 4) & 1 != 0) {
                 if let Some(tc) = hit(i) {
                     record(i, tc);

@@ -21,7 +21,9 @@
 //! `--shard K/N` keeps cells K, K+N, K+2N, … (1-based) so N machines can share a sweep; `merge` joins
 //! the shards' summaries.
 
-use crate::config::{CoevolutionConfig, Config, EvolveConfig, FitnessConfig, GameConfig, MutationConfig, NetConfig, SenseConfig};
+use crate::config::{
+    CoevolutionConfig, Config, EvolveConfig, FitnessConfig, GameConfig, MutationConfig, NetConfig, SenseConfig,
+};
 use crate::eval::Record;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -133,19 +135,32 @@ struct SweepFile {
 
 /// The line (1-based) of the first line of `text` that assigns `key`, for error messages.
 fn line_of(text: &str, key: &str) -> Option<usize> {
-    text.lines().position(|l| l.trim_start().strip_prefix(key).is_some_and(|r| r.trim_start().starts_with('='))).map(|i| i + 1)
+    text.lines()
+        .position(|l| l.trim_start().strip_prefix(key).is_some_and(|r| r.trim_start().starts_with('=')))
+        .map(|i| i + 1)
 }
 
 /// Load a sweep file: the axes and the base config. Errors name the file, the key and its line.
 pub fn load(path: &Path) -> Result<(Axes, Config)> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read sweep file", path.display()))?;
-    let f: SweepFile = toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
-    let base = Config { game: f.game, sense: f.sense, net: f.net, mutation: f.mutation, fitness: f.fitness, evolve: f.evolve, coevolution: f.coevolution };
+    let f: SweepFile =
+        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
+    let base = Config {
+        game: f.game,
+        sense: f.sense,
+        net: f.net,
+        mutation: f.mutation,
+        fitness: f.fitness,
+        evolve: f.evolve,
+        coevolution: f.coevolution,
+    };
     base.validate().with_context(|| format!("{}: invalid base config", path.display()))?;
     let sweep = Sweep { axes: f.sweep.clone(), base: base.clone() };
     if let Err(e) = sweep.cells() {
         // name the line of the axis the error is about
-        let key = ["seeds", "modes", "populations", "team_sizes", "generations", "tournament_games"].into_iter().find(|k| format!("{e:#}").contains(&format!("sweep.{k}")));
+        let key = ["seeds", "modes", "populations", "team_sizes", "generations", "tournament_games"]
+            .into_iter()
+            .find(|k| format!("{e:#}").contains(&format!("sweep.{k}")));
         let at = key.and_then(|k| line_of(&text, k)).map(|l| format!(":{l}")).unwrap_or_default();
         bail!("{}{at}: {e:#}", path.display());
     }
@@ -173,7 +188,12 @@ impl Sweep {
     pub fn cells(&self) -> Result<Vec<Cell>> {
         let a = &self.axes;
         let seeds = a.seeds.list().context("sweep.seeds")?;
-        for (name, empty) in [("seeds", seeds.is_empty()), ("modes", a.modes.is_empty()), ("populations", a.populations.is_empty()), ("team_sizes", a.team_sizes.is_empty())] {
+        for (name, empty) in [
+            ("seeds", seeds.is_empty()),
+            ("modes", a.modes.is_empty()),
+            ("populations", a.populations.is_empty()),
+            ("team_sizes", a.team_sizes.is_empty()),
+        ] {
             if empty {
                 bail!("sweep.{name} is empty: every axis needs at least one value");
             }
@@ -197,7 +217,11 @@ impl Sweep {
                         cfg.evolve.generations = a.generations;
                         let name = format!("{m}-p{p}-t{k}-s{s}");
                         cfg.validate().with_context(|| {
-                            let axis = if cfg.game.team_size != self.base.game.team_size && !(1..=8).contains(&k) { "team_sizes" } else { "populations" };
+                            let axis = if cfg.game.team_size != self.base.game.team_size && !(1..=8).contains(&k) {
+                                "team_sizes"
+                            } else {
+                                "populations"
+                            };
                             format!("sweep.{axis}: cell {name}")
                         })?;
                         cells.push(Cell { index: cells.len(), name, cfg });
@@ -272,7 +296,8 @@ pub fn available_memory() -> Option<u64> {
 pub fn check_memory(cells: &[Cell], available: u64) -> Result<()> {
     let need: u64 = cells.iter().map(|c| c.cfg.evolve.population as u64 * bytes_per_individual(&c.cfg)).sum();
     if need > available {
-        let worst = cells.iter().max_by_key(|c| c.cfg.evolve.population as u64 * bytes_per_individual(&c.cfg)).expect("cells");
+        let worst =
+            cells.iter().max_by_key(|c| c.cfg.evolve.population as u64 * bytes_per_individual(&c.cfg)).expect("cells");
         bail!(
             "the sweep may need {:.1} GB ({} B per individual with networks at the caps of net.max_connections = {} and net.max_hidden = {}; cell {} alone {:.1} GB), but {:.1} GB is available: lower the populations or the caps, or shard the sweep",
             need as f64 / 1e9,
@@ -413,7 +438,8 @@ pub const MANIFEST_FORMAT: &str = "ctf-evo sweep v1";
 impl Manifest {
     pub fn load(path: &Path) -> Result<Manifest> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let m: Manifest = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: not a sweep manifest: {e}", path.display()))?;
+        let m: Manifest = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("{}: not a sweep manifest: {e}", path.display()))?;
         if m.format != MANIFEST_FORMAT {
             bail!("{}: format {:?}, expected {MANIFEST_FORMAT:?}", path.display(), m.format);
         }
@@ -433,11 +459,18 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<SummaryRow>, Vec<String>
         let m = Manifest::load(&d.join("sweep.json"))?;
         if let Some(f) = &first {
             if f.fingerprint != m.fingerprint {
-                bail!("{}: a different sweep ({}) from {} ({})", d.display(), m.fingerprint, dirs[0].display(), f.fingerprint);
+                bail!(
+                    "{}: a different sweep ({}) from {} ({})",
+                    d.display(),
+                    m.fingerprint,
+                    dirs[0].display(),
+                    f.fingerprint
+                );
             }
         }
         let p = d.join("summary.csv");
-        let text = std::fs::read_to_string(&p).with_context(|| format!("{}: cannot read (has this shard finished?)", p.display()))?;
+        let text = std::fs::read_to_string(&p)
+            .with_context(|| format!("{}: cannot read (has this shard finished?)", p.display()))?;
         for r in parse_summary(&text, &p)? {
             if rows.iter().any(|x| x.cell == r.cell) {
                 bail!("{}: cell {} is also in another shard", p.display(), r.cell);
@@ -464,16 +497,35 @@ pub struct SweepOutcome {
 
 /// Run (or, with `resume`, continue) the cells of `sweep` kept by `shard` in `out`: `sweep.json`,
 /// `cells/<name>/` per cell, and when every cell is done the tournament and `summary.csv`/`.png`.
-pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progress: bool, interrupt: &std::sync::atomic::AtomicBool, backend: &dyn crate::backend::Backend) -> Result<SweepOutcome> {
+pub fn run(
+    sweep: &Sweep,
+    shard: Option<Shard>,
+    out: &Path,
+    resume: bool,
+    progress: bool,
+    interrupt: &std::sync::atomic::AtomicBool,
+    backend: &dyn crate::backend::Backend,
+) -> Result<SweepOutcome> {
     use crate::evolve::run::{run_together, Open, RunDir};
     let cells: Vec<Cell> = sweep.cells()?.into_iter().filter(|c| shard.is_none_or(|s| s.keeps(c.index))).collect();
     if cells.is_empty() {
-        bail!("shard {} of {} holds no cells: the sweep has only {} cells", shard.map_or(0, |s| s.k), shard.map_or(0, |s| s.n), sweep.cells()?.len());
+        bail!(
+            "shard {} of {} holds no cells: the sweep has only {} cells",
+            shard.map_or(0, |s| s.k),
+            shard.map_or(0, |s| s.n),
+            sweep.cells()?.len()
+        );
     }
     if let Some(avail) = available_memory() {
         check_memory(&cells, avail)?;
     }
-    let manifest = Manifest { format: MANIFEST_FORMAT.into(), fingerprint: sweep.fingerprint(), shard, cells: cells.iter().map(|c| c.name.clone()).collect(), sweep: sweep.clone() };
+    let manifest = Manifest {
+        format: MANIFEST_FORMAT.into(),
+        fingerprint: sweep.fingerprint(),
+        shard,
+        cells: cells.iter().map(|c| c.name.clone()).collect(),
+        sweep: sweep.clone(),
+    };
     let mpath = out.join("sweep.json");
     if mpath.exists() {
         if !resume {
@@ -488,13 +540,24 @@ pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progre
     }
     std::fs::create_dir_all(out).with_context(|| format!("{}: cannot create", out.display()))?;
     crate::report::write_atomic(&mpath, serde_json::to_string_pretty(&manifest)?.as_bytes())?;
-    let dirs = cells.iter().map(|c| RunDir::open(&c.cfg, &out.join("cells").join(&c.name), if resume { Open::ResumeOrNew } else { Open::New })).collect::<Result<Vec<_>>>()?;
+    let dirs = cells
+        .iter()
+        .map(|c| {
+            RunDir::open(&c.cfg, &out.join("cells").join(&c.name), if resume { Open::ResumeOrNew } else { Open::New })
+        })
+        .collect::<Result<Vec<_>>>()?;
     let t0 = std::time::Instant::now();
     let runs = run_together(dirs, progress, interrupt, backend)?;
     let robot_steps = runs.iter().map(|r| r.robot_steps).sum();
     let host_seconds = runs.first().map_or(0.0, |r| r.host_seconds);
     if runs.iter().any(|r| r.interrupted) {
-        return Ok(SweepOutcome { interrupted: true, rows: Vec::new(), seconds: t0.elapsed().as_secs_f64(), host_seconds, robot_steps });
+        return Ok(SweepOutcome {
+            interrupted: true,
+            rows: Vec::new(),
+            seconds: t0.elapsed().as_secs_f64(),
+            host_seconds,
+            robot_steps,
+        });
     }
     // every cell's final record, from its generations.csv (a resumed cell holds the earlier rows too)
     let mut rows: Vec<SummaryRow> = Vec::new();
@@ -530,12 +593,25 @@ pub fn run(sweep: &Sweep, shard: Option<Shard>, out: &Path, resume: bool, progre
         for k in sizes {
             // each cell's champion (as its method and champion rule chose it), or its best genome where it has none
             let pick = |i: usize| runs[i].champion.as_ref().map(|c| c.1.clone()).or_else(|| runs[i].best.clone());
-            let idx: Vec<usize> = (0..cells.len()).filter(|&i| cells[i].cfg.game.team_size == k && pick(i).is_some()).collect();
+            let idx: Vec<usize> =
+                (0..cells.len()).filter(|&i| cells[i].cfg.game.team_size == k && pick(i).is_some()).collect();
             let Some(&first) = idx.first() else { continue };
-            let ctrls: Vec<(String, crate::game::Controller)> = idx.iter().map(|&i| (cells[i].name.clone(), crate::game::Controller::Net(pick(i).expect("picked")))).collect();
-            let recs = crate::eval::tournament(&cells[first].cfg, &world, &ctrls, &crate::game::Controller::Kb, games, 240, backend)?;
+            let ctrls: Vec<(String, crate::game::Controller)> = idx
+                .iter()
+                .map(|&i| (cells[i].name.clone(), crate::game::Controller::Net(pick(i).expect("picked"))))
+                .collect();
+            let recs = crate::eval::tournament(
+                &cells[first].cfg,
+                &world,
+                &ctrls,
+                &crate::game::Controller::Kb,
+                games,
+                240,
+                backend,
+            )?;
             for (&i, rec) in idx.iter().zip(recs) {
-                (rows[i].kb_games, rows[i].kb_wins, rows[i].kb_losses, rows[i].kb_draws) = (rec.games, rec.wins, rec.losses, rec.draws);
+                (rows[i].kb_games, rows[i].kb_wins, rows[i].kb_losses, rows[i].kb_draws) =
+                    (rec.games, rec.wins, rec.losses, rec.draws);
             }
         }
     }
@@ -624,7 +700,8 @@ mod tests {
             kb_losses: 90,
             kb_draws: 120,
         };
-        let text = format!("{SUMMARY_HEADER}\n{}\n{}\n", r.csv(), SummaryRow { first_win_win: None, ..r.clone() }.csv());
+        let text =
+            format!("{SUMMARY_HEADER}\n{}\n{}\n", r.csv(), SummaryRow { first_win_win: None, ..r.clone() }.csv());
         let back = parse_summary(&text, Path::new("s.csv")).unwrap();
         assert_eq!(back[0], r);
         assert_eq!(back[1].first_win_win, None);

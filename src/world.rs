@@ -39,7 +39,11 @@ pub struct World {
 
 impl World {
     pub fn is_wall(&self, x: i32, y: i32) -> bool {
-        x < 0 || y < 0 || x >= self.width as i32 || y >= self.height as i32 || self.cells[y as usize * self.width + x as usize] != 0
+        x < 0
+            || y < 0
+            || x >= self.width as i32
+            || y >= self.height as i32
+            || self.cells[y as usize * self.width + x as usize] != 0
     }
 
     /// D of the fitness function: half the world's greatest dimension (SPEC §4).
@@ -48,7 +52,9 @@ impl World {
     }
 
     pub fn free_cells(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        (0..self.height).flat_map(move |y| (0..self.width).map(move |x| (x, y))).filter(|&(x, y)| self.cells[y * self.width + x] == 0)
+        (0..self.height)
+            .flat_map(move |y| (0..self.width).map(move |x| (x, y)))
+            .filter(|&(x, y)| self.cells[y * self.width + x] == 0)
     }
 
     /// The world as text, in the file format (used in replays so that they render on their own).
@@ -66,7 +72,12 @@ impl World {
     /// Read and validate a world file; the name is the file stem.
     pub fn load(path: &Path) -> Result<World, WorldError> {
         let file = path.display().to_string();
-        let bytes = std::fs::read(path).map_err(|e| WorldError { file: file.clone(), line: 0, col: 0, message: format!("cannot read: {e}") })?;
+        let bytes = std::fs::read(path).map_err(|e| WorldError {
+            file: file.clone(),
+            line: 0,
+            col: 0,
+            message: format!("cannot read: {e}"),
+        })?;
         let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_default();
         World::parse(&bytes, &file, &name)
     }
@@ -107,7 +118,13 @@ impl World {
                 match ch {
                     '#' => cells.push(1u8),
                     '.' => cells.push(0u8),
-                    _ => return Err(err(ln, ci + 1, format!("unknown character {ch:?} (expected '#' wall or '.' free)"))),
+                    _ => {
+                        return Err(err(
+                            ln,
+                            ci + 1,
+                            format!("unknown character {ch:?} (expected '#' wall or '.' free)"),
+                        ))
+                    }
                 }
                 n += 1;
             }
@@ -154,14 +171,24 @@ impl World {
             ));
         }
         if free.len() < MIN_FREE_CELLS {
-            return Err(err(first, 1, format!("no room for goals and robots: {} free cells, at least {MIN_FREE_CELLS} needed", free.len())));
+            return Err(err(
+                first,
+                1,
+                format!("no room for goals and robots: {} free cells, at least {MIN_FREE_CELLS} needed", free.len()),
+            ));
         }
         // Two goals must fit at least D apart (centres of free cells are a lower bound of what setup can find).
         let d = world.min_competence_distance();
         let d2 = d * d;
-        let far_pair = free.iter().any(|&(ax, ay)| free.iter().any(|&(bx, by)| ((ax as f64 - bx as f64).powi(2) + (ay as f64 - by as f64).powi(2)) >= d2));
+        let far_pair = free.iter().any(|&(ax, ay)| {
+            free.iter().any(|&(bx, by)| ((ax as f64 - bx as f64).powi(2) + (ay as f64 - by as f64).powi(2)) >= d2)
+        });
         if !far_pair {
-            return Err(err(first, 1, format!("no room for goals: no two free cells are {d} units apart (half the greatest dimension)")));
+            return Err(err(
+                first,
+                1,
+                format!("no room for goals: no two free cells are {d} units apart (half the greatest dimension)"),
+            ));
         }
         Ok(world)
     }
@@ -197,7 +224,11 @@ pub fn resolve(arg: &str) -> anyhow::Result<World> {
     let exact: Vec<_> = EMBEDDED.iter().filter(|(n, _)| *n == arg).collect();
     let found: Vec<_> = if exact.is_empty() {
         // "07" or "maze": the first world of that number or name (07-maze, not its other layouts)
-        EMBEDDED.iter().filter(|(n, _)| n.split('-').next() == Some(arg) || n.split_once('-').map(|x| x.1) == Some(arg)).take(1).collect()
+        EMBEDDED
+            .iter()
+            .filter(|(n, _)| n.split('-').next() == Some(arg) || n.split_once('-').map(|x| x.1) == Some(arg))
+            .take(1)
+            .collect()
     } else {
         exact
     };
@@ -212,7 +243,10 @@ pub fn resolve(arg: &str) -> anyhow::Result<World> {
 
 /// The seven training worlds in order, 01-arena … 07-maze.
 pub fn training_worlds() -> Vec<World> {
-    ["01-arena", "02-wall", "03-walls", "04-rooms", "05-corridors", "06-halls", "07-maze"].iter().map(|n| embedded(n)).collect()
+    ["01-arena", "02-wall", "03-walls", "04-rooms", "05-corridors", "06-halls", "07-maze"]
+        .iter()
+        .map(|n| embedded(n))
+        .collect()
 }
 
 /// The layouts of world 7 a run may train on (`evolve.maze_layouts`): 07-maze, then 07-maze-b … -e.

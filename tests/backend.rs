@@ -50,7 +50,14 @@ fn knowledge_based_controller_abilities_hold() {
     let be = CpuBackend::new(None).unwrap();
     for (w, min_rate) in [("01", 0.9), ("04", 0.6), ("07", 0.2)] {
         let wd = world::resolve(w).unwrap();
-        let specs: Vec<GameSpec> = (0..100).map(|i| GameSpec { world: 0, start_seed: ctf_evo::rng::derive(1, i), red: Controller::Kb, green: Controller::Idle }).collect();
+        let specs: Vec<GameSpec> = (0..100)
+            .map(|i| GameSpec {
+                world: 0,
+                start_seed: ctf_evo::rng::derive(1, i),
+                red: Controller::Kb,
+                green: Controller::Idle,
+            })
+            .collect();
         let mut b = Batch::new(&cfg, &[wd], &specs).unwrap();
         be.play(&mut b).unwrap();
         let wins = b.results().iter().filter(|r| r.outcome == "red").count();

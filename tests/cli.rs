@@ -23,7 +23,22 @@ fn tmp(name: &str) -> PathBuf {
 
 #[test]
 fn play_json_carries_the_contract_fields_and_is_reproducible() {
-    let args = ["play", "--world", "04", "--red", "kb", "--green", "random:7", "--games", "30", "--seed", "5", "--json", "--backend", "cpu"];
+    let args = [
+        "play",
+        "--world",
+        "04",
+        "--red",
+        "kb",
+        "--green",
+        "random:7",
+        "--games",
+        "30",
+        "--seed",
+        "5",
+        "--json",
+        "--backend",
+        "cpu",
+    ];
     let a = json(&args);
     for key in ["games", "red_wins", "green_wins", "draws", "state_hash", "backend", "config", "results"] {
         assert!(a.get(key).is_some(), "missing {key}: {a}");
@@ -54,7 +69,19 @@ fn play_json_carries_the_contract_fields_and_is_reproducible() {
 #[test]
 fn replay_renders_to_svg_and_png() {
     let replay = tmp("game.json");
-    let out = ctf(&["play", "--world", "02", "--games", "1", "--seed", "2", "--backend", "cpu", "--replay", replay.to_str().unwrap()]);
+    let out = ctf(&[
+        "play",
+        "--world",
+        "02",
+        "--games",
+        "1",
+        "--seed",
+        "2",
+        "--backend",
+        "cpu",
+        "--replay",
+        replay.to_str().unwrap(),
+    ]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r: Value = serde_json::from_str(&std::fs::read_to_string(&replay).unwrap()).unwrap();
     let frames = r["frames"].as_array().unwrap();
@@ -93,14 +120,33 @@ fn bench_json_reports_throughput() {
 #[test]
 fn bench_measures_a_list_of_batch_sizes_into_csv_and_a_plot() {
     let (csv, svg) = (tmp("curve.csv"), tmp("curve.svg"));
-    let b = json(&["bench", "--backend", "cpu", "--games", "2,5", "--max-steps", "40", "--repeats", "1", "--csv", csv.to_str().unwrap(), "--plot", svg.to_str().unwrap(), "--json"]);
+    let b = json(&[
+        "bench",
+        "--backend",
+        "cpu",
+        "--games",
+        "2,5",
+        "--max-steps",
+        "40",
+        "--repeats",
+        "1",
+        "--csv",
+        csv.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+        "--json",
+    ]);
     let runs = b["runs"].as_array().unwrap();
     assert_eq!(runs.len(), 2);
     assert_eq!((runs[0]["games"].as_u64(), runs[1]["games"].as_u64()), (Some(2), Some(5)));
-    assert!(runs.iter().all(|r| r["robot_steps_per_s"].as_f64().unwrap() > 0.0 && r["outcome_hash"].as_str().unwrap().len() == 16));
+    assert!(runs
+        .iter()
+        .all(|r| r["robot_steps_per_s"].as_f64().unwrap() > 0.0 && r["outcome_hash"].as_str().unwrap().len() == 16));
     let text = std::fs::read_to_string(&csv).unwrap();
     assert_eq!(text.lines().count(), 3, "{text}");
-    assert!(text.starts_with("backend,games,team_size,connections,max_steps,robot_steps,robot_steps_per_s,games_per_s\n"));
+    assert!(
+        text.starts_with("backend,games,team_size,connections,max_steps,robot_steps,robot_steps_per_s,games_per_s\n")
+    );
     let pic = std::fs::read_to_string(&svg).unwrap();
     assert!(pic.starts_with("<svg") && pic.contains("games per batch") && pic.contains("polyline"));
     // the same batch gives the same outcome hash in a list as alone
@@ -143,7 +189,22 @@ fn bad_input_is_a_clear_error() {
 /// so in the commit and in docs/NUMERICS.md ("Compatibility").
 #[test]
 fn pinned_run_is_unchanged() {
-    let a = json(&["play", "--world", "06", "--red", "kb", "--green", "random:3", "--games", "20", "--seed", "11", "--json", "--backend", "cpu"]);
+    let a = json(&[
+        "play",
+        "--world",
+        "06",
+        "--red",
+        "kb",
+        "--green",
+        "random:3",
+        "--games",
+        "20",
+        "--seed",
+        "11",
+        "--json",
+        "--backend",
+        "cpu",
+    ]);
     assert_eq!((a["red_wins"].as_u64(), a["green_wins"].as_u64(), a["draws"].as_u64()), (Some(12), Some(3), Some(5)));
     assert_eq!(a["state_hash"], "3e4802e2ca7372ce");
 }

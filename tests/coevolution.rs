@@ -50,7 +50,8 @@ impl Backend for Spy {
         "spy".into()
     }
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> anyhow::Result<()> {
-        self.kb_games.fetch_add(batch.games.iter().filter(|g| g.controller.contains(&CTRL_KB)).count(), Ordering::SeqCst);
+        self.kb_games
+            .fetch_add(batch.games.iter().filter(|g| g.controller.contains(&CTRL_KB)).count(), Ordering::SeqCst);
         self.games.fetch_add(batch.games.len(), Ordering::SeqCst);
         self.cpu.play_steps(batch, steps)
     }
@@ -75,7 +76,10 @@ fn every_individual_meets_distinct_peers_and_the_same_hall_opponents() {
         let (a, b) = who[2 * k];
         assert_eq!(who[2 * k + 1], (b, a), "colours swapped");
         assert_eq!(specs[2 * k].start_seed, specs[2 * k + 1].start_seed);
-        assert!(Arc::ptr_eq(net(&specs[2 * k].red), &e.population[a]) && Arc::ptr_eq(net(&specs[2 * k + 1].red), &e.population[b]));
+        assert!(
+            Arc::ptr_eq(net(&specs[2 * k].red), &e.population[a])
+                && Arc::ptr_eq(net(&specs[2 * k + 1].red), &e.population[b])
+        );
         assert!(a != b && a < 10 && b < 10);
         assert!(peers[a].insert(b) && peers[b].insert(a), "peer {a}-{b} met twice");
     }
@@ -101,7 +105,9 @@ fn every_individual_meets_distinct_peers_and_the_same_hall_opponents() {
     // a peer count the population cannot give is refused
     let mut cfg = small();
     cfg.coevolution.peers = 10;
-    assert!(format!("{:#}", Evolution::new(&cfg, world::training_worlds()).unwrap_err()).contains("coevolution.peers = 10"));
+    assert!(
+        format!("{:#}", Evolution::new(&cfg, world::training_worlds()).unwrap_err()).contains("coevolution.peers = 10")
+    );
 }
 
 /// An outcome where `winner` (0 red, 1 green, None: a draw) wins at step 100.
@@ -111,7 +117,14 @@ fn outcome(winner: Option<usize>) -> Outcome {
         Some(_) => (GREEN_WINS, 100),
         None => (DRAW, 150),
     };
-    Outcome { outcome: o, step, capture_step: if winner.is_some() { 100 } else { 0 }, flags: 0, best_d2: [64 * 64 * 4, 64 * 64 * 4], pad: [0; 2] }
+    Outcome {
+        outcome: o,
+        step,
+        capture_step: if winner.is_some() { 100 } else { 0 },
+        flags: 0,
+        best_d2: [64 * 64 * 4, 64 * 64 * 4],
+        pad: [0; 2],
+    }
 }
 
 #[test]
@@ -124,7 +137,18 @@ fn each_individual_is_scored_from_its_own_games() {
         e.step(&be).unwrap();
         let (specs, who) = e.pairing();
         // individual 3 wins every game it plays, as red or green; every other game is a draw
-        let outcomes: Vec<Outcome> = who.iter().map(|&(red, green)| outcome(if red == 3 { Some(0) } else if green == 3 { Some(1) } else { None })).collect();
+        let outcomes: Vec<Outcome> = who
+            .iter()
+            .map(|&(red, green)| {
+                outcome(if red == 3 {
+                    Some(0)
+                } else if green == 3 {
+                    Some(1)
+                } else {
+                    None
+                })
+            })
+            .collect();
         let ev = e.score(&specs, &who, &outcomes);
         assert!(ev.fitness[3] > 0.0, "the winner scores mode 2");
         assert_eq!(ev.records[3].len(), 2 * 4, "three peers and one hall opponent (the hall has one entry)");
@@ -150,7 +174,8 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
     cfg.coevolution.finalists = 4;
     let spy = Spy { cpu: CpuBackend::new(None).unwrap(), kb_games: AtomicUsize::new(0), games: AtomicUsize::new(0) };
     let d = tmp("no-kb");
-    let interrupt: &'static std::sync::atomic::AtomicBool = Box::leak(Box::new(std::sync::atomic::AtomicBool::new(false)));
+    let interrupt: &'static std::sync::atomic::AtomicBool =
+        Box::leak(Box::new(std::sync::atomic::AtomicBool::new(false)));
     let opts = ctf_evo::evolve::run::RunOptions { out: d.clone(), resume: false, progress: false, interrupt };
     let s = ctf_evo::evolve::run::run(&cfg, &opts, &spy).unwrap();
     assert!(spy.games.load(Ordering::SeqCst) > 0);
@@ -170,7 +195,8 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
     cfg.evolve.champion_games = 6;
     let spy2 = Spy { cpu: CpuBackend::new(None).unwrap(), kb_games: AtomicUsize::new(0), games: AtomicUsize::new(0) };
     let d2 = tmp("kb-rule");
-    let s2 = ctf_evo::evolve::run::run(&cfg, &ctf_evo::evolve::run::RunOptions { out: d2.clone(), ..opts }, &spy2).unwrap();
+    let s2 =
+        ctf_evo::evolve::run::run(&cfg, &ctf_evo::evolve::run::RunOptions { out: d2.clone(), ..opts }, &spy2).unwrap();
     assert_eq!(spy2.kb_games.load(Ordering::SeqCst), 6 * 11, "the final population and best, 6 games each");
     assert_eq!(s2.champion.unwrap().0.against, "kb");
     std::fs::remove_dir_all(d).ok();
@@ -178,7 +204,18 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
 }
 
 fn evolve(out: &Path, extra: &[&str]) -> Output {
-    let mut args = vec!["evolve", "--out", out.to_str().unwrap(), "--pop", "8", "--max-steps", "150", "--quiet", "--backend", "cpu"];
+    let mut args = vec![
+        "evolve",
+        "--out",
+        out.to_str().unwrap(),
+        "--pop",
+        "8",
+        "--max-steps",
+        "150",
+        "--quiet",
+        "--backend",
+        "cpu",
+    ];
     args.extend_from_slice(extra);
     ctf(&args)
 }
@@ -217,7 +254,8 @@ fn the_hall_of_fame_progress_and_diversity_are_in_the_run_directory() {
     // a hall entry is a controller
     let spec = format!("{}@3", d.join("hall.jsonl").display());
     ok(&ctf(&["play", "--red", &spec, "--games", "2", "--max-steps", "50", "--backend", "cpu"]));
-    let o = ctf(&["play", "--red", &format!("{}@9", d.join("hall.jsonl").display()), "--games", "2", "--backend", "cpu"]);
+    let o =
+        ctf(&["play", "--red", &format!("{}@9", d.join("hall.jsonl").display()), "--games", "2", "--backend", "cpu"]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("generations 1 to 5"));
     // different options, different runs: sharing off changes the trajectory
     let e = tmp("no-sharing");
@@ -244,11 +282,21 @@ fn an_older_run_directory_resumes_as_the_paper_method_only() {
     let before = std::fs::read(&path).unwrap();
     let o = evolve(&d, &["--generations", "4", "--resume", "--champion-games", "4"]);
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("evolve.method = \"paper\" in the checkpoint") && err.contains("--method paper"), "{err}");
+    assert!(
+        !o.status.success()
+            && err.contains("evolve.method = \"paper\" in the checkpoint")
+            && err.contains("--method paper"),
+        "{err}"
+    );
     assert_eq!(std::fs::read(&path).unwrap(), before, "a refused resume changes nothing");
     ok(&evolve(&d, &["--generations", "4", "--resume", "--method", "paper", "--champion-games", "4"]));
     let hall = std::fs::read_to_string(d.join("hall.jsonl")).unwrap();
-    assert_eq!(hall.lines().map(|l| serde_json::from_str::<Value>(l).unwrap()["generation"].as_u64().unwrap()).collect::<Vec<_>>(), vec![3, 4]);
+    assert_eq!(
+        hall.lines()
+            .map(|l| serde_json::from_str::<Value>(l).unwrap()["generation"].as_u64().unwrap())
+            .collect::<Vec<_>>(),
+        vec![3, 4]
+    );
     let ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(ck["version"], 2);
     // and it resumes once more from its own version 2 checkpoint
@@ -285,7 +333,8 @@ fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
     ok(&evolve(&d, &["--generations", "9"]));
     ok(&ctf(&["ciao", d.to_str().unwrap(), "--every", "3", "--pairs", "2", "--quiet", "--backend", "cpu"]));
     let csv = std::fs::read_to_string(d.join("ciao.csv")).unwrap();
-    let cells: Vec<Vec<i64>> = csv.lines().skip(1).map(|l| l.split(',').take(5).map(|x| x.parse().unwrap()).collect()).collect();
+    let cells: Vec<Vec<i64>> =
+        csv.lines().skip(1).map(|l| l.split(',').take(5).map(|x| x.parse().unwrap()).collect()).collect();
     assert_eq!(cells.len(), 9, "generations 3, 6, 9 against each other");
     for c in &cells {
         assert_eq!(c[2] + c[3] + c[4], 4, "two reciprocal pairs a cell");
@@ -298,8 +347,17 @@ fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
     let cfg = Config::load(&d.join("config.toml")).unwrap();
     let h = ctf_evo::evolve::hall::load(&hall, &cfg.net).unwrap();
     let w = world::training_worlds().swap_remove(6);
-    let ms: Vec<_> = (0..2).map(|p| ctf_evo::evolve::matches::Match { a: Controller::Net(h[8].genome.clone()), b: Controller::Net(h[2].genome.clone()), world: 0, start_seed: ctf_evo::evolve::ancestry::start_seed(ctf_evo::evolve::ancestry::CIAO_SEED, 9, 3, p) }).collect();
-    let want = ctf_evo::evolve::matches::total(&ctf_evo::evolve::matches::play(&cfg, &[w], &ms, &CpuBackend::new(None).unwrap()).unwrap());
+    let ms: Vec<_> = (0..2)
+        .map(|p| ctf_evo::evolve::matches::Match {
+            a: Controller::Net(h[8].genome.clone()),
+            b: Controller::Net(h[2].genome.clone()),
+            world: 0,
+            start_seed: ctf_evo::evolve::ancestry::start_seed(ctf_evo::evolve::ancestry::CIAO_SEED, 9, 3, p),
+        })
+        .collect();
+    let want = ctf_evo::evolve::matches::total(
+        &ctf_evo::evolve::matches::play(&cfg, &[w], &ms, &CpuBackend::new(None).unwrap()).unwrap(),
+    );
     let cell = cells.iter().find(|c| c[0] == 9 && c[1] == 3).unwrap();
     assert_eq!([cell[2] as u32, cell[3] as u32, cell[4] as u32], want);
     // every cell has starts of its own
@@ -307,7 +365,17 @@ fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
     assert_eq!(ctf_evo::evolve::ancestry::start_seed(1, 3, 9, 1), ctf_evo::evolve::ancestry::start_seed(1, 9, 3, 1));
     assert_eq!(&std::fs::read(d.join("ciao.png")).unwrap()[..4], b"\x89PNG");
     let svg = d.join("c.svg");
-    ok(&ctf(&["ciao", d.to_str().unwrap(), "--every", "4", "-o", svg.to_str().unwrap(), "--quiet", "--backend", "cpu"]));
+    ok(&ctf(&[
+        "ciao",
+        d.to_str().unwrap(),
+        "--every",
+        "4",
+        "-o",
+        svg.to_str().unwrap(),
+        "--quiet",
+        "--backend",
+        "cpu",
+    ]));
     assert!(std::fs::read_to_string(&svg).unwrap().starts_with("<svg") && d.join("c.csv").exists());
     ok(&ctf(&["master", d.to_str().unwrap(), "--opponents-every", "3", "--pairs", "2", "--quiet", "--backend", "cpu"]));
     let csv = std::fs::read_to_string(d.join("master.csv")).unwrap();
@@ -323,6 +391,10 @@ fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("config.toml"));
     std::fs::write(d.join("hall.jsonl"), "{\"generation\": 1}\n").unwrap();
     let o = ctf(&["master", d.to_str().unwrap(), "--backend", "cpu"]);
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("hall.jsonl:1: not a hall-of-fame entry"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("hall.jsonl:1: not a hall-of-fame entry"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     std::fs::remove_dir_all(d).ok();
 }

@@ -41,7 +41,11 @@ fn ok(o: &Output) {
 
 /// generations.csv without the wall-clock `seconds` column.
 fn csv_without_seconds(dir: &Path) -> String {
-    std::fs::read_to_string(dir.join("generations.csv")).unwrap().lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
+        .collect()
 }
 
 /// A small paper-method run (the tests of the paper's pairing and kb-validated champion).
@@ -63,7 +67,11 @@ fn pairs_are_reciprocal_and_cover_everyone_once() {
         let (a, b) = (&specs[2 * p], &specs[2 * p + 1]);
         assert_eq!(a.start_seed, b.start_seed, "a reciprocal pair shares its start");
         assert_eq!(who[2 * p], (who[2 * p + 1].1, who[2 * p + 1].0), "colours swapped");
-        let (Controller::Net(ar), Controller::Net(ag), Controller::Net(br), Controller::Net(bg)) = (&a.red, &a.green, &b.red, &b.green) else { panic!("nets") };
+        let (Controller::Net(ar), Controller::Net(ag), Controller::Net(br), Controller::Net(bg)) =
+            (&a.red, &a.green, &b.red, &b.green)
+        else {
+            panic!("nets")
+        };
         assert!(Arc::ptr_eq(ar, bg) && Arc::ptr_eq(ag, br));
         seen[who[2 * p].0] += 1;
         seen[who[2 * p].1] += 1;
@@ -81,7 +89,10 @@ fn the_fittest_half_survives_and_breeds() {
         let stats = e.step(&be).unwrap();
         let n = before.len();
         // the survivors are individuals of the old population, fittest first
-        let idx: Vec<usize> = e.population[..n / 2].iter().map(|g| before.iter().position(|b| Arc::ptr_eq(b, g)).expect("survivor from the old population")).collect();
+        let idx: Vec<usize> = e.population[..n / 2]
+            .iter()
+            .map(|g| before.iter().position(|b| Arc::ptr_eq(b, g)).expect("survivor from the old population"))
+            .collect();
         let fs: Vec<f64> = idx.iter().map(|&i| ev.fitness[i]).collect();
         assert!(fs.windows(2).all(|w| w[0] >= w[1]), "survivors in rank order: {fs:?}");
         let cutoff = fs[n / 2 - 1];
@@ -152,10 +163,23 @@ fn resume_after_fewer_generations_equals_an_uninterrupted_run() {
 fn ctrl_c_checkpoints_and_resume_continues_identically() {
     let (a, b) = (tmp("int-full"), tmp("int-split"));
     ok(&evolve(&a, &["--generations", "300", "--checkpoint-every", "100"]));
-    let mut args = vec!["evolve".to_string(), "--out".into(), b.to_str().unwrap().into(), "--generations".into(), "300".into(), "--checkpoint-every".into(), "100".into()];
+    let mut args = vec![
+        "evolve".to_string(),
+        "--out".into(),
+        b.to_str().unwrap().into(),
+        "--generations".into(),
+        "300".into(),
+        "--checkpoint-every".into(),
+        "100".into(),
+    ];
     args.extend(SMALL.iter().map(|s| s.to_string()));
     args.extend(["--config".to_string(), common::quick_config().to_str().unwrap().to_string()]);
-    let child = Command::new(env!("CARGO_BIN_EXE_ctf")).args(&args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_ctf"))
+        .args(&args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
     let csv = b.join("generations.csv");
     let t0 = std::time::Instant::now();
     while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 3 && t0.elapsed().as_secs() < 60 {
@@ -184,7 +208,10 @@ fn corrupt_or_mismatched_checkpoints_are_refused_and_nothing_is_touched() {
     let d = tmp("guard");
     ok(&evolve(&d, &["--generations", "2"]));
     let snapshot = |d: &Path| -> Vec<(String, Vec<u8>)> {
-        ["generations.csv", "best.json", "checkpoint.json", "config.toml", "training.png"].iter().map(|f| (f.to_string(), std::fs::read(d.join(f)).unwrap())).collect()
+        ["generations.csv", "best.json", "checkpoint.json", "config.toml", "training.png"]
+            .iter()
+            .map(|f| (f.to_string(), std::fs::read(d.join(f)).unwrap()))
+            .collect()
     };
     // another seed: the checkpoint belongs to a different run
     let before = snapshot(&d);
@@ -236,7 +263,21 @@ fn bad_evolution_parameters_are_refused_before_any_work() {
 #[test]
 fn tournament_reports_records_with_intervals_and_plots() {
     let plot = tmp("plot").with_extension("png");
-    let o = ctf(&["tournament", "--controller", "idle", "random:4", "--games", "24", "--max-steps", "300", "--json", "--plot", plot.to_str().unwrap(), "--backend", "cpu"]);
+    let o = ctf(&[
+        "tournament",
+        "--controller",
+        "idle",
+        "random:4",
+        "--games",
+        "24",
+        "--max-steps",
+        "300",
+        "--json",
+        "--plot",
+        plot.to_str().unwrap(),
+        "--backend",
+        "cpu",
+    ]);
     ok(&o);
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     let recs = v["records"].as_array().unwrap();
@@ -254,17 +295,36 @@ fn tournament_reports_records_with_intervals_and_plots() {
     // behaviour, from the same games replayed on the CPU: idle never moves nor captures; kb (its
     // opponent) captures exactly in the games it won
     let (idle, kb) = (&recs[0]["behaviour"], &recs[0]["opponent_behaviour"]);
-    assert_eq!((idle["capture_share"].as_f64(), idle["path_length"].as_f64(), idle["straightness"].as_f64()), (Some(0.0), Some(0.0), Some(0.0)));
+    assert_eq!(
+        (idle["capture_share"].as_f64(), idle["path_length"].as_f64(), idle["straightness"].as_f64()),
+        (Some(0.0), Some(0.0), Some(0.0))
+    );
     assert_eq!(kb["capture_share"].as_f64().unwrap(), recs[0]["losses"].as_f64().unwrap() / 24.0);
     let steps: Vec<u64> = kb["capture_steps"].as_array().unwrap().iter().map(|x| x.as_u64().unwrap()).collect();
     assert!(steps.len() == 5 && steps.windows(2).all(|w| w[0] <= w[1]) && steps[4] <= 300, "{steps:?}");
-    assert!(kb["path_length"].as_f64().unwrap() > 1.0 && kb["straightness"].as_f64().unwrap() > 0.0 && kb["straightness"].as_f64().unwrap() <= 1.0);
+    assert!(
+        kb["path_length"].as_f64().unwrap() > 1.0
+            && kb["straightness"].as_f64().unwrap() > 0.0
+            && kb["straightness"].as_f64().unwrap() <= 1.0
+    );
     assert!(kb["spread"].as_f64().unwrap() > 0.0 && (0.0..=1.0).contains(&idle["near_own_goal"].as_f64().unwrap()));
     assert_eq!(idle["contact_steps"], kb["contact_steps"], "a contact touches both teams");
     assert!(recs[0]["losses"].as_u64().unwrap() > 0, "kb captures against idle");
     assert_eq!(&std::fs::read(&plot).unwrap()[..4], b"\x89PNG");
     // same starts for every controller: the same controller twice gives the same record
-    let o = ctf(&["tournament", "--controller", "random:4", "random:4", "--games", "24", "--max-steps", "300", "--json", "--backend", "cpu"]);
+    let o = ctf(&[
+        "tournament",
+        "--controller",
+        "random:4",
+        "random:4",
+        "--games",
+        "24",
+        "--max-steps",
+        "300",
+        "--json",
+        "--backend",
+        "cpu",
+    ]);
     let v: Value = serde_json::from_slice(&o.stdout).unwrap();
     assert_eq!(v["records"][0]["wins"], v["records"][1]["wins"]);
     assert_eq!(v["records"][0]["wins"], recs[1]["wins"]);
@@ -324,9 +384,23 @@ fn the_champion_is_the_best_validation_record_among_the_final_population_and_bes
     }
     let (c, g) = pick_champion(&e, &backend).unwrap().expect("a champion");
     // every candidate's record, played independently
-    let mut cands: Vec<(String, Controller)> = e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), Controller::Net(g.clone()))).collect();
+    let mut cands: Vec<(String, Controller)> = e
+        .population
+        .iter()
+        .enumerate()
+        .map(|(i, g)| (format!("population[{i}]"), Controller::Net(g.clone())))
+        .collect();
     cands.push(("best".into(), Controller::Net(e.best.as_ref().unwrap().genome.clone())));
-    let recs = ctf_evo::eval::tournament(&cfg, &e.worlds[CHAMPION_WORLD], &cands, &Controller::Kb, 10, CHAMPION_SEED, &backend).unwrap();
+    let recs = ctf_evo::eval::tournament(
+        &cfg,
+        &e.worlds[CHAMPION_WORLD],
+        &cands,
+        &Controller::Kb,
+        10,
+        CHAMPION_SEED,
+        &backend,
+    )
+    .unwrap();
     let score = |r: &ctf_evo::eval::Record| (r.wins as i64 - r.losses as i64, r.wins);
     let top = recs.iter().map(score).max().unwrap();
     let first = recs.iter().position(|r| score(r) == top).unwrap();
@@ -349,13 +423,24 @@ fn evolve_writes_the_champion_and_a_continued_run_picks_it_again() {
     let d = tmp("champion");
     let evolve = |d: &Path, extra: &[&str]| evolve(d, &[&["--method", "paper"], extra].concat());
     ok(&evolve(&d, &["--generations", "2", "--champion-games", "6"]));
-    let run = |d: &Path| -> Value { serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap() };
+    let run =
+        |d: &Path| -> Value { serde_json::from_str(&std::fs::read_to_string(d.join("run.json")).unwrap()).unwrap() };
     let c = run(&d)["champion"].clone();
     assert_eq!(c["generation"], 2);
     assert_eq!(c["games"], 6);
     let champion = std::fs::read(d.join("champion.json")).unwrap();
     // it is a genome file that tournament plays
-    ok(&ctf(&["tournament", "--controller", d.join("champion.json").to_str().unwrap(), "--games", "2", "--max-steps", "50", "--backend", "cpu"]));
+    ok(&ctf(&[
+        "tournament",
+        "--controller",
+        d.join("champion.json").to_str().unwrap(),
+        "--games",
+        "2",
+        "--max-steps",
+        "50",
+        "--backend",
+        "cpu",
+    ]));
     // resuming the finished run plays nothing and keeps the champion
     ok(&evolve(&d, &["--generations", "2", "--champion-games", "6", "--resume"]));
     assert_eq!(std::fs::read(d.join("champion.json")).unwrap(), champion);

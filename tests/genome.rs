@@ -22,7 +22,9 @@ fn json_round_trip_is_exact() {
 }
 
 fn file_with(hidden: usize, inputs: usize, outputs: usize, conns: &str) -> String {
-    format!(r#"{{"format":"ctf-evo genome","version":1,"inputs":{inputs},"hidden":{hidden},"outputs":{outputs},"connections":[{conns}]}}"#)
+    format!(
+        r#"{{"format":"ctf-evo genome","version":1,"inputs":{inputs},"hidden":{hidden},"outputs":{outputs},"connections":[{conns}]}}"#
+    )
 }
 
 #[test]
@@ -37,11 +39,24 @@ fn bad_genomes_are_refused_with_reasons() {
         (file_with(1, 150, 2, ""), "150 inputs"),
         (file_with(1, 151, 3, ""), "3 outputs"),
         (file_with(257, 151, 2, ""), "257 hidden neurons, at most 256"),
-        (file_with(0, 151, 2, r#"{"from":3,"to":151,"weight":1},{"from":3,"to":151,"weight":2}"#), "duplicate connection 3 -> 151"),
-        (r#"{"format":"something else","version":1,"inputs":151,"hidden":0,"outputs":2,"connections":[]}"#.into(), "format"),
-        (r#"{"format":"ctf-evo genome","version":7,"inputs":151,"hidden":0,"outputs":2,"connections":[]}"#.into(), "version 7"),
+        (
+            file_with(0, 151, 2, r#"{"from":3,"to":151,"weight":1},{"from":3,"to":151,"weight":2}"#),
+            "duplicate connection 3 -> 151",
+        ),
+        (
+            r#"{"format":"something else","version":1,"inputs":151,"hidden":0,"outputs":2,"connections":[]}"#.into(),
+            "format",
+        ),
+        (
+            r#"{"format":"ctf-evo genome","version":7,"inputs":151,"hidden":0,"outputs":2,"connections":[]}"#.into(),
+            "version 7",
+        ),
         ("{ not json".into(), "not a genome file"),
-        (r#"{"format":"ctf-evo genome","version":1,"inputs":151,"hidden":0,"outputs":2,"connections":[],"extra":1}"#.into(), "unknown field"),
+        (
+            r#"{"format":"ctf-evo genome","version":1,"inputs":151,"hidden":0,"outputs":2,"connections":[],"extra":1}"#
+                .into(),
+            "unknown field",
+        ),
     ];
     for (text, want) in cases {
         let e = Genome::from_json(&text, &c).expect_err(&text);
@@ -58,7 +73,11 @@ fn bad_genomes_are_refused_with_reasons() {
 fn bad_genome_file_on_the_command_line_names_the_file() {
     let p = std::env::temp_dir().join(format!("ctf-bad-genome-{}.json", std::process::id()));
     std::fs::write(&p, file_with(1, 151, 2, r#"{"from":999,"to":152,"weight":1.0}"#)).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_ctf")).args(["play", "--games", "1", "--backend", "cpu", "--red"]).arg(&p).output().unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_ctf"))
+        .args(["play", "--games", "1", "--backend", "cpu", "--red"])
+        .arg(&p)
+        .output()
+        .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     assert!(stderr.contains(&p.display().to_string()) && stderr.contains("unknown source node 999"), "{stderr}");
@@ -98,7 +117,8 @@ fn csr_packing_groups_connections_by_target_in_order() {
         for n in 0..g.hidden + 2 {
             let [a, b] = p.neurons[h.neuron_offset as usize + n];
             let packed: Vec<(u32, i32)> = p.conns[a as usize..b as usize].iter().map(|c| (c.src, c.weight)).collect();
-            let want: Vec<(u32, i32)> = g.connections.iter().filter(|c| c.to as usize == N_INPUTS + n).map(|c| (c.from, c.weight)).collect();
+            let want: Vec<(u32, i32)> =
+                g.connections.iter().filter(|c| c.to as usize == N_INPUTS + n).map(|c| (c.from, c.weight)).collect();
             assert_eq!(packed, want, "genome {i} neuron {n}");
             total += packed.len();
         }
@@ -112,7 +132,12 @@ fn reference_step(g: &Genome, inputs: &[f64], state: &mut [f64]) -> (f64, f64, b
     let mut sat = false;
     for n in 0..g.hidden + 2 {
         let node = N_INPUTS + n;
-        let sum: f64 = g.connections.iter().filter(|c| c.to as usize == node).map(|c| c.weight as f64 / 4096.0 * vals[c.from as usize]).sum();
+        let sum: f64 = g
+            .connections
+            .iter()
+            .filter(|c| c.to as usize == node)
+            .map(|c| c.weight as f64 / 4096.0 * vals[c.from as usize])
+            .sum();
         vals[node] = if n < g.hidden {
             sum.tanh()
         } else {

@@ -5,7 +5,11 @@
 mod common;
 
 use common::{all_worlds, assert_same, conformance, mixed, mixed_specs};
-use ctf_evo::backend::{cpu::CpuBackend, gpu::{block_words, GpuBackend, LookupMemory, SenseLayout}, Backend};
+use ctf_evo::backend::{
+    cpu::CpuBackend,
+    gpu::{block_words, GpuBackend, LookupMemory, SenseLayout},
+    Backend,
+};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
@@ -67,7 +71,12 @@ fn the_per_sector_sensing_layout_conforms_too() {
     for rps in [1u32, 3, 4] {
         let (mut cfg, specs) = mixed_specs(3, 12, 400, 60 + rps as u64, worlds.len());
         cfg.sense.rays_per_sector = rps;
-        same_every_step(&g, Batch::new(&cfg, &worlds, &specs).unwrap(), 30, &format!("per-sector layout, {rps} rays per sector"));
+        same_every_step(
+            &g,
+            Batch::new(&cfg, &worlds, &specs).unwrap(),
+            30,
+            &format!("per-sector layout, {rps} rays per sector"),
+        );
     }
 }
 
@@ -101,7 +110,11 @@ fn every_sensor_setting_conforms() {
             let mut a = same_every_step(&g, batch.clone(), 40, &format!("{m:?}, {rps} rays per sector, range {range}"));
             cpu.play(&mut a).unwrap();
             let want = a.outcomes();
-            assert_eq!(g.play_outcomes(batch).unwrap(), want, "{m:?}, {rps} rays per sector, range {range}: outcome records");
+            assert_eq!(
+                g.play_outcomes(batch).unwrap(),
+                want,
+                "{m:?}, {rps} rays per sector, range {range}: outcome records"
+            );
         }
     }
 }
@@ -115,7 +128,12 @@ fn cells_beyond_the_uniform_buffer_fall_back_to_storage() {
     let (cfg, specs) = mixed_specs(2, 48, 300, 6, 1);
     let one = Batch::new(&cfg, &worlds[6..7], &specs).unwrap();
     let all = mixed(2, 48, 300, 6);
-    assert!(block_words(&one) <= 2000 && block_words(&all) > 2000, "{} and {} blocks", block_words(&one), block_words(&all));
+    assert!(
+        block_words(&one) <= 2000 && block_words(&all) > 2000,
+        "{} and {} blocks",
+        block_words(&one),
+        block_words(&all)
+    );
     assert_eq!(g.lookups_for(&one), LookupMemory::Uniform);
     assert_eq!(g.lookups_for(&all), LookupMemory::Storage);
     let cpu = CpuBackend::new(Some(1)).unwrap();
@@ -188,7 +206,22 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
     }
     // the pinned run of tests/cli.rs, on the GPU, as on a headless machine (no XDG_RUNTIME_DIR)
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"))
-        .args(["play", "--world", "06", "--red", "kb", "--green", "random:3", "--games", "20", "--seed", "11", "--json", "--backend", "gpu"])
+        .args([
+            "play",
+            "--world",
+            "06",
+            "--red",
+            "kb",
+            "--green",
+            "random:3",
+            "--games",
+            "20",
+            "--seed",
+            "11",
+            "--json",
+            "--backend",
+            "gpu",
+        ])
         .env_remove("XDG_RUNTIME_DIR")
         .env_remove("NODEVICE_SELECT")
         .env_remove("MESA_VK_DEVICE_SELECT")
@@ -211,11 +244,30 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
         let dir = base.join(b);
         std::fs::remove_dir_all(&dir).ok();
         let quick = common::quick_config();
-        let out = ctf(&["evolve", "--generations", "12", "--pop", "12", "--max-steps", "250", "--quiet", "--backend", b, "--config", quick.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+        let out = ctf(&[
+            "evolve",
+            "--generations",
+            "12",
+            "--pop",
+            "12",
+            "--max-steps",
+            "250",
+            "--quiet",
+            "--backend",
+            b,
+            "--config",
+            quick.to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
         assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
         let text = std::fs::read_to_string(dir.join("generations.csv")).unwrap();
         csv.push(text.lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect::<Vec<_>>());
-        best.push((std::fs::read(dir.join("best.json")).unwrap(), std::fs::read(dir.join("champion.json")).unwrap(), std::fs::read(dir.join("hall.jsonl")).unwrap()));
+        best.push((
+            std::fs::read(dir.join("best.json")).unwrap(),
+            std::fs::read(dir.join("champion.json")).unwrap(),
+            std::fs::read(dir.join("hall.jsonl")).unwrap(),
+        ));
     }
     assert_eq!(csv[0].len(), 13);
     assert_eq!(csv[0], csv[1], "generations.csv differs between cpu and gpu");
@@ -237,8 +289,26 @@ fn a_sweep_gives_the_same_summary_on_both_backends() {
         let dir = base.join(b);
         std::fs::remove_dir_all(&dir).ok();
         let out = ctf(&[
-            "sweep", "--seeds", "1..2", "--mode", "incremental,all-in-one", "--pop", "4,8", "--generations", "4", "--max-steps", "120",
-            "--tournament-games", "16", "--quiet", "--backend", b, "--config", common::quick_config().to_str().unwrap(), "--out", dir.to_str().unwrap(),
+            "sweep",
+            "--seeds",
+            "1..2",
+            "--mode",
+            "incremental,all-in-one",
+            "--pop",
+            "4,8",
+            "--generations",
+            "4",
+            "--max-steps",
+            "120",
+            "--tournament-games",
+            "16",
+            "--quiet",
+            "--backend",
+            b,
+            "--config",
+            common::quick_config().to_str().unwrap(),
+            "--out",
+            dir.to_str().unwrap(),
         ]);
         assert!(out.status.success(), "{b}: {}", String::from_utf8_lossy(&out.stderr));
         summaries.push(std::fs::read_to_string(dir.join("summary.csv")).unwrap());
@@ -251,12 +321,20 @@ fn a_sweep_gives_the_same_summary_on_both_backends() {
 #[test]
 fn no_adapter_is_a_clear_error() {
     // WGPU_BACKEND set but empty enables no graphics backend, so no adapter can be found
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf")).args(["play", "--games", "1", "--backend", "gpu"]).env("WGPU_BACKEND", "").output().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"))
+        .args(["play", "--games", "1", "--backend", "gpu"])
+        .env("WGPU_BACKEND", "")
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("--backend gpu: no GPU adapter found"), "{err}");
     // auto falls back to the CPU and says so
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf")).args(["play", "--games", "1", "--backend", "auto"]).env("WGPU_BACKEND", "").output().unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"))
+        .args(["play", "--games", "1", "--backend", "auto"])
+        .env("WGPU_BACKEND", "")
+        .output()
+        .unwrap();
     assert!(out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("using the CPU") && err.contains("backend: cpu"), "{err}");
@@ -311,7 +389,22 @@ fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
     let (whole, faulty) = (base.join("whole"), base.join("faulty"));
     let run = |dir: &std::path::Path, gens: &str, backend: &str, resume: bool, limit: Option<&str>| {
         let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"));
-        c.args(["evolve", "--pop", "8", "--max-steps", "150", "--quiet", "--checkpoint-every", "2", "--generations", gens, "--backend", backend, "--out", dir.to_str().unwrap()]);
+        c.args([
+            "evolve",
+            "--pop",
+            "8",
+            "--max-steps",
+            "150",
+            "--quiet",
+            "--checkpoint-every",
+            "2",
+            "--generations",
+            gens,
+            "--backend",
+            backend,
+            "--out",
+            dir.to_str().unwrap(),
+        ]);
         c.args(["--config", common::quick_config().to_str().unwrap()]);
         if resume {
             c.arg("--resume");
@@ -334,7 +427,13 @@ fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
     assert_eq!(std::fs::read_to_string(faulty.join("generations.csv")).unwrap().lines().count(), 5);
     // resumed on a working GPU, the run ends as the uninterrupted CPU run did
     assert!(run(&faulty, "8", "gpu", true, None).status.success());
-    let strip = |d: &std::path::Path| std::fs::read_to_string(d.join("generations.csv")).unwrap().lines().map(|l| l.rsplit_once(',').unwrap().0.to_string()).collect::<Vec<_>>();
+    let strip = |d: &std::path::Path| {
+        std::fs::read_to_string(d.join("generations.csv"))
+            .unwrap()
+            .lines()
+            .map(|l| l.rsplit_once(',').unwrap().0.to_string())
+            .collect::<Vec<_>>()
+    };
     assert_eq!(strip(&whole), strip(&faulty));
     assert_eq!(std::fs::read(whole.join("best.json")).unwrap(), std::fs::read(faulty.join("best.json")).unwrap());
     std::fs::remove_dir_all(&base).ok();

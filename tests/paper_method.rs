@@ -11,7 +11,19 @@ fn run(mode: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ctf-paper-pin-{}-{mode}", std::process::id()));
     std::fs::remove_dir_all(&d).ok();
     let o = Command::new(env!("CARGO_BIN_EXE_ctf"))
-        .args(["evolve", "--method", "paper", "--mode", mode, "--pop", "12", "--generations", "6", "--max-steps", "200"])
+        .args([
+            "evolve",
+            "--method",
+            "paper",
+            "--mode",
+            mode,
+            "--pop",
+            "12",
+            "--generations",
+            "6",
+            "--max-steps",
+            "200",
+        ])
         .args(["--champion-games", "8", "--quiet", "--backend", "cpu", "--out", d.to_str().unwrap()])
         .output()
         .unwrap();
@@ -40,7 +52,11 @@ fn a_small_paper_run_gives_its_pinned_files() {
         let d = run(mode);
         let got = [digest(&d, "generations.csv"), digest(&d, "best.json"), digest(&d, "champion.json")];
         let header = std::fs::read_to_string(d.join("generations.csv")).unwrap();
-        assert_eq!(header.lines().next(), Some("generation,world,best,mean,worst,wins,draws,games,seconds"), "the paper's columns");
+        assert_eq!(
+            header.lines().next(),
+            Some("generation,world,best,mean,worst,wins,draws,games,seconds"),
+            "the paper's columns"
+        );
         let runj: serde_json::Value = serde_json::from_slice(&std::fs::read(d.join("run.json")).unwrap()).unwrap();
         assert_eq!(runj["champion"]["world"], "07-maze", "the champion validated against kb in 07-maze");
         std::fs::remove_dir_all(&d).ok();

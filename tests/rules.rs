@@ -47,7 +47,9 @@ fn starts_respect_every_placement_rule() {
                             }
                         }
                     }
-                    assert!(a.0 >= 0.35 && a.1 >= 0.35 && a.0 <= w.width as f64 - 0.35 && a.1 <= w.height as f64 - 0.35);
+                    assert!(
+                        a.0 >= 0.35 && a.1 >= 0.35 && a.0 <= w.width as f64 - 0.35 && a.1 <= w.height as f64 - 0.35
+                    );
                 }
             }
             assert_ne!(make_start(w, &cfg.game, 1).unwrap(), make_start(w, &cfg.game, 2).unwrap());
@@ -108,16 +110,24 @@ fn robots_never_overlap_walls_goals_or_each_other() {
                 step_game(&sh, g, robots, acts, None);
                 for (i, r) in robots.iter().enumerate() {
                     let (x, y) = (r.x >> 6, r.y >> 6);
-                    assert!(!circle_hits_wall(sh.cells, &wh, x, y, p.robot_radius), "robot in a wall at step {}", g.step);
+                    assert!(
+                        !circle_hits_wall(sh.cells, &wh, x, y, p.robot_radius),
+                        "robot in a wall at step {}",
+                        g.step
+                    );
                     for t in 0..2 {
-                        let gd = dist((pos_to_f64(r.x), pos_to_f64(r.y)), (pos_to_f64(g.goal_x[t]), pos_to_f64(g.goal_y[t])));
+                        let gd = dist(
+                            (pos_to_f64(r.x), pos_to_f64(r.y)),
+                            (pos_to_f64(g.goal_x[t]), pos_to_f64(g.goal_y[t])),
+                        );
                         assert!(gd >= 0.7 - 2e-3, "robot overlaps a goal: {gd}");
                     }
                     for o in &robots[i + 1..] {
                         let rd = dist((pos_to_f64(r.x), pos_to_f64(r.y)), (pos_to_f64(o.x), pos_to_f64(o.y)));
                         assert!(rd >= 0.7 - 2e-3, "robots overlap: {rd} at step {}", g.step);
                     }
-                    let moved = dist((pos_to_f64(r.x), pos_to_f64(r.y)), (pos_to_f64(before[i].x), pos_to_f64(before[i].y)));
+                    let moved =
+                        dist((pos_to_f64(r.x), pos_to_f64(r.y)), (pos_to_f64(before[i].x), pos_to_f64(before[i].y)));
                     assert!(moved <= max_move, "moved {moved} in one step");
                 }
             }
@@ -141,8 +151,26 @@ fn head_on_moves_are_both_refused_and_rotation_still_applies() {
     let mut b = one_game(&cfg, &arena(), Controller::Net(genome(4096, 3686)), Controller::Net(genome(4096, 3686)));
     // red at (5, 9) facing +x, green at (5.8, 9) facing -x: 0.8 apart, each step would close 0.15
     let (y, h_east, h_west) = (to_pos(9.0), 0, 32768);
-    b.robots[0] = Robot { x: to_pos(5.0), y, heading: h_east, start_x: to_pos(5.0), start_y: y, anchor_x: to_pos(5.0), anchor_y: y, ..b.robots[0] };
-    b.robots[1] = Robot { x: to_pos(5.8), y, heading: h_west, start_x: to_pos(5.8), start_y: y, anchor_x: to_pos(5.8), anchor_y: y, ..b.robots[1] };
+    b.robots[0] = Robot {
+        x: to_pos(5.0),
+        y,
+        heading: h_east,
+        start_x: to_pos(5.0),
+        start_y: y,
+        anchor_x: to_pos(5.0),
+        anchor_y: y,
+        ..b.robots[0]
+    };
+    b.robots[1] = Robot {
+        x: to_pos(5.8),
+        y,
+        heading: h_west,
+        start_x: to_pos(5.8),
+        start_y: y,
+        anchor_x: to_pos(5.8),
+        anchor_y: y,
+        ..b.robots[1]
+    };
     CpuBackend::new(Some(1)).unwrap().play_steps(&mut b, 1).unwrap();
     assert_eq!((b.robots[0].x, b.robots[1].x), (to_pos(5.0), to_pos(5.8)), "both moves refused");
     assert!(b.robots[0].heading != h_east && b.robots[1].heading != h_west, "rotation applies");
@@ -217,7 +245,11 @@ fn saturation_and_distance_records() {
     // put red in the open, facing +x, with 40 · 0.08 = 3.2 units of free way ahead
     let (x, y) = (to_pos(4.0), to_pos(9.0));
     b.robots[0] = Robot { x, y, heading: 0, start_x: x, start_y: y, anchor_x: x, anchor_y: y, ..b.robots[0] };
-    let blocked = b.games[0].goal_y.iter().zip(b.games[0].goal_x.iter()).any(|(&gy, &gx)| (pos_to_f64(gy) - 9.0).abs() < 1.2 && pos_to_f64(gx) > 3.0 && pos_to_f64(gx) < 8.0);
+    let blocked = b.games[0]
+        .goal_y
+        .iter()
+        .zip(b.games[0].goal_x.iter())
+        .any(|(&gy, &gx)| (pos_to_f64(gy) - 9.0).abs() < 1.2 && pos_to_f64(gx) > 3.0 && pos_to_f64(gx) < 8.0);
     CpuBackend::new(None).unwrap().play(&mut b).unwrap();
     let r = &b.results()[0];
     assert!(!r.red.saturated && r.green.saturated);

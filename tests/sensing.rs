@@ -71,7 +71,14 @@ fn integer_sensing_matches_exact_f64_caster() {
     let (mut compared, mut skipped, mut seen_per_class) = (0usize, 0usize, [0usize; CLASSES]);
     let mut max_err = 0.0f64;
     for (wi, w) in worlds.iter().enumerate() {
-        let specs: Vec<GameSpec> = (0..40).map(|i| GameSpec { world: 0, start_seed: 1000 * wi as u64 + i, red: Controller::Kb, green: Controller::Kb }).collect();
+        let specs: Vec<GameSpec> = (0..40)
+            .map(|i| GameSpec {
+                world: 0,
+                start_seed: 1000 * wi as u64 + i,
+                red: Controller::Kb,
+                green: Controller::Kb,
+            })
+            .collect();
         let mut batch = Batch::new(&cfg, std::slice::from_ref(w), &specs).unwrap();
         let backend = CpuBackend::new(Some(1)).unwrap();
         for round in 0..3 {
@@ -99,7 +106,9 @@ fn integer_sensing_matches_exact_f64_caster() {
                         let twr = if tw < range { tw } else { f64::INFINITY };
                         // a ray grazing a wall corner: shifting it sideways by 0.002 units changes the answer
                         let (nx, ny) = (-dy * 0.002, dx * 0.002);
-                        let grazing = (exact_wall(w, ox + nx, oy + ny, dx, dy) - exact_wall(w, ox - nx, oy - ny, dx, dy)).abs() > tol;
+                        let grazing =
+                            (exact_wall(w, ox + nx, oy + ny, dx, dy) - exact_wall(w, ox - nx, oy - ny, dx, dy)).abs()
+                                > tol;
                         if grazing || (tw - range).abs() < tol {
                             ambiguous[WALL * SECTORS + s] = true;
                         }
@@ -111,13 +120,25 @@ fn integer_sensing_matches_exact_f64_caster() {
                                 circles.push((pos_to_f64(o.x), pos_to_f64(o.y), cfg.game.robot_radius, class));
                             }
                         }
-                        circles.push((pos_to_f64(g.goal_x[team]), pos_to_f64(g.goal_y[team]), cfg.game.goal_radius, OWN_GOAL));
-                        circles.push((pos_to_f64(g.goal_x[1 - team]), pos_to_f64(g.goal_y[1 - team]), cfg.game.goal_radius, OPPONENT_GOAL));
+                        circles.push((
+                            pos_to_f64(g.goal_x[team]),
+                            pos_to_f64(g.goal_y[team]),
+                            cfg.game.goal_radius,
+                            OWN_GOAL,
+                        ));
+                        circles.push((
+                            pos_to_f64(g.goal_x[1 - team]),
+                            pos_to_f64(g.goal_y[1 - team]),
+                            cfg.game.goal_radius,
+                            OPPONENT_GOAL,
+                        ));
                         for (cx, cy, r, class) in circles {
                             if let Some((tc, margin)) = exact_circle(ox, oy, dx, dy, cx, cy, r) {
                                 let slot = class * SECTORS + s;
                                 // grazing rays, circles at the range limit or just behind a wall: either answer is right
-                                if margin.abs() < 0.004 || (tc.is_finite() && ((tc - tw).abs() < tol || (tc - range).abs() < tol)) {
+                                if margin.abs() < 0.004
+                                    || (tc.is_finite() && ((tc - tw).abs() < tol || (tc - range).abs() < tol))
+                                {
                                     ambiguous[slot] = true;
                                 }
                                 if tc < tw && tc < range {
@@ -140,7 +161,13 @@ fn integer_sensing_matches_exact_f64_caster() {
                             let t_int = range - got as f64 / 4096.0 * range;
                             let err = (t_int - exact).abs();
                             max_err = max_err.max(err);
-                            assert!(err <= tol, "world {} game {gi} robot {me} class {} sector {}: distance {t_int} vs exact {exact}", w.name, sense::CLASS_NAMES[slot / SECTORS], slot % SECTORS);
+                            assert!(
+                                err <= tol,
+                                "world {} game {gi} robot {me} class {} sector {}: distance {t_int} vs exact {exact}",
+                                w.name,
+                                sense::CLASS_NAMES[slot / SECTORS],
+                                slot % SECTORS
+                            );
                         }
                     }
                 }
@@ -183,7 +210,14 @@ fn culling_circle_tests_changes_no_reading() {
         let mut cfg = cfg.clone();
         cfg.game.team_size = team_size;
         let p = cfg.step_params();
-        let specs: Vec<GameSpec> = (0..80).map(|i| GameSpec { world: i % worlds.len(), start_seed: 77 + i as u64, red: Controller::Kb, green: Controller::Kb }).collect();
+        let specs: Vec<GameSpec> = (0..80)
+            .map(|i| GameSpec {
+                world: i % worlds.len(),
+                start_seed: 77 + i as u64,
+                red: Controller::Kb,
+                green: Controller::Kb,
+            })
+            .collect();
         let mut batch = Batch::new(&cfg, &worlds, &specs).unwrap();
         let be = CpuBackend::new(None).unwrap();
         for _ in 0..6 {
@@ -193,9 +227,29 @@ fn culling_circle_tests_changes_no_reading() {
                 for me in 0..per {
                     let (mut a, mut b, mut c) = (vec![0; 150], vec![0; 150], vec![0; 150]);
                     let wh = &batch.worlds[g.world as usize];
-                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut a, CircleRays::Runs);
+                    sense::sense_with(
+                        &p,
+                        wh,
+                        &batch.cells,
+                        g,
+                        robots,
+                        me,
+                        &batch.ray_offsets,
+                        &mut a,
+                        CircleRays::Runs,
+                    );
                     sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut b, CircleRays::All);
-                    sense::sense_with(&p, wh, &batch.cells, g, robots, me, &batch.ray_offsets, &mut c, CircleRays::Windows);
+                    sense::sense_with(
+                        &p,
+                        wh,
+                        &batch.cells,
+                        g,
+                        robots,
+                        me,
+                        &batch.ray_offsets,
+                        &mut c,
+                        CircleRays::Windows,
+                    );
                     assert_eq!(a, b, "team size {team_size} game {gi} robot {me}: runs against all rays");
                     assert_eq!(c, b, "team size {team_size} game {gi} robot {me}: windows against all rays");
                     hits += a[SECTORS..].iter().filter(|&&v| v > 0).count();
@@ -259,7 +313,10 @@ fn every_ray_that_meets_a_circle_is_in_its_window() {
                         // how near the window's edge a ray that meets the circle came, in binary units
                         closest = closest.min((i as f32 - lo).min(hi - i as f32) * 32768.0 / n as f32);
                     }
-                    assert!(groups >> (i / 4) & 1 == 1, "{n} rays, circle ({wx}, {wy}) r {r}: ray {i} meets it, groups {groups:#b}");
+                    assert!(
+                        groups >> (i / 4) & 1 == 1,
+                        "{n} rays, circle ({wx}, {wy}) r {r}: ray {i} meets it, groups {groups:#b}"
+                    );
                 }
             }
             if n == 60 && d >= 4096.0 && groups != 0 {

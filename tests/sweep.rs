@@ -17,12 +17,31 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn ok(o: &Output) -> String {
-    assert!(o.status.success(), "failed: {}\n{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "failed: {}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
 /// 2 seeds × 2 modes × 2 populations, small and quick.
-const SMALL: &[&str] = &["--seeds", "1..2", "--mode", "incremental,all-in-one", "--pop", "4,6", "--max-steps", "80", "--tournament-games", "8", "--quiet", "--backend", "cpu"];
+const SMALL: &[&str] = &[
+    "--seeds",
+    "1..2",
+    "--mode",
+    "incremental,all-in-one",
+    "--pop",
+    "4,6",
+    "--max-steps",
+    "80",
+    "--tournament-games",
+    "8",
+    "--quiet",
+    "--backend",
+    "cpu",
+];
 
 fn sweep(out: &Path, extra: &[&str]) -> Output {
     let quick = common::quick_config();
@@ -66,11 +85,38 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
     // two cells against `ctf evolve` alone: the same generations (but the seconds), best genome, checkpoint and champion
     for (mode, pop, seed) in [("incremental", "6", "2"), ("all-in-one", "4", "1")] {
         let alone = tmp(&format!("alone-{mode}-{pop}-{seed}"));
-        ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", mode, "--pop", pop, "--seed", seed, "--generations", "4", "--max-steps", "80", "--quiet", "--backend", "cpu", "--config", common::quick_config().to_str().unwrap()]));
+        ok(&ctf(&[
+            "evolve",
+            "--out",
+            alone.to_str().unwrap(),
+            "--mode",
+            mode,
+            "--pop",
+            pop,
+            "--seed",
+            seed,
+            "--generations",
+            "4",
+            "--max-steps",
+            "80",
+            "--quiet",
+            "--backend",
+            "cpu",
+            "--config",
+            common::quick_config().to_str().unwrap(),
+        ]));
         let cell = d.join("cells").join(format!("{mode}-p{pop}-t3-s{seed}"));
-        assert_eq!(without_seconds(&cell.join("generations.csv")), without_seconds(&alone.join("generations.csv")), "{mode} p{pop} s{seed}");
+        assert_eq!(
+            without_seconds(&cell.join("generations.csv")),
+            without_seconds(&alone.join("generations.csv")),
+            "{mode} p{pop} s{seed}"
+        );
         for f in ["best.json", "checkpoint.json", "champion.json", "hall.jsonl"] {
-            assert_eq!(std::fs::read(cell.join(f)).unwrap(), std::fs::read(alone.join(f)).unwrap(), "{f} of {mode} p{pop} s{seed}");
+            assert_eq!(
+                std::fs::read(cell.join(f)).unwrap(),
+                std::fs::read(alone.join(f)).unwrap(),
+                "{f} of {mode} p{pop} s{seed}"
+            );
         }
         std::fs::remove_dir_all(alone).ok();
     }
@@ -83,7 +129,11 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
     assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
     // resuming with other axes is refused
     let o = sweep(&d, &["--generations", "5", "--resume"]);
-    assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("different sweep"), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("different sweep"),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
     std::fs::remove_dir_all(d).ok();
 }
@@ -93,9 +143,18 @@ fn ctrl_c_checkpoints_every_cell_and_resume_ends_as_an_uninterrupted_sweep() {
     let (a, b) = (tmp("int-full"), tmp("int-split"));
     ok(&sweep(&a, &["--generations", "150"]));
     let quick = common::quick_config();
-    let mut args: Vec<String> = ["sweep", "--out", b.to_str().unwrap(), "--generations", "150", "--config", quick.to_str().unwrap()].iter().map(|s| s.to_string()).collect();
+    let mut args: Vec<String> =
+        ["sweep", "--out", b.to_str().unwrap(), "--generations", "150", "--config", quick.to_str().unwrap()]
+            .iter()
+            .map(|s| s.to_string())
+            .collect();
     args.extend(SMALL.iter().map(|s| s.to_string()));
-    let child = Command::new(env!("CARGO_BIN_EXE_ctf")).args(&args).stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    let child = Command::new(env!("CARGO_BIN_EXE_ctf"))
+        .args(&args)
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
     let csv = b.join("cells").join(CELLS[7]).join("generations.csv");
     let t0 = std::time::Instant::now();
     while std::fs::read_to_string(&csv).map_or(0, |t| t.lines().count()) < 4 && t0.elapsed().as_secs() < 60 {
@@ -113,7 +172,11 @@ fn ctrl_c_checkpoints_every_cell_and_resume_ends_as_an_uninterrupted_sweep() {
     for c in CELLS {
         let (x, y) = (a.join("cells").join(c), b.join("cells").join(c));
         assert_eq!(without_seconds(&x.join("generations.csv")), without_seconds(&y.join("generations.csv")), "{c}");
-        assert_eq!(std::fs::read(x.join("checkpoint.json")).unwrap(), std::fs::read(y.join("checkpoint.json")).unwrap(), "{c}");
+        assert_eq!(
+            std::fs::read(x.join("checkpoint.json")).unwrap(),
+            std::fs::read(y.join("checkpoint.json")).unwrap(),
+            "{c}"
+        );
     }
     std::fs::remove_dir_all(a).ok();
     std::fs::remove_dir_all(b).ok();
@@ -126,14 +189,36 @@ fn shards_cover_the_sweep_and_merge_to_its_summary() {
     for (k, d) in [(1, &s1), (2, &s2), (3, &s3)] {
         ok(&sweep(d, &["--generations", "3", "--shard", &format!("{k}/3")]));
     }
-    let listed = ok(&ctf(&["sweep", "--seeds", "1..2", "--mode", "incremental,all-in-one", "--pop", "4,6", "--shard", "2/3", "--list"]));
+    let listed = ok(&ctf(&[
+        "sweep",
+        "--seeds",
+        "1..2",
+        "--mode",
+        "incremental,all-in-one",
+        "--pop",
+        "4,6",
+        "--shard",
+        "2/3",
+        "--list",
+    ]));
     assert_eq!(listed.lines().collect::<Vec<_>>(), vec![CELLS[1], CELLS[4], CELLS[7]]);
     // one shard missing: merged so far, but an error that names the missing cells
     let o = ctf(&["sweep", "--out", merged.to_str().unwrap(), "--merge", s1.to_str().unwrap(), s3.to_str().unwrap()]);
     assert!(!o.status.success());
     assert!(String::from_utf8_lossy(&o.stderr).contains(CELLS[4]), "{}", String::from_utf8_lossy(&o.stderr));
-    ok(&ctf(&["sweep", "--out", merged.to_str().unwrap(), "--merge", s3.to_str().unwrap(), s1.to_str().unwrap(), s2.to_str().unwrap()]));
-    assert_eq!(std::fs::read_to_string(merged.join("summary.csv")).unwrap(), std::fs::read_to_string(whole.join("summary.csv")).unwrap());
+    ok(&ctf(&[
+        "sweep",
+        "--out",
+        merged.to_str().unwrap(),
+        "--merge",
+        s3.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        s2.to_str().unwrap(),
+    ]));
+    assert_eq!(
+        std::fs::read_to_string(merged.join("summary.csv")).unwrap(),
+        std::fs::read_to_string(whole.join("summary.csv")).unwrap()
+    );
     assert!(merged.join("summary.png").exists());
     // the same shard twice is refused
     let o = ctf(&["sweep", "--out", merged.to_str().unwrap(), "--merge", s1.to_str().unwrap(), s1.to_str().unwrap()]);
@@ -146,13 +231,63 @@ fn shards_cover_the_sweep_and_merge_to_its_summary() {
 #[test]
 fn cells_of_different_team_sizes_each_play_their_own_game() {
     let d = tmp("teams");
-    ok(&ctf(&["sweep", "--out", d.to_str().unwrap(), "--seeds", "1", "--mode", "all-in-one", "--pop", "4", "--team-sizes", "1,3", "--generations", "3", "--max-steps", "80", "--tournament-games", "4", "--quiet", "--backend", "cpu", "--config", common::quick_config().to_str().unwrap()]));
+    ok(&ctf(&[
+        "sweep",
+        "--out",
+        d.to_str().unwrap(),
+        "--seeds",
+        "1",
+        "--mode",
+        "all-in-one",
+        "--pop",
+        "4",
+        "--team-sizes",
+        "1,3",
+        "--generations",
+        "3",
+        "--max-steps",
+        "80",
+        "--tournament-games",
+        "4",
+        "--quiet",
+        "--backend",
+        "cpu",
+        "--config",
+        common::quick_config().to_str().unwrap(),
+    ]));
     for k in ["1", "3"] {
         let alone = tmp(&format!("teams-alone-{k}"));
-        ok(&ctf(&["evolve", "--out", alone.to_str().unwrap(), "--mode", "all-in-one", "--pop", "4", "--team-size", k, "--generations", "3", "--max-steps", "80", "--quiet", "--backend", "cpu", "--config", common::quick_config().to_str().unwrap()]));
+        ok(&ctf(&[
+            "evolve",
+            "--out",
+            alone.to_str().unwrap(),
+            "--mode",
+            "all-in-one",
+            "--pop",
+            "4",
+            "--team-size",
+            k,
+            "--generations",
+            "3",
+            "--max-steps",
+            "80",
+            "--quiet",
+            "--backend",
+            "cpu",
+            "--config",
+            common::quick_config().to_str().unwrap(),
+        ]));
         let cell = d.join("cells").join(format!("all-in-one-p4-t{k}-s1"));
-        assert_eq!(without_seconds(&cell.join("generations.csv")), without_seconds(&alone.join("generations.csv")), "team size {k}");
-        assert_eq!(std::fs::read(cell.join("checkpoint.json")).unwrap(), std::fs::read(alone.join("checkpoint.json")).unwrap(), "team size {k}");
+        assert_eq!(
+            without_seconds(&cell.join("generations.csv")),
+            without_seconds(&alone.join("generations.csv")),
+            "team size {k}"
+        );
+        assert_eq!(
+            std::fs::read(cell.join("checkpoint.json")).unwrap(),
+            std::fs::read(alone.join("checkpoint.json")).unwrap(),
+            "team size {k}"
+        );
         std::fs::remove_dir_all(alone).ok();
     }
     std::fs::remove_dir_all(d).ok();
@@ -198,7 +333,8 @@ fn bad_sweeps_are_clear_errors_before_any_work() {
         (vec!["--seeds", "x"], "seeds \"x\""),
     ] {
         let out = d.join("out2");
-        let mut all = vec!["sweep", "--out", out.to_str().unwrap(), "--generations", "1", "--backend", "cpu", "--quiet"];
+        let mut all =
+            vec!["sweep", "--out", out.to_str().unwrap(), "--generations", "1", "--backend", "cpu", "--quiet"];
         all.extend(args);
         let o = ctf(&all);
         let err = String::from_utf8_lossy(&o.stderr);

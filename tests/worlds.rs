@@ -149,7 +149,10 @@ fn cli_worlds_check_reports_each_file() {
     assert!(out.status.success());
     let out = Command::new(env!("CARGO_BIN_EXE_ctf")).args(["worlds", "check"]).output().unwrap();
     assert!(out.status.success(), "built-in worlds must all check");
-    assert_eq!(String::from_utf8_lossy(&out.stdout).lines().filter(|l| l.starts_with("ok ")).count(), world::EMBEDDED.len());
+    assert_eq!(
+        String::from_utf8_lossy(&out.stdout).lines().filter(|l| l.starts_with("ok ")).count(),
+        world::EMBEDDED.len()
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 

@@ -34,7 +34,13 @@ pub struct RobotTrace {
 
 /// Advance one game by one step. `acts` is this game's slice of the activation array. If `trace` is
 /// given, each robot's readings and motor commands are appended to it.
-pub fn step_game(sh: &Shared, game: &mut Game, robots: &mut [Robot], acts: &mut [i32], mut trace: Option<&mut Vec<RobotTrace>>) {
+pub fn step_game(
+    sh: &Shared,
+    game: &mut Game,
+    robots: &mut [Robot],
+    acts: &mut [i32],
+    mut trace: Option<&mut Vec<RobotTrace>>,
+) {
     let p = sh.params;
     let k = p.team_size as usize;
     let world = &sh.worlds[game.world as usize];
@@ -94,7 +100,8 @@ pub fn split_games(b: &mut Batch) -> (Shared<'_>, Vec<GamePart<'_>>) {
         acts = tail;
         parts.push((g, r, head));
     }
-    let sh = Shared { params: &b.params, worlds: &b.worlds, cells: &b.cells, nets: &b.nets, ray_offsets: &b.ray_offsets };
+    let sh =
+        Shared { params: &b.params, worlds: &b.worlds, cells: &b.cells, nets: &b.nets, ray_offsets: &b.ray_offsets };
     (sh, parts)
 }
 

@@ -94,7 +94,10 @@ fn specialise(source: &str, shape: Shape) -> String {
         if let Some(rest) = body.strip_prefix("//@each slot ") {
             let indent = &line[..line.len() - body.len()];
             for q in 0..2 * k + 1 {
-                out += &format!("{indent}{}\n", rest.replace("$q", &q.to_string()).replace("$class", &class(q).to_string()));
+                out += &format!(
+                    "{indent}{}\n",
+                    rest.replace("$q", &q.to_string()).replace("$class", &class(q).to_string())
+                );
             }
         } else if let Some(rest) = body.strip_prefix("//@each group ") {
             let indent = &line[..line.len() - body.len()];
@@ -178,9 +181,17 @@ fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
             binding: b,
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: if matches!(b, 0 | 9 | 11) || (matches!(b, 2 | 10) && lookups == LookupMemory::Uniform) {
-                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Uniform, has_dynamic_offset: false, min_binding_size: None }
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                }
             } else {
-                wgpu::BindingType::Buffer { ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13 | 14) }, has_dynamic_offset: false, min_binding_size: None }
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13 | 14) },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                }
             },
             count: None,
         })
@@ -194,9 +205,19 @@ fn build(device: &wgpu::Device, info: &wgpu::AdapterInfo, lookups: LookupMemory,
     let mut files: Vec<&str> = SHADER_FILES.iter().map(|(_, s)| *s).collect();
     files.insert(1, lookup_file.1);
     let source = specialise(&files.join("\n"), shape);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor { label: Some("step"), source: wgpu::ShaderSource::Wgsl(source.into()) });
-    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor { label: Some("batch"), entries: &layout_entries(lookups) });
-    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor { label: Some("step"), bind_group_layouts: &[Some(&layout)], immediate_size: 0 });
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("step"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("batch"),
+        entries: &layout_entries(lookups),
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("step"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
     let make = |entry: &str| {
         device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
             label: Some(entry),
@@ -324,7 +345,12 @@ pub fn cell_blocks(batch: &Batch) -> (Vec<crate::game::WorldHeader>, Vec<u32>) {
                 }
             }
         }
-        headers.push(crate::game::WorldHeader { width: w.width, height: w.height, cell_offset: first, stride: w.width + 1 });
+        headers.push(crate::game::WorldHeader {
+            width: w.width,
+            height: w.height,
+            cell_offset: first,
+            stride: w.width + 1,
+        });
     }
     (headers, words)
 }
@@ -383,7 +409,11 @@ impl GpuBackend {
         // 12 with the lookups in storage buffers (10 with them in uniform buffers; the storage layout is
         // also the fallback for large worlds)
         if limits.max_storage_buffers_per_shader_stage < 12 {
-            bail!("the GPU {} allows {} storage buffers per shader stage; the step needs 12", info.name, limits.max_storage_buffers_per_shader_stage);
+            bail!(
+                "the GPU {} allows {} storage buffers per shader stage; the step needs 12",
+                info.name,
+                limits.max_storage_buffers_per_shader_stage
+            );
         }
         let lookups = match std::env::var("CTF_GPU_LOOKUP").as_deref() {
             Ok("storage") => LookupMemory::Storage,
@@ -393,15 +423,35 @@ impl GpuBackend {
             Err(_) => LookupMemory::Storage,
         };
         // both uniform buffers are 64 KiB at most (the tables 32 KiB)
-        let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_BLOCKS * 4) as u64 { LookupMemory::Storage } else { lookups };
+        let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_BLOCKS * 4) as u64 {
+            LookupMemory::Storage
+        } else {
+            lookups
+        };
         let lost = Arc::new(Mutex::new(None));
         let flag = lost.clone();
         device.set_device_lost_callback(move |reason, message| {
             *flag.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("{reason:?}: {message}"));
         });
         let all = lookup_tables();
-        let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor { label: Some("tables"), contents: bytemuck::cast_slice(&all), usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE });
-        let backend = GpuBackend { device, queue, pipes: Default::default(), lookups, uniform_blocks: UNIFORM_BLOCKS, layout_of_sensing: SenseLayout::Robot, lost, info, limits, tables, invalid_dispatch: false };
+        let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("tables"),
+            contents: bytemuck::cast_slice(&all),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
+        });
+        let backend = GpuBackend {
+            device,
+            queue,
+            pipes: Default::default(),
+            lookups,
+            uniform_blocks: UNIFORM_BLOCKS,
+            layout_of_sensing: SenseLayout::Robot,
+            lost,
+            info,
+            limits,
+            tables,
+            invalid_dispatch: false,
+        };
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
             Ok("robot") | Err(_) => backend,
@@ -410,7 +460,8 @@ impl GpuBackend {
         // a smaller binding limit than the device's, to test splitting and failures from the command line
         match std::env::var("CTF_GPU_MAX_BINDING") {
             Ok(v) => {
-                let bytes: u64 = v.parse().map_err(|_| anyhow::anyhow!("CTF_GPU_MAX_BINDING={v:?} is not a number of bytes"))?;
+                let bytes: u64 =
+                    v.parse().map_err(|_| anyhow::anyhow!("CTF_GPU_MAX_BINDING={v:?} is not a number of bytes"))?;
                 Ok(backend.with_max_binding(bytes))
             }
             Err(_) => Ok(backend),
@@ -423,7 +474,8 @@ impl GpuBackend {
         let lookups = if self.lookups == LookupMemory::Uniform { ", lookups in uniform buffers" } else { "" };
         let layout = if self.layout_of_sensing == SenseLayout::Sector { ", sensing per sector" } else { "" };
         // the driver's version too (e.g. "Mesa 22.3.6"): throughput on the same adapter depends on it
-        let driver: Vec<&str> = [self.info.driver.as_str(), self.info.driver_info.as_str()].into_iter().filter(|s| !s.is_empty()).collect();
+        let driver: Vec<&str> =
+            [self.info.driver.as_str(), self.info.driver_info.as_str()].into_iter().filter(|s| !s.is_empty()).collect();
         let driver = if driver.is_empty() { String::new() } else { format!(", {}", driver.join(" ")) };
         format!("{} ({:?}, {:?}{driver}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
     }
@@ -460,7 +512,8 @@ impl GpuBackend {
     /// Compile the step for the default config's shape, so that a shader this adapter cannot build is
     /// known before any batch is played (`--backend auto` then takes the CPU instead).
     pub fn check_step_builds(&self) -> Result<()> {
-        self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params(), self.layout_of_sensing)).map(drop)
+        self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params(), self.layout_of_sensing))
+            .map(drop)
     }
 
     fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
@@ -483,7 +536,12 @@ impl GpuBackend {
     /// A buffer for `contents` (zeroed: an empty array still gets 16 bytes to bind), not yet written.
     fn buffer_for(&self, label: &str, contents: &Contents, usage: wgpu::BufferUsages) -> wgpu::Buffer {
         let size = contents.len().max(16) as u64;
-        self.device.create_buffer(&wgpu::BufferDescriptor { label: Some(label), size, usage: usage | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false })
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
     }
 
     /// Write `contents` into `buf` through the queue (rather than mapped at creation: on a lost device
@@ -494,7 +552,9 @@ impl GpuBackend {
             Contents::Bytes([]) => {}
             Contents::Bytes(bytes) => self.queue.write_buffer(buf, 0, bytes),
             Contents::Conns(conns) => {
-                if let Some(mut view) = wgpu::BufferSize::new(contents.len() as u64).and_then(|n| self.queue.write_buffer_with(buf, 0, n)) {
+                if let Some(mut view) =
+                    wgpu::BufferSize::new(contents.len() as u64).and_then(|n| self.queue.write_buffer_with(buf, 0, n))
+                {
                     view.slice(..).write_iter(conns.words().flat_map(i32::to_le_bytes));
                 }
             }
@@ -505,7 +565,12 @@ impl GpuBackend {
     /// submission and one map, and return each one's bytes.
     fn read(&self, srcs: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>> {
         let total: u64 = srcs.iter().map(|s| s.1).sum();
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readback"), size: total, usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST, mapped_at_creation: false });
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: total,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
         let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
         let mut at = 0;
         for &(src, len) in srcs {
@@ -517,7 +582,9 @@ impl GpuBackend {
         staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
             let _ = tx.send(r);
         });
-        self.device.poll(wgpu::PollType::wait_indefinitely()).map_err(|e| anyhow::anyhow!("GPU failed while finishing the batch: {e}"))?;
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow::anyhow!("GPU failed while finishing the batch: {e}"))?;
         rx.recv().context("GPU readback was dropped")?.map_err(|e| anyhow::anyhow!("GPU readback failed: {e}"))?;
         let view = staging.slice(..).get_mapped_range().map_err(|e| anyhow::anyhow!("GPU readback failed: {e:?}"))?;
         let mut out = Vec::with_capacity(srcs.len());
@@ -587,7 +654,11 @@ impl GpuBackend {
         let cells = if in_uniform { 0 } else { 4 * block_words(batch) };
         let fixed = [cells, std::mem::size_of_val(batch.worlds.as_slice())];
         if fixed.iter().any(|&b| b as u64 > max) {
-            bail!("the worlds of this batch need {} bytes in one binding; {} binds at most {max}", fixed[0], self.info.name);
+            bail!(
+                "the worlds of this batch need {} bytes in one binding; {} binds at most {max}",
+                fixed[0],
+                self.info.name
+            );
         }
         self.split(batch)
     }
@@ -666,7 +737,11 @@ impl GpuBackend {
     fn check_device(&self) -> Result<()> {
         if let Some(why) = self.lost.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
             // (wgpu loses the device when the memory for an upload runs out)
-            let hint = if why.to_lowercase().contains("memory") { " (fewer games at once need less memory: a smaller --games or --pop)" } else { "" };
+            let hint = if why.to_lowercase().contains("memory") {
+                " (fewer games at once need less memory: a smaller --games or --pop)"
+            } else {
+                ""
+            };
             bail!("the GPU {} was lost ({why}); no result was kept{hint}", self.info.name);
         }
         Ok(())
@@ -675,7 +750,13 @@ impl GpuBackend {
     fn play_part(&self, batch: &mut Batch, steps: u32, want: Readback) -> Result<Vec<Outcome>> {
         self.check_device()?;
         let n = batch.games.len() as u32;
-        let remaining = batch.games.iter().filter(|g| g.outcome == RUNNING).map(|g| batch.params.max_steps.saturating_sub(g.step)).max().unwrap_or(0);
+        let remaining = batch
+            .games
+            .iter()
+            .filter(|g| g.outcome == RUNNING)
+            .map(|g| batch.params.max_steps.saturating_sub(g.step))
+            .max()
+            .unwrap_or(0);
         let total = steps.min(remaining);
         if n == 0 || (total == 0 && want == Readback::State) {
             return Ok(Vec::new());
@@ -724,7 +805,13 @@ impl GpuBackend {
             .iter()
             .enumerate()
             .map(|(i, (name, contents))| {
-                let usage = if uniform(i) { wgpu::BufferUsages::UNIFORM } else if matches!(i, 3 | 4 | 8) { wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC } else { wgpu::BufferUsages::STORAGE };
+                let usage = if uniform(i) {
+                    wgpu::BufferUsages::UNIFORM
+                } else if matches!(i, 3 | 4 | 8) {
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC
+                } else {
+                    wgpu::BufferUsages::STORAGE
+                };
                 self.buffer_for(name, contents, usage)
             })
             .collect();
@@ -737,10 +824,25 @@ impl GpuBackend {
         let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, pad: [0; 3] };
         let dispatch = Bytes(bytemuck::bytes_of(&d));
         let ubuf = self.buffer_for("dispatch", &dispatch, wgpu::BufferUsages::UNIFORM);
-        let props = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("props"), size: (n_robots as u64 * 16).max(16), usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
-        let summary = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("summary"), size: n as u64 * 32, usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC, mapped_at_creation: false });
+        let props = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("props"),
+            size: (n_robots as u64 * 16).max(16),
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let summary = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("summary"),
+            size: n as u64 * 32,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
         let readings_size = if sector { n_robots as u64 * 600 } else { 16 };
-        let readings = self.device.create_buffer(&wgpu::BufferDescriptor { label: Some("readings"), size: readings_size, usage: wgpu::BufferUsages::STORAGE, mapped_at_creation: false });
+        let readings = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readings"),
+            size: readings_size,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
         // every buffer made before anything is written: a buffer the device cannot hold is then an error
         // of this call with the device unharmed (where the memory for a write would lose it)
         if let Some(e) = pollster::block_on(oom.pop()) {
@@ -752,19 +854,28 @@ impl GpuBackend {
             self.fill(buf, contents);
         }
         self.fill(&ubuf, &dispatch);
-        let mut entries: Vec<wgpu::BindGroupEntry> = bufs.iter().enumerate().map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() }).collect();
+        let mut entries: Vec<wgpu::BindGroupEntry> = bufs
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+            .collect();
         entries.push(wgpu::BindGroupEntry { binding: 10, resource: self.tables.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 11, resource: ubuf.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 12, resource: props.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 13, resource: summary.as_entire_binding() });
         entries.push(wgpu::BindGroupEntry { binding: 14, resource: readings.as_entire_binding() });
-        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor { label: Some("batch"), layout: &pipes.layout, entries: &entries });
+        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("batch"),
+            layout: &pipes.layout,
+            entries: &entries,
+        });
         let mut done = 0;
         loop {
             let last = total - done <= STEPS_PER_SUBMIT;
             let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("steps") });
             {
-                let mut pass = enc.begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
+                let mut pass = enc
+                    .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
                 pass.set_bind_group(0, &bg, &[]);
                 if self.invalid_dispatch {
                     pass.set_pipeline(&pipes.resolve);
@@ -870,7 +981,8 @@ mod tests {
         ];
         let mut one = crate::net::PackedNets::default();
         one.push(&g);
-        let w: Vec<(u32, i32)> = PackedConns::of(&one).words().filter(|&w| w != 0).map(|w| ((w & 511) as u32, w >> 9)).collect();
+        let w: Vec<(u32, i32)> =
+            PackedConns::of(&one).words().filter(|&w| w != 0).map(|w| ((w & 511) as u32, w >> 9)).collect();
         assert_eq!(w, [(150, -crate::net::MAX_WEIGHT_Q), (152, crate::net::MAX_WEIGHT_Q)]);
     }
 
@@ -879,7 +991,12 @@ mod tests {
         let cfg = crate::config::Config::default();
         let mut worlds = crate::world::training_worlds();
         worlds.push(crate::world::evaluation_world());
-        let specs = [crate::game::GameSpec { world: 2, start_seed: 1, red: crate::game::Controller::Kb, green: crate::game::Controller::Idle }];
+        let specs = [crate::game::GameSpec {
+            world: 2,
+            start_seed: 1,
+            red: crate::game::Controller::Kb,
+            green: crate::game::Controller::Idle,
+        }];
         let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
         let (headers, words) = cell_blocks(&batch);
         assert_eq!(words.len(), block_words(&batch));
@@ -888,10 +1005,15 @@ mod tests {
         let mut seen = vec![false; words.len()];
         for (w, h) in batch.worlds.iter().zip(&headers) {
             let (width, height) = (w.width as i32, w.height as i32);
-            let wall = |x: i32, y: i32| !(-1..=width).contains(&x) || !(-1..=height).contains(&y) || batch.cells[w.index(x, y)] != 0;
+            let wall = |x: i32, y: i32| {
+                !(-1..=width).contains(&x) || !(-1..=height).contains(&y) || batch.cells[w.index(x, y)] != 0
+            };
             for (o, (sx, sy)) in QUADRANTS.into_iter().enumerate() {
                 // the cells a walk into the quadrant can be in, and shaders/sense.wgsl `block_at`'s index
-                let (xs, ys) = (if sx > 0 { 0..=width } else { -1..=width - 1 }, if sy > 0 { 0..=height } else { -1..=height - 1 });
+                let (xs, ys) = (
+                    if sx > 0 { 0..=width } else { -1..=width - 1 },
+                    if sy > 0 { 0..=height } else { -1..=height - 1 },
+                );
                 let at = |x: i32, y: i32| {
                     let s = h.stride as i32;
                     let (col, row) = (if sx > 0 { x } else { width - 1 - x }, if sy > 0 { y } else { height - 1 - y });
@@ -900,7 +1022,11 @@ mod tests {
                 for y in ys.clone() {
                     for x in xs.clone() {
                         for (i, j) in (0..5).flat_map(|j| (0..5).map(move |i| (i, j))) {
-                            assert_eq!(words[at(x, y)] >> (i + 5 * j) & 1 == 1, wall(x + sx * i, y + sy * j), "world {width}×{height}, table {o}, block ({x}, {y}), cell ({i}, {j})");
+                            assert_eq!(
+                                words[at(x, y)] >> (i + 5 * j) & 1 == 1,
+                                wall(x + sx * i, y + sy * j),
+                                "world {width}×{height}, table {o}, block ({x}, {y}), cell ({i}, {j})"
+                            );
                         }
                         // a step along the quadrant's x is the next word, along its y the next row
                         if xs.contains(&(x + sx)) {
@@ -939,9 +1065,21 @@ mod tests {
         assert!(one.starts_with("const TEAM_SIZE: u32 = 1u;\nconst N_RAYS: u32 = 30u;\nconst RAYS_PER_SECTOR: u32 = 1u;\nconst SECTOR_LAYOUT: bool = false;\nconst SLOT_CLASS = array<u32, 3>(2u, 3u, 4u);\n"), "{one}");
         assert!(one.ends_with("a\n    s[0] = 2;\n    s[1] = 3;\n    s[2] = 4;\n  g(0u);\n  g(4u);\n  g(8u);\n  g(12u);\n  g(16u);\n  g(20u);\n  g(24u);\n  g(28u);\nb\n"), "{one}");
         // 3 v 3: two teammates, three opponents, the goals; 60 rays in 15 groups
-        let three = specialise(src, Shape { team_size: 3, n_rays: 60, rays_per_sector: 2, sensing: SenseLayout::Sector });
+        let three =
+            specialise(src, Shape { team_size: 3, n_rays: 60, rays_per_sector: 2, sensing: SenseLayout::Sector });
         let slots: Vec<&str> = three.lines().filter(|l| l.contains("s[")).collect();
-        assert_eq!(slots, ["    s[0] = 1;", "    s[1] = 1;", "    s[2] = 2;", "    s[3] = 2;", "    s[4] = 2;", "    s[5] = 3;", "    s[6] = 4;"]);
+        assert_eq!(
+            slots,
+            [
+                "    s[0] = 1;",
+                "    s[1] = 1;",
+                "    s[2] = 2;",
+                "    s[3] = 2;",
+                "    s[4] = 2;",
+                "    s[5] = 3;",
+                "    s[6] = 4;"
+            ]
+        );
         assert_eq!(three.lines().filter(|l| l.contains("g(")).count(), 15);
         assert!(three.contains("const SLOT_CLASS = array<u32, 7>(1u, 1u, 2u, 2u, 2u, 3u, 4u);\n"), "{three}");
         assert!(three.contains("const SECTOR_LAYOUT: bool = true;\n"), "{three}");

@@ -55,7 +55,6 @@ pub struct MasterArgs {
     view: RunView,
 }
 
-
 /// A played matrix: the rows' and columns' generations, the records, the world's name.
 struct Played {
     rows: Vec<u32>,
@@ -66,7 +65,11 @@ struct Played {
 
 /// The champions `pick` chooses from the run's hall of fame as rows and as columns, and their matrix
 /// played in the run's last-stage world with a progress bar.
-fn play(view: &RunView, pick: impl Fn(&[HallEntry]) -> (Vec<&HallEntry>, Vec<&HallEntry>), cells: Cells) -> Result<Played> {
+fn play(
+    view: &RunView,
+    pick: impl Fn(&[HallEntry]) -> (Vec<&HallEntry>, Vec<&HallEntry>),
+    cells: Cells,
+) -> Result<Played> {
     let cfg = Config::load(&view.run.join("config.toml"))?;
     let hall = hall::load(&view.run.join("hall.jsonl"), &cfg.net)?;
     let w: World = world::training_worlds().swap_remove(ctf_evo::evolve::run::CHAMPION_WORLD);
@@ -74,8 +77,12 @@ fn play(view: &RunView, pick: impl Fn(&[HallEntry]) -> (Vec<&HallEntry>, Vec<&Ha
     let backend = backend::select(&view.backend, view.threads)?;
     let bar = if view.quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(1000) };
     let what = format!("{} champions against {}", rows.len(), cols.len());
-    bar.set_style(indicatif::ProgressStyle::with_template(&format!("{{bar:40}} {what} {{percent}}% [{{elapsed}}<{{eta}}]")).expect("valid template"));
-    let m = ancestry::matrix(&cfg, &w, &rows, &cols, cells, backend.as_ref(), &|f| bar.set_position((f * 1000.0) as u64))?;
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(&format!("{{bar:40}} {what} {{percent}}% [{{elapsed}}<{{eta}}]"))
+            .expect("valid template"),
+    );
+    let m =
+        ancestry::matrix(&cfg, &w, &rows, &cols, cells, backend.as_ref(), &|f| bar.set_position((f * 1000.0) as u64))?;
     bar.finish_and_clear();
     let gens = |v: &[&HallEntry]| v.iter().map(|h| h.generation).collect::<Vec<_>>();
     Ok(Played { rows: gens(&rows), cols: gens(&cols), m, world: w.name })
@@ -93,7 +100,11 @@ pub fn cmd_ciao(a: CiaoArgs) -> Result<()> {
     if a.every == 0 || a.pairs == 0 {
         bail!("--every and --pairs must be at least 1");
     }
-    let Played { rows: gens, m, world, .. } = play(&a.view, |h| (ancestry::every(h, a.every), ancestry::every(h, a.every)), Cells { pairs: a.pairs, seed: ancestry::CIAO_SEED })?;
+    let Played { rows: gens, m, world, .. } = play(
+        &a.view,
+        |h| (ancestry::every(h, a.every), ancestry::every(h, a.every)),
+        Cells { pairs: a.pairs, seed: ancestry::CIAO_SEED },
+    )?;
     let mut csv = String::from("generation,opponent_generation,wins,losses,draws,score\n");
     for (r, row) in gens.iter().zip(&m) {
         for (c, rec) in gens.iter().zip(row) {
@@ -112,7 +123,11 @@ pub fn cmd_master(a: MasterArgs) -> Result<()> {
     if a.every == 0 || a.opponents_every == 0 || a.pairs == 0 {
         bail!("--every, --opponents-every and --pairs must be at least 1");
     }
-    let Played { rows: gens, cols: opponents, m, world } = play(&a.view, |h| (ancestry::every(h, a.every), ancestry::every(h, a.opponents_every)), Cells { pairs: a.pairs, seed: ancestry::MASTER_SEED })?;
+    let Played { rows: gens, cols: opponents, m, world } = play(
+        &a.view,
+        |h| (ancestry::every(h, a.every), ancestry::every(h, a.opponents_every)),
+        Cells { pairs: a.pairs, seed: ancestry::MASTER_SEED },
+    )?;
     let mut csv = String::from("generation,games,wins,losses,draws,score\n");
     let (mut win, mut loss) = (Vec::new(), Vec::new());
     for (g, row) in gens.iter().zip(&m) {
@@ -122,7 +137,10 @@ pub fn cmd_master(a: MasterArgs) -> Result<()> {
         win.push((*g as f64, t[0] as f64 / n as f64));
         loss.push((*g as f64, t[1] as f64 / n as f64));
     }
-    let curves = [ctf_evo::plot::Curve { label: "wins".into(), points: win }, ctf_evo::plot::Curve { label: "losses".into(), points: loss }];
+    let curves = [
+        ctf_evo::plot::Curve { label: "wins".into(), points: win },
+        ctf_evo::plot::Curve { label: "losses".into(), points: loss },
+    ];
     let title = format!("Master tournament: each champion against {} of the run's champions, {world}", opponents.len());
     let svg = ctf_evo::plot::lines_svg(&title, "generation", "share of games", &curves, 0.0, 1.0);
     let out = a.view.output.clone().unwrap_or_else(|| a.view.run.join("master.png"));

@@ -1,7 +1,7 @@
 //! `ctf bench`: robot-steps per second of one or several backends against batch size.
 
-use crate::Common;
 use crate::median;
+use crate::Common;
 use anyhow::{bail, Result};
 use clap::Args;
 use ctf_evo::report;
@@ -87,23 +87,54 @@ pub fn cmd_bench(a: BenchArgs) -> Result<()> {
                     bar.println(line);
                 }
             }
-            runs.push(BenchRun { backend: backend.name(), games, robot_steps, robot_steps_per_s: rs, games_per_s: gs, all_robot_steps_per_s: all, outcome_hash: hash });
+            runs.push(BenchRun {
+                backend: backend.name(),
+                games,
+                robot_steps,
+                robot_steps_per_s: rs,
+                games_per_s: gs,
+                all_robot_steps_per_s: all,
+                outcome_hash: hash,
+            });
         }
     }
     bar.finish_and_clear();
     if let Some(p) = &a.csv {
-        let mut out = String::from("backend,games,team_size,connections,max_steps,robot_steps,robot_steps_per_s,games_per_s\n");
+        let mut out =
+            String::from("backend,games,team_size,connections,max_steps,robot_steps,robot_steps_per_s,games_per_s\n");
         for r in &runs {
-            out += &format!("\"{}\",{},{},{},{},{},{:.0},{:.2}\n", r.backend, r.games, cfg.game.team_size, a.connections, cfg.game.max_steps, r.robot_steps, r.robot_steps_per_s, r.games_per_s);
+            out += &format!(
+                "\"{}\",{},{},{},{},{},{:.0},{:.2}\n",
+                r.backend,
+                r.games,
+                cfg.game.team_size,
+                a.connections,
+                cfg.game.max_steps,
+                r.robot_steps,
+                r.robot_steps_per_s,
+                r.games_per_s
+            );
         }
         report::write_atomic(p, out.as_bytes())?;
     }
     if let Some(p) = &a.plot {
         let curves: Vec<ctf_evo::plot::Curve> = backends
             .iter()
-            .map(|b| ctf_evo::plot::Curve { label: b.name(), points: runs.iter().filter(|r| r.backend == b.name()).map(|r| (r.games as f64, r.robot_steps_per_s / 1e6)).collect() })
+            .map(|b| ctf_evo::plot::Curve {
+                label: b.name(),
+                points: runs
+                    .iter()
+                    .filter(|r| r.backend == b.name())
+                    .map(|r| (r.games as f64, r.robot_steps_per_s / 1e6))
+                    .collect(),
+            })
             .collect();
-        let title = format!("Throughput, {k} v {k}, random networks of {} connections, games of at most {} steps", a.connections, cfg.game.max_steps, k = cfg.game.team_size);
+        let title = format!(
+            "Throughput, {k} v {k}, random networks of {} connections, games of at most {} steps",
+            a.connections,
+            cfg.game.max_steps,
+            k = cfg.game.team_size
+        );
         report::write_picture(p, &ctf_evo::plot::curves_svg(&title, "games per batch", "M robot-steps/s", &curves))?;
     }
     if a.json {
@@ -121,4 +152,3 @@ pub fn cmd_bench(a: BenchArgs) -> Result<()> {
     }
     Ok(())
 }
-

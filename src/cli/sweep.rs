@@ -50,7 +50,6 @@ pub struct SweepArgs {
     common: Common,
 }
 
-
 pub fn cmd_sweep(a: SweepArgs) -> Result<()> {
     use ctf_evo::sweep;
     if let Some(dirs) = &a.merge {
@@ -58,7 +57,11 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<()> {
         std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create", a.out.display()))?;
         report::write_atomic(&a.out.join("sweep.json"), serde_json::to_string_pretty(&m)?.as_bytes())?;
         let games = rows.first().map_or(0, |r| r.kb_games);
-        sweep::write_summary(&a.out, &rows, &format!("Sweep (merged): each cell's champion against kb, {games} games"))?;
+        sweep::write_summary(
+            &a.out,
+            &rows,
+            &format!("Sweep (merged): each cell's champion against kb, {games} games"),
+        )?;
         println!("merged {} cells from {} shards into {}", rows.len(), dirs.len(), a.out.join("summary.csv").display());
         if !missing.is_empty() {
             bail!("{} cells of the sweep are in none of the shards: {}", missing.len(), missing.join(", "));
@@ -103,19 +106,39 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<()> {
         return Ok(());
     }
     let backend = a.common.backend()?;
-    ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst)).context("cannot install the Ctrl-C handler")?;
+    ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst))
+        .context("cannot install the Ctrl-C handler")?;
     let o = sweep::run(&sw, shard, &a.out, a.resume, !a.quiet, &INTERRUPT, backend.as_ref())?;
     let rate = o.robot_steps as f64 / o.seconds.max(1e-9);
-    println!("{}: {:.1} s, {:.2} M robot-steps/s, host share {:.1}%", a.out.display(), o.seconds, rate / 1e6, 100.0 * o.host_seconds / o.seconds.max(1e-9));
+    println!(
+        "{}: {:.1} s, {:.2} M robot-steps/s, host share {:.1}%",
+        a.out.display(),
+        o.seconds,
+        rate / 1e6,
+        100.0 * o.host_seconds / o.seconds.max(1e-9)
+    );
     if o.interrupted {
-        eprintln!("interrupted: every cell checkpointed; continue with `ctf sweep --resume --out {}` (and the same options)", a.out.display());
+        eprintln!(
+            "interrupted: every cell checkpointed; continue with `ctf sweep --resume --out {}` (and the same options)",
+            a.out.display()
+        );
         std::process::exit(130);
     }
-    println!("{:<28} {:>10} {:>10} {:>8} {:>6} {:>14}", "cell", "final best", "best ever", "1st w-w", "grads", "vs kb W-L-D");
+    println!(
+        "{:<28} {:>10} {:>10} {:>8} {:>6} {:>14}",
+        "cell", "final best", "best ever", "1st w-w", "grads", "vs kb W-L-D"
+    );
     for r in &o.rows {
-        println!("{:<28} {:>10.3} {:>10.3} {:>8} {:>6} {:>14}", r.cell, r.final_best, r.best_ever, r.first_win_win.map_or("-".into(), |g| g.to_string()), r.graduations, format!("{}-{}-{}", r.kb_wins, r.kb_losses, r.kb_draws));
+        println!(
+            "{:<28} {:>10.3} {:>10.3} {:>8} {:>6} {:>14}",
+            r.cell,
+            r.final_best,
+            r.best_ever,
+            r.first_win_win.map_or("-".into(), |g| g.to_string()),
+            r.graduations,
+            format!("{}-{}-{}", r.kb_wins, r.kb_losses, r.kb_draws)
+        );
     }
     println!("summary written to {} and summary.png", a.out.join("summary.csv").display());
     Ok(())
 }
-

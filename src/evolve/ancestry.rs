@@ -43,13 +43,26 @@ pub struct Cells {
 
 /// Every entry of `rows` against every entry of `cols`, `cells.pairs` reciprocal pairs each; `m[i][j]`
 /// is row i's record against column j. `progress` is called with the share done after each batch.
-pub fn matrix(cfg: &Config, world: &World, rows: &[&HallEntry], cols: &[&HallEntry], cells: Cells, backend: &dyn Backend, progress: &dyn Fn(f64)) -> Result<Vec<Vec<Wld>>> {
+pub fn matrix(
+    cfg: &Config,
+    world: &World,
+    rows: &[&HallEntry],
+    cols: &[&HallEntry],
+    cells: Cells,
+    backend: &dyn Backend,
+    progress: &dyn Fn(f64),
+) -> Result<Vec<Vec<Wld>>> {
     let Cells { pairs, seed } = cells;
     let mut ms = Vec::with_capacity(rows.len() * cols.len() * pairs);
     for r in rows {
         for c in cols {
             for p in 0..pairs {
-                ms.push(Match { a: Controller::Net(r.genome.clone()), b: Controller::Net(c.genome.clone()), world: 0, start_seed: start_seed(seed, r.generation, c.generation, p) });
+                ms.push(Match {
+                    a: Controller::Net(r.genome.clone()),
+                    b: Controller::Net(c.genome.clone()),
+                    world: 0,
+                    start_seed: start_seed(seed, r.generation, c.generation, p),
+                });
             }
         }
     }

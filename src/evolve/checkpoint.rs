@@ -8,8 +8,8 @@
 
 use super::hall::{self, EntryFile};
 use super::{Best, Evolution, Mode};
-use crate::config::Method;
 use crate::config::Config;
+use crate::config::Method;
 use crate::net::Genome;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -52,7 +52,12 @@ pub fn save(e: &Evolution, path: &Path) -> Result<()> {
         world: e.world,
         graduations: e.graduations,
         first_win_win: e.first_win_win,
-        best: e.best.as_ref().map(|b| BestFile { generation: b.generation, world: b.world, fitness: b.fitness, genome: b.genome.to_value() }),
+        best: e.best.as_ref().map(|b| BestFile {
+            generation: b.generation,
+            world: b.world,
+            fitness: b.fitness,
+            genome: b.genome.to_value(),
+        }),
         population: e.population.iter().map(|g| g.to_value()).collect(),
         hall: e.hall.iter().map(|h| h.to_file()).collect(),
     };
@@ -76,44 +81,94 @@ fn comparable(c: &Config) -> Config {
 fn differences(a: &Config, b: &Config) -> Vec<String> {
     fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
         match v {
-            serde_json::Value::Object(m) => m.iter().for_each(|(k, v)| flat(&if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, v, out)),
+            serde_json::Value::Object(m) => m
+                .iter()
+                .for_each(|(k, v)| flat(&if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, v, out)),
             _ => out.push((prefix.to_string(), v.to_string())),
         }
     }
     let (mut fa, mut fb) = (Vec::new(), Vec::new());
     flat("", &serde_json::to_value(a).unwrap_or_default(), &mut fa);
     flat("", &serde_json::to_value(b).unwrap_or_default(), &mut fb);
-    fa.iter().zip(fb.iter()).filter(|(x, y)| x.1 != y.1).map(|(x, y)| format!("{} = {} in the checkpoint, {} now", x.0, x.1, y.1)).collect()
+    fa.iter()
+        .zip(fb.iter())
+        .filter(|(x, y)| x.1 != y.1)
+        .map(|(x, y)| format!("{} = {} in the checkpoint, {} now", x.0, x.1, y.1))
+        .collect()
 }
 
 /// Load a checkpoint and check it against the config of the run that resumes it.
 pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Result<Evolution> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read checkpoint", path.display()))?;
-    let mut f: CheckpointFile = serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {e}", path.display()))?;
+    let mut f: CheckpointFile =
+        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {e}", path.display()))?;
     if f.format != FORMAT || !(1..=2).contains(&f.version) {
-        bail!("{}: not a ctf-evo checkpoint of version 1 or 2 (format {:?}, version {})", path.display(), f.format, f.version);
+        bail!(
+            "{}: not a ctf-evo checkpoint of version 1 or 2 (format {:?}, version {})",
+            path.display(),
+            f.format,
+            f.version
+        );
     }
     if f.version == 1 {
         f.config.evolve.method = Method::Paper;
     }
     let diffs = differences(&comparable(&f.config), &comparable(cfg));
     if !diffs.is_empty() {
-        let old = if f.version == 1 { "\n  (a run directory of an older version resumes only as method = \"paper\": pass --method paper)" } else { "" };
-        bail!("{}: the checkpoint was written with another config, so resuming would not continue that run:\n  {}{old}", path.display(), diffs.join("\n  "));
+        let old = if f.version == 1 {
+            "\n  (a run directory of an older version resumes only as method = \"paper\": pass --method paper)"
+        } else {
+            ""
+        };
+        bail!(
+            "{}: the checkpoint was written with another config, so resuming would not continue that run:\n  {}{old}",
+            path.display(),
+            diffs.join("\n  ")
+        );
     }
     let n = cfg.evolve.population as usize;
     if f.population.len() != n || f.world >= worlds.len() {
-        bail!("{}: corrupt checkpoint: {} individuals (expected {n}), world {}", path.display(), f.population.len(), f.world);
+        bail!(
+            "{}: corrupt checkpoint: {} individuals (expected {n}), world {}",
+            path.display(),
+            f.population.len(),
+            f.world
+        );
     }
-    let genome = |v: serde_json::Value, what: &str| Genome::from_value(v, &cfg.net).map(Arc::new).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {what}: {e}", path.display()));
-    let population = f.population.into_iter().enumerate().map(|(i, v)| genome(v, &format!("individual {i}"))).collect::<Result<Vec<_>>>()?;
+    let genome = |v: serde_json::Value, what: &str| {
+        Genome::from_value(v, &cfg.net)
+            .map(Arc::new)
+            .map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {what}: {e}", path.display()))
+    };
+    let population = f
+        .population
+        .into_iter()
+        .enumerate()
+        .map(|(i, v)| genome(v, &format!("individual {i}")))
+        .collect::<Result<Vec<_>>>()?;
     if f.hall.len() > f.generation as usize {
-        bail!("{}: corrupt checkpoint: a hall of fame of {} entries at generation {}", path.display(), f.hall.len(), f.generation);
+        bail!(
+            "{}: corrupt checkpoint: a hall of fame of {} entries at generation {}",
+            path.display(),
+            f.hall.len(),
+            f.generation
+        );
     }
-    let hall = f.hall.into_iter().map(|h| hall::HallEntry::from_file(h, &cfg.net)).collect::<Result<Vec<_>, _>>().map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
-    hall::check_order(&hall, (!hall.is_empty()).then_some(f.generation)).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
+    let hall = f
+        .hall
+        .into_iter()
+        .map(|h| hall::HallEntry::from_file(h, &cfg.net))
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
+    hall::check_order(&hall, (!hall.is_empty()).then_some(f.generation))
+        .map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
     let best = match f.best {
-        Some(b) => Some(Best { generation: b.generation, world: b.world, fitness: b.fitness, genome: genome(b.genome, "best")? }),
+        Some(b) => Some(Best {
+            generation: b.generation,
+            world: b.world,
+            fitness: b.fitness,
+            genome: genome(b.genome, "best")?,
+        }),
         None => None,
     };
     Ok(Evolution {

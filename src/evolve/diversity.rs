@@ -56,8 +56,10 @@ pub fn measure(population: &[Arc<Genome>], records: &[Vec<GameRecord>], seed: u6
             })
             .collect()
     };
-    let distance = pairs.iter().map(|&(i, j)| distance(&population[i], &population[j])).sum::<f64>() / pairs.len().max(1) as f64;
-    let means: Vec<f64> = records.iter().map(|r| r.iter().map(|g| g.distance).sum::<f64>() / r.len().max(1) as f64).collect();
+    let distance =
+        pairs.iter().map(|&(i, j)| distance(&population[i], &population[j])).sum::<f64>() / pairs.len().max(1) as f64;
+    let means: Vec<f64> =
+        records.iter().map(|r| r.iter().map(|g| g.distance).sum::<f64>() / r.len().max(1) as f64).collect();
     let mu = means.iter().sum::<f64>() / means.len().max(1) as f64;
     let spread = (means.iter().map(|m| (m - mu).powi(2)).sum::<f64>() / means.len().max(1) as f64).sqrt();
     Diversity { distinct, distance, spread }
@@ -71,7 +73,14 @@ mod tests {
     fn clones_have_no_diversity_and_mutants_some() {
         let g = Arc::new(Genome::random_default(3));
         let clones = vec![g.clone(); 6];
-        let rec = |d: f64| GameRecord { won: false, lost: false, distance: d, stuck: false, saturated: false, capture_step: 0 };
+        let rec = |d: f64| GameRecord {
+            won: false,
+            lost: false,
+            distance: d,
+            stuck: false,
+            saturated: false,
+            capture_step: 0,
+        };
         let same = vec![vec![rec(2.0), rec(4.0)]; 6];
         let d = measure(&clones, &same, 1);
         assert_eq!((d.distinct, d.distance, d.spread), (1.0 / 6.0, 0.0, 0.0));

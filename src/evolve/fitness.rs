@@ -24,7 +24,14 @@ pub struct GameRecord {
 
 impl From<&TeamStats> for GameRecord {
     fn from(t: &TeamStats) -> Self {
-        GameRecord { won: t.result == "win", lost: t.result == "loss", distance: t.best_distance, stuck: t.stuck, saturated: t.saturated, capture_step: 0 }
+        GameRecord {
+            won: t.result == "win",
+            lost: t.result == "loss",
+            distance: t.best_distance,
+            stuck: t.stuck,
+            saturated: t.saturated,
+            capture_step: 0,
+        }
     }
 }
 
@@ -51,7 +58,12 @@ pub struct PairRecord {
 /// Table 1's points of a pair, plus `capture_bonus · (1 − step / max_steps)` for each game won.
 pub fn pair_points(p: &PairRecord, f: &FitnessConfig, c: &CoevolutionConfig, max_steps: u32) -> f64 {
     let table = mode2_pair(&p.games[0], &p.games[1], f).unwrap_or(0.0);
-    let early: f64 = p.games.iter().filter(|g| g.won).map(|g| c.capture_bonus * (1.0 - g.capture_step as f64 / max_steps as f64)).sum();
+    let early: f64 = p
+        .games
+        .iter()
+        .filter(|g| g.won)
+        .map(|g| c.capture_bonus * (1.0 - g.capture_step as f64 / max_steps as f64))
+        .sum();
     table + early
 }
 
@@ -62,9 +74,16 @@ pub fn pair_points(p: &PairRecord, f: &FitnessConfig, c: &CoevolutionConfig, max
 /// opponent's points are divided by the number of individuals that scored against that opponent
 /// (Rosin & Belew's competitive fitness sharing), so beating an opponent that few beat is worth more.
 /// Mode 1 uses `c.saturation_penalty` as m.
-pub fn coevolution_fitness(pairs: &[Vec<PairRecord>], d_min: f64, f: &FitnessConfig, c: &CoevolutionConfig, max_steps: u32) -> Vec<f64> {
+pub fn coevolution_fitness(
+    pairs: &[Vec<PairRecord>],
+    d_min: f64,
+    f: &FitnessConfig,
+    c: &CoevolutionConfig,
+    max_steps: u32,
+) -> Vec<f64> {
     let mode1 = FitnessConfig { saturation_penalty: c.saturation_penalty, ..f.clone() };
-    let points: Vec<Vec<f64>> = pairs.iter().map(|ps| ps.iter().map(|p| pair_points(p, f, c, max_steps)).collect()).collect();
+    let points: Vec<Vec<f64>> =
+        pairs.iter().map(|ps| ps.iter().map(|p| pair_points(p, f, c, max_steps)).collect()).collect();
     let opponents = pairs.iter().flatten().map(|p| p.opponent + 1).max().unwrap_or(0);
     let mut beaters = vec![0u32; opponents];
     for (ps, pts) in pairs.iter().zip(&points) {
@@ -79,7 +98,10 @@ pub fn coevolution_fitness(pairs: &[Vec<PairRecord>], d_min: f64, f: &FitnessCon
         .zip(&points)
         .map(|(ps, pts)| {
             if ps.iter().any(|p| p.games.iter().any(|g| g.won)) {
-                ps.iter().zip(pts).map(|(p, &x)| if c.sharing && x > 0.0 { x / beaters[p.opponent] as f64 } else { x }).sum()
+                ps.iter()
+                    .zip(pts)
+                    .map(|(p, &x)| if c.sharing && x > 0.0 { x / beaters[p.opponent] as f64 } else { x })
+                    .sum()
             } else {
                 ps.iter().flat_map(|p| &p.games).map(|g| mode1_game(g, d_min, &mode1)).sum()
             }
@@ -128,7 +150,14 @@ mod tests {
     use super::*;
 
     fn rec(result: &str, distance: f64, stuck: bool, saturated: bool) -> GameRecord {
-        GameRecord { won: result == "win", lost: result == "loss", distance, stuck, saturated, capture_step: if result == "win" { 100 } else { 0 } }
+        GameRecord {
+            won: result == "win",
+            lost: result == "loss",
+            distance,
+            stuck,
+            saturated,
+            capture_step: if result == "win" { 100 } else { 0 },
+        }
     }
 
     const D: f64 = 12.0;
@@ -170,7 +199,9 @@ mod tests {
         let b = rec("loss", 9.0, false, true);
         assert!((fitness(&a, &b, D, &f) - (-0.5 - 0.5 - 0.25 - 0.5)).abs() < 1e-12);
         // moving farther is better
-        assert!(mode1_game(&rec("draw", 5.0, false, false), D, &f) > mode1_game(&rec("draw", 4.0, false, false), D, &f));
+        assert!(
+            mode1_game(&rec("draw", 5.0, false, false), D, &f) > mode1_game(&rec("draw", 4.0, false, false), D, &f)
+        );
     }
 
     #[test]
@@ -210,7 +241,11 @@ mod tests {
         let f = FitnessConfig::default();
         let c = CoevolutionConfig { sharing: false, capture_bonus: 0.0, saturation_penalty: 0.5, ..Default::default() };
         let (w, l, d) = (rec("win", 1.0, true, true), rec("loss", 1.0, false, false), rec("draw", 6.0, false, false));
-        let pairs = vec![vec![pair(1, w, w), pair(2, w, l)], vec![pair(0, l, l), pair(2, d, d)], vec![pair(0, l, w), pair(1, d, d)]];
+        let pairs = vec![
+            vec![pair(1, w, w), pair(2, w, l)],
+            vec![pair(0, l, l), pair(2, d, d)],
+            vec![pair(0, l, w), pair(1, d, d)],
+        ];
         let fit = coevolution_fitness(&pairs, D, &f, &c, 1000);
         assert_eq!(fit[0], 3.5);
         assert_eq!(fit[1], [l, l, d, d].iter().map(|g| mode1_game(g, D, &f)).sum::<f64>());
@@ -228,7 +263,11 @@ mod tests {
         let c = CoevolutionConfig { sharing: true, capture_bonus: 0.0, ..Default::default() };
         let (w, l) = (rec("win", 1.0, false, false), rec("loss", 1.0, false, false));
         // opponents 3 and 4 (hall members): three individuals win-win against 3, only individual 0 against 4
-        let pairs = vec![vec![pair(3, w, w), pair(4, w, w)], vec![pair(3, w, w), pair(4, l, l)], vec![pair(3, w, w), pair(4, l, l)]];
+        let pairs = vec![
+            vec![pair(3, w, w), pair(4, w, w)],
+            vec![pair(3, w, w), pair(4, l, l)],
+            vec![pair(3, w, w), pair(4, l, l)],
+        ];
         let fit = coevolution_fitness(&pairs, D, &f, &c, 1000);
         assert_eq!(fit, vec![1.0 + 3.0, 1.0, 1.0], "the rare win over opponent 4 is worth three times the common one");
         // without sharing the two wins are worth the same

@@ -34,7 +34,12 @@ pub(crate) struct EntryFile {
 
 impl HallEntry {
     pub(crate) fn to_file(&self) -> EntryFile {
-        EntryFile { generation: self.generation, world: self.world.clone(), fitness: self.fitness, genome: self.genome.to_value() }
+        EntryFile {
+            generation: self.generation,
+            world: self.world.clone(),
+            fitness: self.fitness,
+            genome: self.genome.to_value(),
+        }
     }
 
     pub(crate) fn from_file(f: EntryFile, caps: &NetConfig) -> Result<HallEntry, String> {
@@ -67,10 +72,12 @@ pub fn to_jsonl(hall: &[HallEntry]) -> String {
 
 /// Read a `hall.jsonl`; every line is checked (a genome within `caps`, generations 1, 2, … in order).
 pub fn load(path: &Path, caps: &NetConfig) -> Result<Vec<HallEntry>> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the hall of fame", path.display()))?;
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the hall of fame", path.display()))?;
     let mut hall = Vec::new();
     for (i, line) in text.lines().enumerate() {
-        let f: EntryFile = serde_json::from_str(line).map_err(|e| anyhow::anyhow!("{}:{}: not a hall-of-fame entry: {e}", path.display(), i + 1))?;
+        let f: EntryFile = serde_json::from_str(line)
+            .map_err(|e| anyhow::anyhow!("{}:{}: not a hall-of-fame entry: {e}", path.display(), i + 1))?;
         hall.push(HallEntry::from_file(f, caps).map_err(|e| anyhow::anyhow!("{}:{}: {e}", path.display(), i + 1))?);
     }
     check_order(&hall, None).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
@@ -82,7 +89,8 @@ pub fn load(path: &Path, caps: &NetConfig) -> Result<Vec<HallEntry>> {
 
 /// `count` entries evenly spaced over the hall, the last included (fewer when the hall is shorter).
 pub fn spaced(hall_len: usize, count: usize) -> Vec<usize> {
-    let mut v: Vec<usize> = (1..=count).map(|i| (i * hall_len).div_ceil(count).saturating_sub(1)).filter(|_| hall_len > 0).collect();
+    let mut v: Vec<usize> =
+        (1..=count).map(|i| (i * hall_len).div_ceil(count).saturating_sub(1)).filter(|_| hall_len > 0).collect();
     v.dedup();
     v
 }

@@ -151,7 +151,11 @@ impl Evolution {
         let population = (0..e.population as u64)
             .map(|i| {
                 let mut rng = Rng::new(derive(e.seed, i), STREAM_INIT);
-                Arc::new(Genome::random_initial(&mut rng, e.initial_hidden_max as usize, e.initial_connections as usize))
+                Arc::new(Genome::random_initial(
+                    &mut rng,
+                    e.initial_hidden_max as usize,
+                    e.initial_connections as usize,
+                ))
             })
             .collect();
         Ok(Evolution {
@@ -257,7 +261,13 @@ impl Evolution {
         let drawn = self.hall_draw();
         let mut specs = Vec::with_capacity(n * (peers + 2 * drawn.len()));
         let mut who = Vec::with_capacity(specs.capacity());
-        let ctrl = |i: usize| if i < n { Controller::Net(self.population[i].clone()) } else { Controller::Net(self.hall[drawn[i - n]].genome.clone()) };
+        let ctrl = |i: usize| {
+            if i < n {
+                Controller::Net(self.population[i].clone())
+            } else {
+                Controller::Net(self.hall[drawn[i - n]].genome.clone())
+            }
+        };
         let mut push = |a: usize, b: usize, world: usize, start_seed: u64| {
             specs.push(GameSpec { world, start_seed, red: ctrl(a), green: ctrl(b) });
             specs.push(GameSpec { world, start_seed, red: ctrl(b), green: ctrl(a) });
@@ -307,7 +317,8 @@ impl Evolution {
         for (k, pair) in outcomes.chunks(2).enumerate() {
             let (a, b) = who[2 * k];
             // game 2k: a red, b green; game 2k+1: b red, a green
-            let rec = |team_first: usize| [GameRecord::of(&pair[0], team_first), GameRecord::of(&pair[1], 1 - team_first)];
+            let rec =
+                |team_first: usize| [GameRecord::of(&pair[0], team_first), GameRecord::of(&pair[1], 1 - team_first)];
             if a < n {
                 pairs[a].push(PairRecord { opponent: b, games: rec(0) });
             }
@@ -329,7 +340,8 @@ impl Evolution {
         let worlds = self.stage_worlds();
         let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * 2 * self.cfg.game.team_size as u64;
         let n = self.population.len();
-        let mut records: Vec<Vec<GameRecord>> = vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
+        let mut records: Vec<Vec<GameRecord>> =
+            vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
         let (mut wins, mut draws) = (0u32, 0u32);
         for (o, &(red, green)) in outcomes.iter().zip(who) {
             records[red].push(GameRecord::of(o, 0));
@@ -346,7 +358,8 @@ impl Evolution {
             d_min[red] = worlds[s.world].min_competence_distance();
             d_min[green] = d_min[red];
         }
-        let fitness = records.par_iter().zip(&d_min).map(|(r, &d)| fitness::fitness_pairs(r, d, &self.cfg.fitness)).collect();
+        let fitness =
+            records.par_iter().zip(&d_min).map(|(r, &d)| fitness::fitness_pairs(r, d, &self.cfg.fitness)).collect();
         Evaluation { fitness, records, wins, draws, games: outcomes.len() as u32, robot_steps }
     }
 
@@ -368,14 +381,25 @@ impl Evolution {
         let mean = fit.iter().sum::<f64>() / n as f64;
         let generation = self.generation + 1;
         if self.best.as_ref().is_none_or(|b| best_f >= b.fitness) {
-            self.best = Some(Best { generation, world: self.world, fitness: best_f, genome: self.population[ranked[0]].clone() });
+            self.best = Some(Best {
+                generation,
+                world: self.world,
+                fitness: best_f,
+                genome: self.population[ranked[0]].clone(),
+            });
         }
         if self.first_win_win.is_none() && records.iter().any(|r| r.chunks(2).any(|p| p[0].won && p[1].won)) {
             self.first_win_win = Some(generation);
         }
-        let diversity = (self.cfg.evolve.method == Method::Coevolution).then(|| diversity::measure(&self.population, &records, gen_seed));
+        let diversity = (self.cfg.evolve.method == Method::Coevolution)
+            .then(|| diversity::measure(&self.population, &records, gen_seed));
         let world_name = self.worlds[self.world].name.clone();
-        self.hall.push(HallEntry { generation, world: world_name.clone(), fitness: best_f, genome: self.population[ranked[0]].clone() });
+        self.hall.push(HallEntry {
+            generation,
+            world: world_name.clone(),
+            fitness: best_f,
+            genome: self.population[ranked[0]].clone(),
+        });
 
         // the fittest half survives, in rank order; survivor i's offspring replaces a least-fit one
         let half = n / 2;
@@ -383,13 +407,21 @@ impl Evolution {
         let offspring: Vec<Arc<Genome>> = ranked[..half]
             .par_iter()
             .enumerate()
-            .map(|(i, &p)| Arc::new(mutate::mutate(&self.population[p], &mut Rng::new(derive(gen_seed, i as u64), STREAM_MUTATE), m, caps)))
+            .map(|(i, &p)| {
+                Arc::new(mutate::mutate(
+                    &self.population[p],
+                    &mut Rng::new(derive(gen_seed, i as u64), STREAM_MUTATE),
+                    m,
+                    caps,
+                ))
+            })
             .collect();
         let mut next: Vec<Arc<Genome>> = ranked[..half].iter().map(|&i| self.population[i].clone()).collect();
         next.extend(offspring);
         self.population = next;
 
-        let graduated = self.mode == Mode::Incremental && wins as f64 >= self.cfg.evolve.graduation_fraction * games as f64;
+        let graduated =
+            self.mode == Mode::Incremental && wins as f64 >= self.cfg.evolve.graduation_fraction * games as f64;
         if graduated {
             self.world = (self.world + 1) % self.worlds.len();
             self.graduations += 1;
@@ -429,7 +461,8 @@ pub fn step_together(evos: &mut [&mut Evolution], backend: &dyn Backend) -> Resu
     let games: Vec<Pairing> = evos.par_iter().map(|e| e.pairing()).collect();
     let mut outcomes: Vec<Vec<Outcome>> = vec![Vec::new(); evos.len()];
     // evolutions that play the same game (team size, rules, sensing, network caps) share a batch
-    let key = |e: &Evolution| serde_json::to_string(&(&e.cfg.game, &e.cfg.sense, &e.cfg.net)).expect("configs serialize");
+    let key =
+        |e: &Evolution| serde_json::to_string(&(&e.cfg.game, &e.cfg.sense, &e.cfg.net)).expect("configs serialize");
     let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
     for (i, e) in evos.iter().enumerate() {
         let k = key(e);

@@ -66,7 +66,10 @@ pub fn remove_connection(g: &mut Genome, rng: &mut Rng) -> bool {
 /// `h → b` weight w, so the signal path is kept (through the squashing). The new neuron is the last
 /// hidden one, so the outputs' node numbers move up by one.
 pub fn add_neuron(g: &mut Genome, rng: &mut Rng, caps: &NetConfig) -> bool {
-    if g.connections.is_empty() || g.hidden >= caps.max_hidden as usize || g.connections.len() >= caps.max_connections as usize {
+    if g.connections.is_empty()
+        || g.hidden >= caps.max_hidden as usize
+        || g.connections.len() >= caps.max_connections as usize
+    {
         return false;
     }
     let i = rng.below(g.connections.len() as u64) as usize;
@@ -214,10 +217,12 @@ mod tests {
             assert_eq!(into[0].weight, VAL_ONE);
             // the old connection a → b is gone and a → h → b carries its weight
             let renum = |n: u32| if n >= h { n + 1 } else { n };
-            let old: Vec<(u32, u32, i32)> = g0.connections.iter().map(|c| (renum(c.from), renum(c.to), c.weight)).collect();
+            let old: Vec<(u32, u32, i32)> =
+                g0.connections.iter().map(|c| (renum(c.from), renum(c.to), c.weight)).collect();
             let split = (into[0].from, out[0].to, out[0].weight);
             assert!(old.contains(&split));
-            let mut rest: Vec<(u32, u32, i32)> = g.connections.iter().filter(|c| c.to != h && c.from != h).map(|c| (c.from, c.to, c.weight)).collect();
+            let mut rest: Vec<(u32, u32, i32)> =
+                g.connections.iter().filter(|c| c.to != h && c.from != h).map(|c| (c.from, c.to, c.weight)).collect();
             rest.push(split);
             let mut old_sorted = old.clone();
             old_sorted.sort();
@@ -245,7 +250,9 @@ mod tests {
                     .connections
                     .iter()
                     .filter(|c| c.from != h && c.to != h)
-                    .map(|c| (if c.from > h { c.from - 1 } else { c.from }, if c.to > h { c.to - 1 } else { c.to }, c.weight))
+                    .map(|c| {
+                        (if c.from > h { c.from - 1 } else { c.from }, if c.to > h { c.to - 1 } else { c.to }, c.weight)
+                    })
                     .collect();
                 keep == g.connections.iter().map(|c| (c.from, c.to, c.weight)).collect::<Vec<_>>()
             });
@@ -257,7 +264,8 @@ mod tests {
 
     #[test]
     fn mutate_keeps_genomes_valid_over_many_generations() {
-        let m = MutationConfig { add_neuron: 0.5, remove_neuron: 0.2, add_connection: 0.9, ..MutationConfig::default() };
+        let m =
+            MutationConfig { add_neuron: 0.5, remove_neuron: 0.2, add_connection: 0.9, ..MutationConfig::default() };
         let caps = NetConfig { max_hidden: 8, max_connections: 60 };
         let mut g = Genome::random_default(3);
         let mut rng = Rng::new(9, 9);

@@ -26,14 +26,26 @@ pub fn panel(e: &Evolution) -> Vec<usize> {
 
 /// Every candidate against every panel member, `pairs` reciprocal pairs each; per candidate its
 /// record. Starts depend on the panel member and the pair only, so every candidate plays the same games.
-fn against_panel(e: &Evolution, cands: &[Arc<Genome>], panel: &[usize], pairs: usize, seed: u64, backend: &dyn Backend) -> Result<Vec<matches::Wld>> {
+fn against_panel(
+    e: &Evolution,
+    cands: &[Arc<Genome>],
+    panel: &[usize],
+    pairs: usize,
+    seed: u64,
+    backend: &dyn Backend,
+) -> Result<Vec<matches::Wld>> {
     let layouts = e.layouts.len();
     let mut ms = Vec::with_capacity(cands.len() * panel.len() * pairs);
     for c in cands {
         for (m, &h) in panel.iter().enumerate() {
             for p in 0..pairs {
                 let k = (m * pairs + p) as u64;
-                ms.push(Match { a: Controller::Net(c.clone()), b: Controller::Net(e.hall[h].genome.clone()), world: k as usize % layouts, start_seed: derive(seed, k) });
+                ms.push(Match {
+                    a: Controller::Net(c.clone()),
+                    b: Controller::Net(e.hall[h].genome.clone()),
+                    world: k as usize % layouts,
+                    start_seed: derive(seed, k),
+                });
             }
         }
     }
@@ -51,7 +63,8 @@ pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Cha
         return Ok(None);
     }
     let c = &e.cfg.coevolution;
-    let mut cands: Vec<(String, Arc<Genome>)> = e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), g.clone())).collect();
+    let mut cands: Vec<(String, Arc<Genome>)> =
+        e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), g.clone())).collect();
     cands.extend(e.hall.iter().map(|h| (format!("hall[{}]", h.generation), h.genome.clone())));
     let genomes: Vec<Arc<Genome>> = cands.iter().map(|c| c.1.clone()).collect();
     let first = against_panel(e, &genomes, &panel, c.panel_pairs as usize, PANEL_SEED, backend)?;
@@ -63,7 +76,10 @@ pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Cha
     let finalists: Vec<Arc<Genome>> = order.iter().map(|&i| genomes[i].clone()).collect();
     let second = against_panel(e, &finalists, &panel, 4 * c.panel_pairs as usize, PANEL_SEED + 1, backend)?;
     let totals: Vec<matches::Wld> = order.iter().zip(&second).map(|(&i, r)| matches::total([&first[i], r])).collect();
-    let best = (0..order.len()).rev().max_by(|&a, &b| score(&totals[a]).cmp(&score(&totals[b])).then(order[b].cmp(&order[a]))).expect("finalists");
+    let best = (0..order.len())
+        .rev()
+        .max_by(|&a, &b| score(&totals[a]).cmp(&score(&totals[b])).then(order[b].cmp(&order[a])))
+        .expect("finalists");
     let (i, r) = (order[best], totals[best]);
     let games = r.iter().sum();
     let champion = Champion {
@@ -75,7 +91,11 @@ pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Cha
         wins: r[0],
         losses: r[1],
         draws: r[2],
-        against: format!("panel of {} champions (generations {})", panel.len(), panel.iter().map(|&h| e.hall[h].generation.to_string()).collect::<Vec<_>>().join(" ")),
+        against: format!(
+            "panel of {} champions (generations {})",
+            panel.len(),
+            panel.iter().map(|&h| e.hall[h].generation.to_string()).collect::<Vec<_>>().join(" ")
+        ),
     };
     Ok(Some((champion, cands[i].1.clone())))
 }
@@ -88,12 +108,19 @@ pub fn progress(e: &Evolution, backend: &dyn Backend) -> Result<Option<Progress>
     let games = e.cfg.coevolution.progress_games as usize;
     let me = Controller::Net(current.genome.clone());
     let world = std::slice::from_ref(&e.worlds[super::run::CHAMPION_WORLD]);
-    let mut ms: Vec<Match> = (0..games / 2).map(|k| Match { a: me.clone(), b: Controller::Kb, world: 0, start_seed: derive(PROGRESS_SEED, k as u64) }).collect();
+    let mut ms: Vec<Match> = (0..games / 2)
+        .map(|k| Match { a: me.clone(), b: Controller::Kb, world: 0, start_seed: derive(PROGRESS_SEED, k as u64) })
+        .collect();
     let earlier = super::hall::spaced(e.hall.len() - 1, games / 2);
     for k in 0..games / 2 {
         if !earlier.is_empty() {
             let h = earlier[k % earlier.len()];
-            ms.push(Match { a: me.clone(), b: Controller::Net(e.hall[h].genome.clone()), world: 0, start_seed: derive(PROGRESS_SEED + 1, k as u64) });
+            ms.push(Match {
+                a: me.clone(),
+                b: Controller::Net(e.hall[h].genome.clone()),
+                world: 0,
+                start_seed: derive(PROGRESS_SEED + 1, k as u64),
+            });
         }
     }
     let recs = matches::play(&e.cfg, world, &ms, backend)?;

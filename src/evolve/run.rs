@@ -16,18 +16,18 @@
 //! `seconds` column is then identical to an uninterrupted run's.
 
 use super::{checkpoint, step_together, Evolution, GenerationStats};
+use crate::backend::Backend;
+use crate::config::Config;
 use crate::config::{ChampionRule, Method};
 use crate::game::Controller;
 use crate::net::Genome;
-use std::sync::Arc;
-use std::time::Instant;
-use crate::backend::Backend;
-use crate::config::Config;
 use crate::report::{write_atomic, write_picture};
 use anyhow::{bail, Context, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
 
 /// The paper method's columns (`seconds`, the wall clock, is always last).
 pub const CSV_HEADER: &str = "generation,world,best,mean,worst,wins,draws,games,seconds";
@@ -44,7 +44,8 @@ pub fn csv_header(m: Method) -> &'static str {
 }
 
 pub fn csv_row(s: &GenerationStats) -> String {
-    let head = format!("{},{},{},{},{},{},{},{}", s.generation, s.world, s.best, s.mean, s.worst, s.wins, s.draws, s.games);
+    let head =
+        format!("{},{},{},{},{},{},{},{}", s.generation, s.world, s.best, s.mean, s.worst, s.wins, s.draws, s.games);
     let Some(d) = &s.diversity else { return format!("{head},{:.3}", s.seconds) };
     let progress = match &s.progress {
         Some(p) => format!("{},{},{},{},{},{}", p.kb[0], p.kb[1], p.kb[2], p.past[0], p.past[1], p.past[2]),
@@ -60,7 +61,10 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
     let cols = match header {
         Some(CSV_HEADER) => 9,
         Some(CSV_HEADER_COEVOLUTION) => 18,
-        _ => bail!("{}: not a generations.csv (the first line must be {CSV_HEADER:?} or {CSV_HEADER_COEVOLUTION:?})", path.display()),
+        _ => bail!(
+            "{}: not a generations.csv (the first line must be {CSV_HEADER:?} or {CSV_HEADER_COEVOLUTION:?})",
+            path.display()
+        ),
     };
     lines
         .enumerate()
@@ -74,7 +78,11 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
             let int = |k: usize| f[k].parse::<u32>().map_err(|_| bad());
             let (diversity, progress) = if cols == 18 {
                 let d = super::diversity::Diversity { distinct: num(14)?, distance: num(15)?, spread: num(16)? };
-                let p = if f[8].is_empty() { None } else { Some(super::Progress { kb: [int(8)?, int(9)?, int(10)?], past: [int(11)?, int(12)?, int(13)?] }) };
+                let p = if f[8].is_empty() {
+                    None
+                } else {
+                    Some(super::Progress { kb: [int(8)?, int(9)?, int(10)?], past: [int(11)?, int(12)?, int(13)?] })
+                };
                 (Some(d), p)
             } else {
                 (None, None)
@@ -166,12 +174,17 @@ pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Cha
 }
 
 /// [`pick_champion`] with at most `batch_games` games per batch (at least one candidate's).
-pub fn pick_champion_batched(e: &Evolution, backend: &dyn Backend, batch_games: usize) -> Result<Option<(Champion, Arc<Genome>)>> {
+pub fn pick_champion_batched(
+    e: &Evolution,
+    backend: &dyn Backend,
+    batch_games: usize,
+) -> Result<Option<(Champion, Arc<Genome>)>> {
     let games = e.cfg.evolve.champion_games as usize;
     if games == 0 || e.population.is_empty() {
         return Ok(None);
     }
-    let mut cands: Vec<(String, Arc<Genome>)> = e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), g.clone())).collect();
+    let mut cands: Vec<(String, Arc<Genome>)> =
+        e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), g.clone())).collect();
     if let Some(b) = &e.best {
         cands.push(("best".into(), b.genome.clone()));
     }
@@ -187,7 +200,17 @@ pub fn pick_champion_batched(e: &Evolution, backend: &dyn Backend, batch_games: 
     let score = |r: &crate::eval::Record| (r.wins as i64 - r.losses as i64, r.wins);
     // max_by keeps the last of equals: scan in reverse so the earliest candidate wins ties
     let (i, r) = recs.iter().enumerate().rev().max_by(|a, b| score(a.1).cmp(&score(b.1))).expect("candidates");
-    let c = Champion { generation: e.generation, candidate: cands[i].0.clone(), world: world.name.clone(), seed: CHAMPION_SEED, games: r.games, wins: r.wins, losses: r.losses, draws: r.draws, against: kb_label() };
+    let c = Champion {
+        generation: e.generation,
+        candidate: cands[i].0.clone(),
+        world: world.name.clone(),
+        seed: CHAMPION_SEED,
+        games: r.games,
+        wins: r.wins,
+        losses: r.losses,
+        draws: r.draws,
+        against: kb_label(),
+    };
     Ok(Some((c, cands[i].1.clone())))
 }
 
@@ -255,13 +278,24 @@ impl RunDir {
             let e = checkpoint::load(&p.checkpoint, cfg, worlds)?;
             let text = std::fs::read_to_string(&p.csv).with_context(|| format!("{}: cannot read", p.csv.display()))?;
             let mut rows = parse_csv(&text, &p.csv)?;
-            if rows.len() < e.generation as usize || rows.iter().take(e.generation as usize).enumerate().any(|(i, r)| r.generation != i as u32 + 1) {
-                bail!("{}: holds {} rows but the checkpoint is at generation {}: the files do not belong together", p.csv.display(), rows.len(), e.generation);
+            if rows.len() < e.generation as usize
+                || rows.iter().take(e.generation as usize).enumerate().any(|(i, r)| r.generation != i as u32 + 1)
+            {
+                bail!(
+                    "{}: holds {} rows but the checkpoint is at generation {}: the files do not belong together",
+                    p.csv.display(),
+                    rows.len(),
+                    e.generation
+                );
             }
             rows.truncate(e.generation as usize);
             // drop the rows of generations played after the checkpoint: they will be played again
             if !text.starts_with(csv_header(cfg.evolve.method)) {
-                bail!("{}: its columns are not those of method = {:?}: the files do not belong together", p.csv.display(), cfg.evolve.method.name());
+                bail!(
+                    "{}: its columns are not those of method = {:?}: the files do not belong together",
+                    p.csv.display(),
+                    cfg.evolve.method.name()
+                );
             }
             let mut kept = String::from(csv_header(cfg.evolve.method));
             kept.push('\n');
@@ -283,7 +317,10 @@ impl RunDir {
         };
         write_atomic(&p.config, toml::to_string(cfg)?.as_bytes())?;
         let champion = if resume { load_champion(&p, &e)? } else { None };
-        let csv = std::fs::OpenOptions::new().append(true).open(&p.csv).with_context(|| format!("{}: cannot append", p.csv.display()))?;
+        let csv = std::fs::OpenOptions::new()
+            .append(true)
+            .open(&p.csv)
+            .with_context(|| format!("{}: cannot append", p.csv.display()))?;
         Ok(RunDir { dir: dir.to_path_buf(), p, evolution: e, rows, csv, champion })
     }
 
@@ -293,7 +330,9 @@ impl RunDir {
 
     /// Append a generation's row (flushed), and checkpoint when one is due.
     fn record(&mut self, s: GenerationStats, backend: &str) -> Result<()> {
-        writeln!(self.csv, "{}", csv_row(&s)).and_then(|_| self.csv.flush()).with_context(|| format!("{}: cannot append", self.p.csv.display()))?;
+        writeln!(self.csv, "{}", csv_row(&s))
+            .and_then(|_| self.csv.flush())
+            .with_context(|| format!("{}: cannot append", self.p.csv.display()))?;
         self.rows.push(s);
         if self.evolution.generation % self.evolution.cfg.evolve.checkpoint_every == 0 {
             self.write_outputs(backend)?;
@@ -309,7 +348,8 @@ impl RunDir {
         }
         write_atomic(&p.hall, super::hall::to_jsonl(&e.hall).as_bytes())?;
         let names: Vec<String> = e.worlds.iter().map(|w| w.name.clone()).collect();
-        let title = format!("{} evolution, seed {}, population {}", e.mode.name(), e.cfg.evolve.seed, e.population.len());
+        let title =
+            format!("{} evolution, seed {}, population {}", e.mode.name(), e.cfg.evolve.seed, e.population.len());
         let svg = crate::plot::training_svg(&title, &self.rows, &names);
         write_picture(&dir.join("training.svg"), &svg)?;
         write_picture(&dir.join("training.png"), &svg)?;
@@ -325,7 +365,8 @@ impl RunDir {
         // a champion of an earlier generation (a finished run continued) is not this run's any more
         match &self.champion {
             Some((c, g)) if c.generation == e.generation => g.save(&p.champion)?,
-            _ if p.champion.exists() => std::fs::remove_file(&p.champion).with_context(|| format!("{}: cannot remove the stale champion", p.champion.display()))?,
+            _ if p.champion.exists() => std::fs::remove_file(&p.champion)
+                .with_context(|| format!("{}: cannot remove the stale champion", p.champion.display()))?,
             _ => {}
         }
         write_atomic(&p.summary, serde_json::to_string_pretty(&summary)?.as_bytes())
@@ -357,9 +398,11 @@ pub fn champion_rule(cfg: &Config) -> ChampionRule {
 /// generation (a champion of an earlier generation is dropped and picked again at the end).
 fn load_champion(p: &Paths, e: &Evolution) -> Result<Option<(Champion, Arc<Genome>)>> {
     let Ok(text) = std::fs::read_to_string(&p.summary) else { return Ok(None) };
-    let v: serde_json::Value = serde_json::from_str(&text).with_context(|| format!("{}: not a run summary", p.summary.display()))?;
+    let v: serde_json::Value =
+        serde_json::from_str(&text).with_context(|| format!("{}: not a run summary", p.summary.display()))?;
     let Some(c) = v.get("champion").filter(|c| !c.is_null()) else { return Ok(None) };
-    let c: Champion = serde_json::from_value(c.clone()).with_context(|| format!("{}: malformed champion record", p.summary.display()))?;
+    let c: Champion = serde_json::from_value(c.clone())
+        .with_context(|| format!("{}: malformed champion record", p.summary.display()))?;
     if c.generation != e.generation || !p.champion.exists() {
         return Ok(None);
     }
@@ -376,11 +419,20 @@ pub fn run(cfg: &Config, opts: &RunOptions, backend: &dyn Backend) -> Result<Run
 /// Advance several runs generation by generation, all their games of a generation in shared batches
 /// ([`step_together`]), until each reaches its generations or an interrupt; one progress bar for all.
 /// Each run's files are exactly what it would write alone.
-pub fn run_together(mut dirs: Vec<RunDir>, progress: bool, interrupt: &AtomicBool, backend: &dyn Backend) -> Result<Vec<RunSummary>> {
+pub fn run_together(
+    mut dirs: Vec<RunDir>,
+    progress: bool,
+    interrupt: &AtomicBool,
+    backend: &dyn Backend,
+) -> Result<Vec<RunSummary>> {
     let total: u64 = dirs.iter().map(|d| d.evolution.cfg.evolve.generations as u64).sum();
     let done: u64 = dirs.iter().map(|d| d.evolution.generation as u64).sum();
     let bar = if progress { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
-    let template = if dirs.len() == 1 { "{bar:30} gen {pos}/{len} {msg} [{elapsed}<{eta}]" } else { "{bar:30} cell-generations {pos}/{len} {msg} [{elapsed}<{eta}]" };
+    let template = if dirs.len() == 1 {
+        "{bar:30} gen {pos}/{len} {msg} [{elapsed}<{eta}]"
+    } else {
+        "{bar:30} cell-generations {pos}/{len} {msg} [{elapsed}<{eta}]"
+    };
     bar.set_style(indicatif::ProgressStyle::with_template(template).expect("valid template"));
     bar.set_position(done);
     let t0 = Instant::now();
@@ -396,16 +448,29 @@ pub fn run_together(mut dirs: Vec<RunDir>, progress: bool, interrupt: &AtomicBoo
         if active.is_empty() {
             break;
         }
-        let mut evos: Vec<&mut Evolution> = dirs.iter_mut().filter(|d| !d.finished()).map(|d| &mut d.evolution).collect();
+        let mut evos: Vec<&mut Evolution> =
+            dirs.iter_mut().filter(|d| !d.finished()).map(|d| &mut d.evolution).collect();
         let (stats, timing) = step_together(&mut evos, backend)?;
         let t_files = Instant::now();
         let games: u32 = stats.iter().map(|s| s.games).sum();
         if let [s] = stats.as_slice() {
-            bar.set_message(format!("{} best {:.2} wins {}/{} {:.0} games/s", s.world, s.best, s.wins, s.games, s.games as f64 / s.seconds.max(1e-9)));
+            bar.set_message(format!(
+                "{} best {:.2} wins {}/{} {:.0} games/s",
+                s.world,
+                s.best,
+                s.wins,
+                s.games,
+                s.games as f64 / s.seconds.max(1e-9)
+            ));
         } else {
             let wins: u32 = stats.iter().map(|s| s.wins).sum();
             let best = stats.iter().map(|s| s.best).fold(f64::NEG_INFINITY, f64::max);
-            bar.set_message(format!("{} cells running, best {best:.2}, wins {wins}/{games}, {:.0} games/s, host {:.0}%", active.len(), games as f64 / (timing.host_s + timing.play_s).max(1e-9), 100.0 * timing.host_s / (timing.host_s + timing.play_s).max(1e-9)));
+            bar.set_message(format!(
+                "{} cells running, best {best:.2}, wins {wins}/{games}, {:.0} games/s, host {:.0}%",
+                active.len(),
+                games as f64 / (timing.host_s + timing.play_s).max(1e-9),
+                100.0 * timing.host_s / (timing.host_s + timing.play_s).max(1e-9)
+            ));
         }
         for (&i, mut s) in active.iter().zip(stats) {
             robot_steps[i] += s.robot_steps;

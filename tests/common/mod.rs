@@ -19,7 +19,9 @@ pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
             if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") {
                 panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e}");
             }
-            eprintln!("\n*** SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n");
+            eprintln!(
+                "\n*** SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n"
+            );
             None
         }
     }
@@ -119,8 +121,14 @@ pub fn conformance(backend: &dyn Backend, games_per_size: usize, max_steps: u32)
 pub fn quick_config() -> std::path::PathBuf {
     let p = std::env::temp_dir().join(format!("ctf-quick-{}.toml", std::process::id()));
     if !p.exists() {
-        let tmp = p.with_extension(format!("{:?}.tmp", std::thread::current().id()).replace(|c: char| !c.is_alphanumeric() && c != '.', ""));
-        std::fs::write(&tmp, "[coevolution]\npanel_size = 3\npanel_pairs = 1\nfinalists = 2\nprogress_every = 5\nprogress_games = 4\n").unwrap();
+        let tmp = p.with_extension(
+            format!("{:?}.tmp", std::thread::current().id()).replace(|c: char| !c.is_alphanumeric() && c != '.', ""),
+        );
+        std::fs::write(
+            &tmp,
+            "[coevolution]\npanel_size = 3\npanel_pairs = 1\nfinalists = 2\nprogress_every = 5\nprogress_games = 4\n",
+        )
+        .unwrap();
         std::fs::rename(&tmp, &p).unwrap();
     }
     p
