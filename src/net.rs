@@ -24,7 +24,7 @@ pub const MAX_WEIGHT: f64 = 8.0;
 pub const MAX_WEIGHT_Q: i32 = 8 * VAL_ONE;
 
 /// One connection; the weight is Q12.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub struct Connection {
     pub from: u32,
     pub to: u32,
@@ -32,7 +32,7 @@ pub struct Connection {
 }
 
 /// A network genome. Weights are held in Q12, so what is saved is exactly what is evaluated.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
 pub struct Genome {
     pub hidden: usize,
     pub connections: Vec<Connection>,

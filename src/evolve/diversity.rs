@@ -42,7 +42,7 @@ pub fn distance(a: &Genome, b: &Genome) -> f64 {
 /// The population's diversity from its genomes and its games' records (seeded pair sample).
 pub fn measure(population: &[Arc<Genome>], records: &[Vec<GameRecord>], seed: u64) -> Diversity {
     let n = population.len();
-    let distinct = population.iter().map(|g| g.to_value().to_string()).collect::<HashSet<_>>().len() as f64 / n as f64;
+    let distinct = population.iter().map(|g| &**g).collect::<HashSet<&Genome>>().len() as f64 / n as f64;
     let all = n * (n - 1) / 2;
     let pairs: Vec<(usize, usize)> = if all <= DISTANCE_PAIRS {
         (0..n).flat_map(|i| (i + 1..n).map(move |j| (i, j))).collect()

@@ -309,10 +309,15 @@ impl Evolution {
         }
     }
 
+    /// Robot-steps the games played (both teams' robots, every step).
+    fn robot_steps(&self, outcomes: &[Outcome]) -> u64 {
+        outcomes.iter().map(|o| o.step as u64).sum::<u64>() * 2 * self.cfg.game.team_size as u64
+    }
+
     /// Coevolution's scores: every individual's pairs, then [`fitness::coevolution_fitness`].
     fn coevolution_score(&self, who: &[(usize, usize)], outcomes: &[Outcome]) -> Evaluation {
         let n = self.population.len();
-        let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * 2 * self.cfg.game.team_size as u64;
+        let robot_steps = self.robot_steps(outcomes);
         let mut pairs: Vec<Vec<PairRecord>> = vec![Vec::new(); n];
         for (k, pair) in outcomes.chunks(2).enumerate() {
             let (a, b) = who[2 * k];
@@ -338,7 +343,7 @@ impl Evolution {
     /// The paper's scores: Table 1 over each individual's pairs, or mode 1.
     fn paper_score(&self, specs: &[GameSpec], who: &[(usize, usize)], outcomes: &[Outcome]) -> Evaluation {
         let worlds = self.stage_worlds();
-        let robot_steps = outcomes.iter().map(|o| o.step as u64).sum::<u64>() * 2 * self.cfg.game.team_size as u64;
+        let robot_steps = self.robot_steps(outcomes);
         let n = self.population.len();
         let mut records: Vec<Vec<GameRecord>> =
             vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
