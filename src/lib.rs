@@ -12,6 +12,7 @@ pub mod control;
 pub mod eval;
 pub mod evolve;
 pub mod fixed;
+pub mod maze;
 pub mod game;
 pub mod net;
 pub mod plot;

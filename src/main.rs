@@ -120,6 +120,14 @@ struct TournamentArgs {
 enum WorldsCmd {
     /// Validate world files (the built-in worlds when none are given); prints `file:line:col: message` for bad ones.
     Check { files: Vec<PathBuf> },
+    /// Write a generated maze like world 7 (the mazes of `coevolution.generated_mazes`).
+    Generate {
+        /// The maze's seed (a run's mazes are named `gen-<seed in hex>`; a hex seed needs 0x).
+        seed: String,
+        /// Output world file; standard output when absent.
+        #[arg(short, long)]
+        output: Option<PathBuf>,
+    },
 }
 
 #[derive(Args, Clone)]
@@ -486,10 +494,29 @@ fn cmd_worlds_check(files: Vec<PathBuf>) -> Result<bool> {
     Ok(all_ok)
 }
 
+fn cmd_worlds_generate(seed: &str, output: Option<PathBuf>) -> Result<()> {
+    let parsed = match seed.strip_prefix("0x").or_else(|| seed.strip_prefix("gen-")) {
+        Some(hex) => u64::from_str_radix(hex, 16),
+        None => seed.parse(),
+    };
+    let seed = parsed.map_err(|_| anyhow::anyhow!("seed {seed:?}: not a number (decimal, or hex after 0x or gen-)"))?;
+    let w = ctf_evo::maze::generate(seed);
+    let text = format!("; Generated maze {} (ctf worlds generate), like world 7.\n{}", w.name, w.to_text());
+    match output {
+        Some(p) => {
+            report::write_atomic(&p, text.as_bytes())?;
+            println!("{} written ({})", p.display(), w.name);
+        }
+        None => print!("{text}"),
+    }
+    Ok(())
+}
+
 fn run() -> Result<bool> {
     let cli = Cli::parse();
     match cli.cmd {
         Cmd::Worlds { cmd: WorldsCmd::Check { files } } => return cmd_worlds_check(files),
+        Cmd::Worlds { cmd: WorldsCmd::Generate { seed, output } } => cmd_worlds_generate(&seed, output)?,
         Cmd::Play(a) => cmd_play(a)?,
         Cmd::Render { replay, output } => {
             let r = Replay::load(&replay)?;

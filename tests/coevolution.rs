@@ -314,6 +314,7 @@ fn paper_and_coevolution_configs_are_checked() {
         ("[coevolution]\nprogress_games = 3\n", "coevolution.progress_games = 3 must be even"),
         ("[coevolution]\nchampion = \"best\"\n", "unknown variant `best`"),
         ("[coevolution]\npeers = 0\n", "coevolution.peers = 0"),
+        ("[coevolution]\ngenerated_mazes = 65\n", "coevolution.generated_mazes = 65 is out of range"),
     ] {
         std::fs::write(&f, text).unwrap();
         let o = evolve(&d, &["--config", f.to_str().unwrap()]);
@@ -396,5 +397,62 @@ fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
         "{}",
         String::from_utf8_lossy(&o.stderr)
     );
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
+fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
+    let be = CpuBackend::new(None).unwrap();
+    let mut cfg = small();
+    cfg.evolve.mode = "all-in-one".into();
+    cfg.coevolution.generated_mazes = 3;
+    let names = |e: &Evolution| e.stage_worlds().iter().map(|w| w.name.clone()).collect::<Vec<_>>();
+    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let first = names(&e);
+    assert_eq!(first.len(), 3);
+    assert!(first.iter().all(|n| n.starts_with("gen-")), "{first:?}");
+    let eval = world::evaluation_world();
+    assert!(e.stage_worlds().iter().all(|w| w.cells != eval.cells && (w.width, w.height) == (24, 18)));
+    // every pair draws one of the generation's mazes; with 15 pairs, more than one is used
+    let (specs, _) = e.pairing();
+    let used: HashSet<usize> = specs.iter().map(|s| s.world).collect();
+    assert!(used.len() > 1 && used.iter().all(|&w| w < 3), "{used:?}");
+    assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), first, "a function of the seed");
+    e.step(&be).unwrap();
+    let second = names(&e);
+    assert!(second.iter().all(|n| !first.contains(n)), "new mazes each generation: {first:?} {second:?}");
+    // the panel plays in eight mazes of its own, fixed over the run
+    let panel: Vec<String> = e.panel_worlds().iter().map(|w| w.name.clone()).collect();
+    assert_eq!(panel.len(), 8);
+    assert!(panel.iter().all(|n| !first.contains(n) && !second.contains(n)));
+    e.step(&be).unwrap();
+    assert_eq!(e.panel_worlds().iter().map(|w| w.name.clone()).collect::<Vec<_>>(), panel);
+    // resumed from a checkpoint, a run goes on in the same mazes as one never stopped
+    let d = tmp("gen-resume");
+    std::fs::create_dir_all(&d).unwrap();
+    ctf_evo::evolve::checkpoint::save(&e, &d.join("checkpoint.json")).unwrap();
+    let mut r = ctf_evo::evolve::checkpoint::load(&d.join("checkpoint.json"), &cfg, world::training_worlds()).unwrap();
+    assert_eq!(names(&r), names(&e));
+    e.step(&be).unwrap();
+    r.step(&be).unwrap();
+    assert_eq!(e.population, r.population);
+    assert_eq!(e.hall.last().map(|h| h.fitness), r.hall.last().map(|h| h.fitness));
+    // the option is the last stage's: an incremental run starts in 01-arena; the paper method ignores it
+    cfg.evolve.mode = "incremental".into();
+    assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), ["01-arena"]);
+    cfg.evolve.mode = "all-in-one".into();
+    cfg.evolve.method = Method::Paper;
+    assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), ["07-maze"]);
+    // and generated mazes change a run: a different hall than the hand-drawn 07-maze gives
+    cfg.evolve.method = Method::Coevolution;
+    let mut hand = small();
+    hand.evolve.mode = "all-in-one".into();
+    let mut h = Evolution::new(&hand, world::training_worlds()).unwrap();
+    let mut g = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    for _ in 0..2 {
+        h.step(&be).unwrap();
+        g.step(&be).unwrap();
+    }
+    assert_ne!(h.population, g.population);
     std::fs::remove_dir_all(d).ok();
 }

@@ -32,6 +32,7 @@ use diversity::Diversity;
 use fitness::{GameRecord, PairRecord};
 use hall::HallEntry;
 use rayon::prelude::*;
+use std::borrow::Cow;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -40,6 +41,10 @@ const STREAM_PAIR: u64 = 0x50414952;
 const STREAM_RANK: u64 = 0x52414e4b;
 const STREAM_MUTATE: u64 = 0x4d555441;
 const STREAM_HALL: u64 = 0x48414c4c;
+const STREAM_MAZES: u64 = 0x4d415a53;
+const STREAM_PANEL: u64 = 0x50414e4c;
+/// Generated mazes the champion panel plays in when the run trains on generated mazes.
+pub const PANEL_MAZES: u64 = 8;
 
 /// The world schedule: incremental (01 → 07, then 01 again) or all-in-one (07 only).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -181,19 +186,45 @@ impl Evolution {
     }
 
     /// The worlds the next generation plays in: the current stage's world, or in the last stage every
-    /// layout of world 7 in use.
-    pub fn stage_worlds(&self) -> &[World] {
-        if self.world == self.worlds.len() - 1 && self.layouts.len() > 1 {
-            &self.layouts
+    /// layout of world 7 in use, or (`coevolution.generated_mazes` > 0) that many mazes generated for
+    /// this generation alone.
+    pub fn stage_worlds(&self) -> Cow<'_, [World]> {
+        let last = self.world == self.worlds.len() - 1;
+        let generated = self.generated_mazes();
+        if last && generated > 0 {
+            let seed = derive(self.gen_seed(), STREAM_MAZES);
+            Cow::Owned((0..generated).map(|k| crate::maze::generate(derive(seed, k as u64))).collect())
+        } else if last && self.layouts.len() > 1 {
+            Cow::Borrowed(&self.layouts)
         } else {
-            std::slice::from_ref(&self.worlds[self.world])
+            Cow::Borrowed(std::slice::from_ref(&self.worlds[self.world]))
+        }
+    }
+
+    /// Generated training mazes per generation: `coevolution.generated_mazes` in coevolution, else 0.
+    fn generated_mazes(&self) -> u32 {
+        match self.cfg.evolve.method {
+            Method::Coevolution => self.cfg.coevolution.generated_mazes,
+            Method::Paper => 0,
+        }
+    }
+
+    /// The worlds of the champion panel: the training layouts of world 7, or with generated mazes
+    /// [`PANEL_MAZES`] generated for the run's panel alone (fixed over the run, none of them a training
+    /// generation's).
+    pub fn panel_worlds(&self) -> Vec<World> {
+        if self.generated_mazes() > 0 {
+            let seed = derive(self.cfg.evolve.seed, STREAM_MAZES ^ STREAM_PANEL);
+            (0..PANEL_MAZES).map(|k| crate::maze::generate(derive(seed, k))).collect()
+        } else {
+            self.layouts.clone()
         }
     }
 
     /// Play the next generation's games and score every individual (nothing changes yet).
     pub fn evaluate(&self, backend: &dyn Backend) -> Result<Evaluation> {
         let (specs, who) = self.pairing();
-        let batch = Batch::new(&self.cfg, self.stage_worlds(), &specs)?;
+        let batch = Batch::new(&self.cfg, &self.stage_worlds(), &specs)?;
         let outcomes = backend.play_outcomes(batch)?;
         Ok(self.score(&specs, &who, &outcomes))
     }

@@ -1,7 +1,8 @@
 //! Choosing without kb: the champion panel (a sampled master tournament) that picks `champion.json`
 //! of a coevolution run, and the progress measurements of `generations.csv`.
 //!
-//! Both play in 07-maze's training layouts, on their own fixed starts: never the evaluation world
+//! The panel plays in world 7's training layouts (or its own generated mazes), the progress games in
+//! 07-maze, both on their own fixed starts: never the evaluation world
 //! (`eval-maze`) or the evaluation tournament's starts (seed 240).
 
 use super::matches::{self, Match};
@@ -34,7 +35,8 @@ fn against_panel(
     seed: u64,
     backend: &dyn Backend,
 ) -> Result<Vec<matches::Wld>> {
-    let layouts = e.layouts.len();
+    let worlds = e.panel_worlds();
+    let layouts = worlds.len();
     let mut ms = Vec::with_capacity(cands.len() * panel.len() * pairs);
     for c in cands {
         for (m, &h) in panel.iter().enumerate() {
@@ -49,7 +51,7 @@ fn against_panel(
             }
         }
     }
-    let recs = matches::play(&e.cfg, &e.layouts, &ms, backend)?;
+    let recs = matches::play(&e.cfg, &worlds, &ms, backend)?;
     Ok(recs.chunks(panel.len() * pairs).map(matches::total).collect())
 }
 
@@ -85,7 +87,10 @@ pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Cha
     let champion = Champion {
         generation: e.generation,
         candidate: cands[i].0.clone(),
-        world: e.layouts[0].name.clone(),
+        world: match e.panel_worlds().as_slice() {
+            [one] => one.name.clone(),
+            many => format!("{} layouts: {}", many.len(), many.iter().map(|w| w.name.as_str()).collect::<Vec<_>>().join(" ")),
+        },
         seed: PANEL_SEED,
         games,
         wins: r[0],
