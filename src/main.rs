@@ -1,4 +1,6 @@
 //! The `ctf` command line (SPEC §7). I/O and argument handling only; the work is in the library.
+// The doc comments of the argument structs are clap's --help texts, written for a terminal, not Markdown.
+#![allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
 
 use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};

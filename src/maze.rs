@@ -139,7 +139,10 @@ mod tests {
                 }
             }
         }
-        (0..ROOMS_Y).flat_map(|y| (0..ROOMS_X).map(move |x| (3 * x, 3 * y))).filter(|&(x, y)| seen[y * w.width + x]).count()
+        (0..ROOMS_Y)
+            .flat_map(|y| (0..ROOMS_X).map(move |x| (3 * x, 3 * y)))
+            .filter(|&(x, y)| seen[y * w.width + x])
+            .count()
     }
 
     #[test]

@@ -4,6 +4,9 @@
 //! limit makes the driver refuse the batch's buffers exactly as a full GPU would (VK_ERROR_OUT_OF_DEVICE_MEMORY).
 //! A hardware GPU's memory is not bounded by it; there the test says so and checks nothing.
 
+// setrlimit is a libc call
+#![allow(unsafe_code)]
+
 mod common;
 
 use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};

@@ -320,7 +320,7 @@ impl Contents<'_> {
 /// step along sx is the next word and one along sy the next row, and holds the cells a walk into its
 /// quadrant can be in: 0 <= x <= width for sx = 1 (col x), -1 <= x < width for sx = -1 (col width - 1 -
 /// x), likewise y. A ray then reads, with one load, the next four cells of its walk wherever it turns,
-/// and moves through its table by 1 and stride whatever its direction. Table o = [sx < 0] + 2·[sy < 0]
+/// and moves through its table by 1 and stride whatever its direction. Table o = `[sx < 0] + 2·[sy < 0]`
 /// of a world starts at `cell_offset + o·stride·(height + 1)` of the returned header, stride width + 1.
 /// The words of a batch: [`block_words`].
 pub fn cell_blocks(batch: &Batch) -> (Vec<crate::game::WorldHeader>, Vec<u32>) {

@@ -89,7 +89,11 @@ pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Cha
         candidate: cands[i].0.clone(),
         world: match e.panel_worlds().as_slice() {
             [one] => one.name.clone(),
-            many => format!("{} layouts: {}", many.len(), many.iter().map(|w| w.name.as_str()).collect::<Vec<_>>().join(" ")),
+            many => format!(
+                "{} layouts: {}",
+                many.len(),
+                many.iter().map(|w| w.name.as_str()).collect::<Vec<_>>().join(" ")
+            ),
         },
         seed: PANEL_SEED,
         games,
