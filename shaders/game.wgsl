@@ -40,8 +40,7 @@ fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
 // `robots` and `games` are storage buffers: on llvmpipe each load or store of one field is a loop over
 // the SIMD lanes, so the pass reads every robot's position once (into `at`) and writes back only the
 // fields a step changes. The loops run to the constant 2·TEAM_SIZE (specialise), so that the compiler
-// may unroll the small ones (measured: the whole change 1.06× on llvmpipe; which loops it unrolls was
-// not checked).
+// may unroll the small ones.
 fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) {
     const N = 2u * TEAM_SIZE;
     let r = params.robot_radius;
@@ -104,13 +103,13 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
     }
     (*g).step = step;
     if (captured[0] && captured[1]) {
-        (*g).outcome = 3u;
+        (*g).outcome = DRAW;
     } else if (captured[0]) {
-        (*g).outcome = 1u;
+        (*g).outcome = RED_WINS;
     } else if (captured[1]) {
-        (*g).outcome = 2u;
+        (*g).outcome = GREEN_WINS;
     } else if (step >= params.max_steps) {
-        (*g).outcome = 3u;
+        (*g).outcome = DRAW;
     }
     if (captured[0] != captured[1]) {
         (*g).capture_step = step;

@@ -1,5 +1,5 @@
 // The batch layout and bindings shared by every shader file. The structs are the `#[repr(C)]` types of
-// src/game.rs and src/net.rs, field for field; src/backend/gpu.rs binds the same arrays the CPU backend
+// src/layout.rs, field for field (tests/layout.rs checks sizes, names and offsets); src/backend/gpu.rs binds the same arrays the CPU backend
 // steps. Every quantity is an integer in the formats of docs/NUMERICS.md.
 
 struct Params {
@@ -63,7 +63,7 @@ struct NetHeader {
     pad1: u32,
 }
 
-// src/game.rs `Outcome`: what is read back of a played game.
+// src/layout.rs `Outcome`: what is read back of a played game.
 struct Outcome {
     outcome: u32,
     step: u32,
@@ -116,9 +116,8 @@ fn ray_offset(i: u32) -> i32 {
 
 // the lookup tables (src/backend/gpu.rs `lookup_tables`): 4096 directions, then the squash table
 const SQUASH_AT: u32 = 4096u;
-const N_INPUTS: u32 = 151u;
-const N_READINGS: u32 = 150u;
-const SECTORS: u32 = 30u;
+// N_INPUTS, N_READINGS, SECTORS, the reading classes, the outcome and controller codes: generated from
+// src/layout.rs (`wgsl_constants`) at the head of the step's source.
 // A robot's values as `think` holds them (array<i32, 334>): the 150 readings two to a word (a reading
 // is 0..4096; reading 2p in the low half of word p, 2p + 1 in the high half), then the bias, hidden
 // and output neurons one to a word. A network's value index i (src/net.rs: readings, bias, hidden,

@@ -38,9 +38,8 @@ fn exact_div(num: i32, den: i32) -> i32 {
 // The CPU's `march` (src/sense.rs) for four rays at once, each giving exactly what it gives: a SIMD
 // lane then has four independent walks in flight (their loads and multiplies overlap, where one walk
 // waits on each load), and adjacent rays of one robot have similar lengths, so few steps are wasted on
-// the shorter ones. Measured on llvmpipe (1,000 games): one ray at a time 0.65, two 0.80, four 0.83,
-// four with a lean state 0.99 M robot-steps/s, and this leaner loop (three values a ray) 6 % more
-// (docs/PERFORMANCE.md). `sense_sector` walks its sector's (up to four) rays with it too.
+// the shorter ones. Its state is three values a ray, so that four rays fit the registers.
+// `sense_sector` walks its sector's (up to four) rays with it too.
 fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range: i32) -> vec4<i32> {
     let cx = px >> 10u;
     let cy = py >> 10u;
@@ -139,10 +138,10 @@ fn step4(b: ptr<function, vec4<i32>>, e: ptr<function, vec4<i32>>, go: vec4<bool
 // root: adding 1.5·2^23 and taking the bits rounds it to an integer (nearest, or toward zero, whichever
 // the adapter's f32 addition does), which for a root within half a unit of the truth is the floor or
 // one either side of it, then corrected to the floor in integers — src/fixed.rs `isqrt`'s result on
-// every adapter. (Integer rounding and correction: 3.5 % faster on llvmpipe than f32 floor and
-// corrections, which also paid for the clamps naga puts on every f32 → i32 conversion.)
+// every adapter. (Rounding and correcting in integers avoids the clamps naga puts on every f32 → i32
+// conversion.)
 // The bitcast comes right after the addition: NIR folds (x + m) - m for floats it may treat as
-// inexact, so the rounding cannot be kept in f32 (tried in the eighth session: results changed).
+// inexact, so the rounding cannot be kept in f32: the results would change.
 const NO_HIT: i32 = 0x7fffffff;
 fn circle_hit4(c: vec4<i32>, dx: vec4<i32>, dy: vec4<i32>) -> vec4<i32> {
     let sh = vec4<u32>(14u);
@@ -294,10 +293,10 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
         var cls = 0u;
         //@each slot s = select(s, (*slot)[$q], low == (1u << $qu)); cls = select(cls, $classu, low == (1u << $qu));
         let h = circle_hit4(s, dx, dy);
-        c[1] = min(c[1], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 1u)));
-        c[2] = min(c[2], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 2u)));
-        c[3] = min(c[3], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 3u)));
-        c[4] = min(c[4], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == 4u)));
+        c[1] = min(c[1], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == TEAMMATE)));
+        c[2] = min(c[2], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == OPPONENT)));
+        c[3] = min(c[3], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == OWN_GOAL)));
+        c[4] = min(c[4], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == OPPONENT_GOAL)));
         cand = cand ^ low;
         if (cand == 0u) {
             break;

@@ -18,7 +18,7 @@ fn sense_sectors(@builtin(global_invocation_id) gid: vec3<u32>) {
     let gi = r / n;
     let g = games[gi];
     let i = r % n;
-    if (g.outcome != 0u || g.controller[i / params.team_size] == 0u) {
+    if (g.outcome != RUNNING || g.controller[i / params.team_size] == CTRL_IDLE) {
         return;
     }
     sense_sector(g, gi * n, i, t % SECTORS, r * 150u);
@@ -35,7 +35,7 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     let gi = r / n;
     let i = r % n;
     let g = games[gi];
-    if (g.outcome != 0u) {
+    if (g.outcome != RUNNING) {
         return;
     }
     let rbase = gi * n;
@@ -43,7 +43,7 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     let ctrl = g.controller[team];
     var m = vec2<i32>(0, 0);
     var sat = 0;
-    if (ctrl != 0u) {
+    if (ctrl != CTRL_IDLE) {
         var vals: array<i32, 334>;
         // SECTOR_LAYOUT (from specialise): `sense_sectors` sensed, `think` reads its readings; compiled
         // in, so that each layout's `think` holds only its own sensing (llvmpipe runs both sides of a
@@ -56,15 +56,15 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
             sense(g, rbase, i, &vals);
         }
         vals[N_READINGS - PACKED_READINGS] = 4096;
-        if (ctrl == 1u) {
+        if (ctrl == CTRL_KB) {
             m = kb(&vals);
         } else {
-            let idx = ctrl - 2u;
+            let idx = ctrl - CTRL_NET;
             let s = nets[idx].hidden + 2u;
             // this robot's slice of the game's activations: red's robots first, then green's
             var at = g.act_offset + (i % k) * s;
-            if (team == 1u && g.controller[0] >= 2u) {
-                at = at + k * (nets[g.controller[0] - 2u].hidden + 2u);
+            if (team == 1u && g.controller[0] >= CTRL_NET) {
+                at = at + k * (nets[g.controller[0] - CTRL_NET].hidden + 2u);
             }
             for (var j = 0u; j < s; j = j + 1u) {
                 vals[NEURONS_AT + j] = acts[at + j];
@@ -88,7 +88,7 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     var g = games[gi];
-    if (g.outcome != 0u) {
+    if (g.outcome != RUNNING) {
         return;
     }
     let rbase = gi * 2u * TEAM_SIZE;

@@ -4,7 +4,8 @@
 //! the float settings into the integer parameters that the step uses on every backend.
 
 use crate::fixed::{to_geo, to_pos, POS_ONE};
-use crate::game::StepParams;
+use crate::layout::StepParams;
+pub use crate::net::NetConfig;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -62,21 +63,6 @@ pub struct SenseConfig {
 impl Default for SenseConfig {
     fn default() -> Self {
         SenseConfig { range: 12.0, rays_per_sector: 2 }
-    }
-}
-
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct NetConfig {
-    /// Most hidden neurons a genome may have (at most 256).
-    pub max_hidden: u32,
-    /// Most connections a genome may have (at most 2048).
-    pub max_connections: u32,
-}
-
-impl Default for NetConfig {
-    fn default() -> Self {
-        NetConfig { max_hidden: crate::net::MAX_HIDDEN as u32, max_connections: crate::net::MAX_CONNECTIONS as u32 }
     }
 }
 
@@ -146,7 +132,7 @@ pub struct EvolveConfig {
     pub population: u32,
     pub generations: u32,
     /// "incremental" (worlds 01 → 07, then again) or "all-in-one" (world 07 throughout).
-    pub mode: String,
+    pub mode: Mode,
     pub seed: u64,
     /// Incremental: graduate to the next world when the games with a winner reach this fraction.
     pub graduation_fraction: f64,
@@ -170,6 +156,32 @@ pub struct EvolveConfig {
     /// "paper": the paper's pipeline (one random peer, Table 1, the kb-validated champion, the original
     /// CSV columns); "coevolution": the options of the `[coevolution]` section.
     pub method: Method,
+}
+
+/// The world schedule: incremental (01 → 07, then 01 again) or all-in-one (07 only).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Mode {
+    Incremental,
+    AllInOne,
+}
+
+impl Mode {
+    /// A mode named on the command line or in a sweep file.
+    pub fn parse(s: &str) -> Result<Mode> {
+        match s {
+            "incremental" => Ok(Mode::Incremental),
+            "all-in-one" => Ok(Mode::AllInOne),
+            _ => bail!("evolve.mode = {s:?} is unknown: expected \"incremental\" or \"all-in-one\""),
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Mode::Incremental => "incremental",
+            Mode::AllInOne => "all-in-one",
+        }
+    }
 }
 
 /// Which evolutionary pipeline a run uses.
@@ -269,7 +281,7 @@ impl Default for EvolveConfig {
         EvolveConfig {
             population: 100,
             generations: 200,
-            mode: "incremental".into(),
+            mode: Mode::Incremental,
             seed: 1,
             graduation_fraction: 0.5,
             checkpoint_every: 10,
@@ -369,9 +381,6 @@ impl Config {
         }
         check("evolve.population", e.population as f64, 4.0, 1_000_000.0)?;
         check("evolve.generations", e.generations as f64, 1.0, 10_000_000.0)?;
-        if e.mode != "incremental" && e.mode != "all-in-one" {
-            bail!("evolve.mode = {:?} is unknown: expected \"incremental\" or \"all-in-one\"", e.mode);
-        }
         check("evolve.graduation_fraction", e.graduation_fraction, 0.0, 1.0)?;
         check("evolve.checkpoint_every", e.checkpoint_every as f64, 1.0, 1_000_000.0)?;
         check("evolve.initial_hidden_max", e.initial_hidden_max as f64, 0.0, self.net.max_hidden as f64)?;

@@ -5,6 +5,7 @@
 use crate::backend::Backend;
 use crate::config::Config;
 use crate::game::{Batch, Controller, GameSpec};
+use crate::result::{TeamResult, GREEN, RED};
 use crate::rng::derive;
 use crate::world::World;
 use anyhow::Result;
@@ -65,18 +66,17 @@ pub fn tournament(
     let specs: Vec<GameSpec> =
         controllers.iter().flat_map(|(_, c)| tournament_specs(c, opponent, games, seed)).collect();
     let batch = Batch::new(cfg, std::slice::from_ref(world), &specs)?;
-    let results: Vec<_> = backend.play_outcomes(batch)?.iter().map(|o| o.result()).collect();
+    let results = backend.play_outcomes(batch)?;
     Ok(controllers
         .iter()
         .enumerate()
         .map(|(ci, (label, _))| {
             let (mut w, mut l, mut d) = (0, 0, 0);
             for (i, r) in results[ci * games..(ci + 1) * games].iter().enumerate() {
-                let mine = if i % 2 == 0 { "red" } else { "green" };
-                match r.outcome {
-                    "draw" => d += 1,
-                    o if o == mine => w += 1,
-                    _ => l += 1,
+                match r.team(if i % 2 == 0 { RED } else { GREEN }).result {
+                    TeamResult::Draw => d += 1,
+                    TeamResult::Win => w += 1,
+                    TeamResult::Loss => l += 1,
                 }
             }
             let n = games as u32;

@@ -2,115 +2,19 @@
 //! rules of one step that are not sensing or thinking: motion, collision refusal, capture, statistics.
 //!
 //! Data flow: [`GameSpec`]s (world, start seed, two controllers) → [`Batch`] (flat arrays) → a backend
-//! plays it → [`GameResult`]s.
+//! plays it → [`Outcome`]s → [`crate::result`].
 
 use crate::fixed::{self, tables, to_geo, GEO_SHIFT, POS_SHIFT};
 use crate::net::{Genome, PackedNets};
 use crate::rng::Rng;
 use crate::world::World;
 use anyhow::{bail, Result};
-use bytemuck::{Pod, Zeroable};
-use serde::Serialize;
+use bytemuck::Zeroable;
 use std::sync::Arc;
 
-/// Integer parameters of the step, derived from [`crate::config::Config`]. Lengths are Q10 unless
-/// they say otherwise.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
-pub struct StepParams {
-    pub team_size: u32,
-    pub max_steps: u32,
-    pub robot_radius: i32,
-    pub goal_radius: i32,
-    pub capture_radius: i32,
-    /// Q16 units per step at motor command 1.0.
-    pub wheel_speed: i32,
-    /// Binary-angle units per Q16 unit of wheel-speed difference, as a Q16 multiplier.
-    pub rot_mul: i32,
-    pub stuck_window: u32,
-    /// Squared displacement (Q6²) below which a window counts as stuck.
-    pub stuck_d2: i32,
-    pub range: i32,
-    /// round(2^28 / range): readings are `((range - t) · inv_range) >> 16`, Q12.
-    pub inv_range: i32,
-    pub n_rays: u32,
-    pub rays_per_sector: u32,
-    pub _pad: [u32; 3],
-}
-
-const _: () = assert!(
-    std::mem::size_of::<StepParams>() == 64 && std::mem::size_of::<Game>() == 64 && std::mem::size_of::<Robot>() == 40
-);
-
-/// One robot. Positions are Q16, the heading a binary angle (65536 per turn).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable, Serialize)]
-pub struct Robot {
-    pub x: i32,
-    pub y: i32,
-    pub heading: i32,
-    pub start_x: i32,
-    pub start_y: i32,
-    /// Position at the start of the current stuck window.
-    pub anchor_x: i32,
-    pub anchor_y: i32,
-    /// Largest squared distance from the start reached so far, Q6² (1/4096 unit²).
-    pub max_d2: i32,
-    /// 1 once the robot has been stuck in some window.
-    pub stuck: u32,
-    pub _pad: u32,
-}
-
-/// Game outcome codes in [`Game::outcome`].
-pub const RUNNING: u32 = 0;
-pub const RED_WINS: u32 = 1;
-pub const GREEN_WINS: u32 = 2;
-pub const DRAW: u32 = 3;
-
-/// Controller codes: [`CTRL_IDLE`], [`CTRL_KB`], or `CTRL_NET + genome index` in the batch.
-pub const CTRL_IDLE: u32 = 0;
-pub const CTRL_KB: u32 = 1;
-pub const CTRL_NET: u32 = 2;
-
-/// One game's header. Team 0 is red, team 1 green; `goal[t]` belongs to team t.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
-pub struct Game {
-    pub world: u32,
-    /// Steps played so far.
-    pub step: u32,
-    pub outcome: u32,
-    /// The step (1-based) at which the game was won; 0 for a draw or a running game.
-    pub capture_step: u32,
-    pub goal_x: [i32; 2],
-    pub goal_y: [i32; 2],
-    pub controller: [u32; 2],
-    /// 1 once a team's network produced a raw output outside [-1, 1].
-    pub saturated: [u32; 2],
-    /// Offset of this game's network activations in [`Batch::activations`].
-    pub act_offset: u32,
-    pub _pad: [u32; 3],
-}
-
-/// A world in the batch's packed cell array. The cells are stored with a border of wall cells one cell
-/// wide, so a ray or a circle test never needs a bounds check: cell (x, y) for x in -1..=width and y in
-/// -1..=height is at `cell_offset + (y + 1) · stride + (x + 1)`, with `stride = width + 2`.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
-pub struct WorldHeader {
-    pub width: u32,
-    pub height: u32,
-    pub cell_offset: u32,
-    pub stride: u32,
-}
-
-impl WorldHeader {
-    /// Index of cell (x, y), -1 <= x <= width, -1 <= y <= height.
-    #[inline]
-    pub fn index(&self, x: i32, y: i32) -> usize {
-        (self.cell_offset as i32 + (y + 1) * self.stride as i32 + x + 1) as usize
-    }
-}
+pub use crate::layout::{
+    Game, Outcome, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, DRAW, GREEN_WINS, RED_WINS, RUNNING,
+};
 
 /// Append a world's cells, with their wall border, to a packed cell array.
 pub fn pack_world(w: &World, cells: &mut Vec<u32>) -> WorldHeader {
@@ -234,77 +138,6 @@ pub fn make_start(world: &World, cfg: &crate::config::GameConfig, seed: u64) -> 
         robots.push((x, y, heading));
     }
     Ok(Start { goals: [g0, g1], robots })
-}
-
-/// Per-team statistics of a finished game.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
-pub struct TeamStats {
-    /// "win", "loss" or "draw".
-    pub result: &'static str,
-    /// The largest distance from its start that the team's best robot reached, in units.
-    pub best_distance: f64,
-    /// Some robot of the team was stuck in some window.
-    pub stuck: bool,
-    /// The team's network produced an output outside [-1, 1].
-    pub saturated: bool,
-}
-
-/// The result of one game.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct GameResult {
-    /// "red", "green" or "draw".
-    pub outcome: &'static str,
-    pub capture_step: Option<u32>,
-    pub steps: u32,
-    pub red: TeamStats,
-    pub green: TeamStats,
-}
-
-/// What a finished game leaves for fitness and reports: 32 bytes per game, all that a backend needs to
-/// send back after playing a batch (shaders/step.wgsl `summarize` writes the same record).
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
-pub struct Outcome {
-    pub outcome: u32,
-    pub step: u32,
-    pub capture_step: u32,
-    /// Bit 0/1: red/green saturated; bit 2/3: red/green had a stuck robot.
-    pub flags: u32,
-    /// Per team, the largest squared distance from its start that its best robot reached (Q4 units²,
-    /// as [`Robot::max_d2`]).
-    pub best_d2: [i32; 2],
-    pub pad: [u32; 2],
-}
-
-impl Outcome {
-    /// FNV-1a over outcome records: equal hashes mean equal results (`ctf bench` prints it).
-    pub fn hash(all: &[Outcome]) -> u64 {
-        fixed::fnv1a(bytemuck::cast_slice(all), fixed::FNV_OFFSET)
-    }
-
-    pub fn result(&self) -> GameResult {
-        let team = |t: usize| TeamStats {
-            result: match (self.outcome, t) {
-                (RED_WINS, 0) | (GREEN_WINS, 1) => "win",
-                (RED_WINS, 1) | (GREEN_WINS, 0) => "loss",
-                _ => "draw",
-            },
-            best_distance: (self.best_d2[t] as f64).sqrt() / 64.0,
-            stuck: self.flags & (4 << t) != 0,
-            saturated: self.flags & (1 << t) != 0,
-        };
-        GameResult {
-            outcome: match self.outcome {
-                RED_WINS => "red",
-                GREEN_WINS => "green",
-                _ => "draw",
-            },
-            capture_step: (self.capture_step > 0).then_some(self.capture_step),
-            steps: self.step,
-            red: team(0),
-            green: team(1),
-        }
-    }
 }
 
 /// A batch of games in flat arrays, ready for any backend. The backend plays it in place.
@@ -439,7 +272,7 @@ impl Batch {
     }
 
     /// Results of every game (after a backend has played the batch).
-    pub fn results(&self) -> Vec<GameResult> {
+    pub fn results(&self) -> Vec<crate::result::GameResult> {
         self.outcomes().iter().map(Outcome::result).collect()
     }
 

@@ -7,11 +7,13 @@ use clap::{Args, Parser, Subcommand};
 use cli::ancestry::{CiaoArgs, MasterArgs};
 use cli::bench::BenchArgs;
 use cli::sweep::SweepArgs;
+use cli::worlds::WorldsCmd;
 use ctf_evo::backend::{self, cpu, Backend};
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
 use ctf_evo::report::{self, Replay};
+use ctf_evo::result::Winner;
 use ctf_evo::rng::derive;
 use ctf_evo::world::{self, World};
 use std::path::{Path, PathBuf};
@@ -116,20 +118,6 @@ struct TournamentArgs {
     plot: Option<PathBuf>,
     #[command(flatten)]
     common: Common,
-}
-
-#[derive(Subcommand)]
-enum WorldsCmd {
-    /// Validate world files (the built-in worlds when none are given); prints `file:line:col: message` for bad ones.
-    Check { files: Vec<PathBuf> },
-    /// Write a generated maze like world 7 (the mazes of `coevolution.generated_mazes`).
-    Generate {
-        /// The maze's seed (a run's mazes are named `gen-<seed in hex>`; a hex seed needs 0x).
-        seed: String,
-        /// Output world file; standard output when absent.
-        #[arg(short, long)]
-        output: Option<PathBuf>,
-    },
 }
 
 #[derive(Args, Clone)]
@@ -269,7 +257,7 @@ fn record_replay(cfg: &Config, w: &World, spec: &GameSpec, labels: (&str, &str),
     }
     drop(parts);
     let res = &batch.results()[0];
-    replay.outcome = res.outcome.to_string();
+    replay.outcome = res.outcome.name().to_string();
     replay.capture_step = res.capture_step;
     report::write_atomic(path, serde_json::to_string(&replay)?.as_bytes())
 }
@@ -301,8 +289,8 @@ fn cmd_play(a: PlayArgs) -> Result<()> {
     play_with_progress(backend.as_ref(), &mut batch, !a.json)?;
     let secs = t0.elapsed().as_secs_f64();
     let results = batch.results();
-    let count = |o: &str| results.iter().filter(|r| r.outcome == o).count();
-    let (rw, gw, dr) = (count("red"), count("green"), count("draw"));
+    let count = |o: Winner| results.iter().filter(|r| r.outcome == o).count();
+    let (rw, gw, dr) = (count(Winner::Red), count(Winner::Green), count(Winner::Draw));
     let mut caps: Vec<f64> = results.iter().filter_map(|r| r.capture_step.map(|s| s as f64)).collect();
     let med = if caps.is_empty() { None } else { Some(median(&mut caps)) };
     let hash = format!("{:016x}", batch.state_hash());
@@ -338,7 +326,7 @@ static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool:
 fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     let mut cfg = a.common.config()?;
     if let Some(m) = a.mode {
-        cfg.evolve.mode = m;
+        cfg.evolve.mode = ctf_evo::config::Mode::parse(&m)?;
     }
     if let Some(m) = a.method {
         cfg.evolve.method = parse_method(&m)?;
@@ -359,17 +347,13 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
         cfg.evolve.champion_games = c;
     }
     cfg.validate().context("invalid parameters")?;
-    let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode, cfg.evolve.seed)));
+    let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode.name(), cfg.evolve.seed)));
     let backend = a.common.backend()?;
     ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst))
         .context("cannot install the Ctrl-C handler")?;
-    let opts = ctf_evo::evolve::run::RunOptions {
-        out: out.clone(),
-        resume: a.resume,
-        progress: !a.quiet,
-        interrupt: &INTERRUPT,
-    };
-    let s = ctf_evo::evolve::run::run(&cfg, &opts, backend.as_ref())?;
+    let opts =
+        ctf_evo::rundir::RunOptions { out: out.clone(), resume: a.resume, progress: !a.quiet, interrupt: &INTERRUPT };
+    let s = ctf_evo::rundir::run(&cfg, &opts, backend.as_ref())?;
     let rate = s.robot_steps as f64 / s.seconds.max(1e-9);
     println!(
         "{} generation {} of {} in {:.1} s ({:.2} M robot-steps/s); best fitness {}; first win-win {}; {} graduations",
@@ -472,53 +456,11 @@ fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     Ok(())
 }
 
-fn cmd_worlds_check(files: Vec<PathBuf>) -> Result<bool> {
-    let mut all_ok = true;
-    let report = |r: std::result::Result<World, world::WorldError>, label: &str| match r {
-        Ok(w) => {
-            println!("ok {label}: {}×{}, {} free cells", w.width, w.height, w.free_cells().count());
-            true
-        }
-        Err(e) => {
-            println!("{e}");
-            false
-        }
-    };
-    if files.is_empty() {
-        for (name, text) in world::EMBEDDED {
-            let label = format!("worlds/{name}.txt");
-            all_ok &= report(World::parse(text.as_bytes(), &label, name), &label);
-        }
-    }
-    for f in files {
-        all_ok &= report(World::load(&f), &f.display().to_string());
-    }
-    Ok(all_ok)
-}
-
-fn cmd_worlds_generate(seed: &str, output: Option<PathBuf>) -> Result<()> {
-    let parsed = match seed.strip_prefix("0x").or_else(|| seed.strip_prefix("gen-")) {
-        Some(hex) => u64::from_str_radix(hex, 16),
-        None => seed.parse(),
-    };
-    let seed = parsed.map_err(|_| anyhow::anyhow!("seed {seed:?}: not a number (decimal, or hex after 0x or gen-)"))?;
-    let w = ctf_evo::maze::generate(seed);
-    let text = format!("; Generated maze {} (ctf worlds generate), like world 7.\n{}", w.name, w.to_text());
-    match output {
-        Some(p) => {
-            report::write_atomic(&p, text.as_bytes())?;
-            println!("{} written ({})", p.display(), w.name);
-        }
-        None => print!("{text}"),
-    }
-    Ok(())
-}
-
 fn run() -> Result<bool> {
     let cli = Cli::parse();
     match cli.cmd {
-        Cmd::Worlds { cmd: WorldsCmd::Check { files } } => return cmd_worlds_check(files),
-        Cmd::Worlds { cmd: WorldsCmd::Generate { seed, output } } => cmd_worlds_generate(&seed, output)?,
+        Cmd::Worlds { cmd: WorldsCmd::Check { files } } => return cli::worlds::check(files),
+        Cmd::Worlds { cmd: WorldsCmd::Generate { seed, output } } => cli::worlds::generate(&seed, output)?,
         Cmd::Play(a) => cmd_play(a)?,
         Cmd::Render { replay, output } => {
             let r = Replay::load(&replay)?;

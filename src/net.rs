@@ -5,16 +5,15 @@
 //! then `151..151+H` hidden neurons, then the left and right motor outputs. Connections go from any node
 //! to a hidden or output neuron; recurrent and self loops are allowed.
 
-use crate::config::NetConfig;
 use crate::fixed::{squash, VAL_ONE, VAL_SHIFT};
+pub use crate::layout::NetHeader;
 use crate::rng::Rng;
 use bytemuck::{Pod, Zeroable};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 
-pub const N_READINGS: usize = 150;
-pub const BIAS: usize = 150;
-pub const N_INPUTS: usize = 151;
+pub const N_READINGS: usize = crate::layout::N_READINGS as usize;
+pub const BIAS: usize = N_READINGS;
+pub const N_INPUTS: usize = crate::layout::N_INPUTS as usize;
 pub const N_OUTPUTS: usize = 2;
 pub const MAX_HIDDEN: usize = 256;
 /// With weights at most 8 (32768 in Q12), each shifted product is at most 2^15 in magnitude, and 2048 of
@@ -55,6 +54,22 @@ struct GenomeFile {
     hidden: usize,
     outputs: usize,
     connections: Vec<ConnectionFile>,
+}
+
+/// The network caps of a config (`[net]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetConfig {
+    /// Most hidden neurons a genome may have (at most 256).
+    pub max_hidden: u32,
+    /// Most connections a genome may have (at most 2048).
+    pub max_connections: u32,
+}
+
+impl Default for NetConfig {
+    fn default() -> Self {
+        NetConfig { max_hidden: MAX_HIDDEN as u32, max_connections: MAX_CONNECTIONS as u32 }
+    }
 }
 
 const FORMAT: &str = "ctf-evo genome";
@@ -154,17 +169,6 @@ impl Genome {
         Ok(g)
     }
 
-    pub fn load(path: &Path, caps: &NetConfig) -> anyhow::Result<Genome> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| anyhow::anyhow!("{}: cannot read genome: {e}", path.display()))?;
-        Genome::from_json(&text, caps).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
-    }
-
-    /// Write atomically (temp file + rename).
-    pub fn save(&self, path: &Path) -> anyhow::Result<()> {
-        crate::report::write_atomic(path, self.to_json().as_bytes())
-    }
-
     /// A random network (SPEC §3): `hidden` neurons, a bias connection into each output so the robot
     /// moves, then random connections (any source, hidden or output target) up to `connections` in all,
     /// weights uniform in [-2, 2].
@@ -203,16 +207,6 @@ impl Genome {
     pub fn random_default(seed: u64) -> Genome {
         Genome::random_initial(&mut Rng::new(seed, 0x4745_4e4f_4d45), 4, 20)
     }
-}
-
-/// Per-genome header in the packed arrays.
-#[repr(C)]
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
-pub struct NetHeader {
-    /// First of this genome's neurons in [`PackedNets::neurons`].
-    pub neuron_offset: u32,
-    pub hidden: u32,
-    _pad: [u32; 2],
 }
 
 /// A packed connection: source node and Q12 weight.

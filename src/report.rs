@@ -3,6 +3,7 @@
 
 use crate::fixed::{pos_to_f64, ANGLE_ONE_TURN};
 use crate::game::{Batch, Robot};
+use crate::net::{Genome, NetConfig};
 use crate::world::World;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -237,5 +238,19 @@ pub fn write_picture(path: &Path, svg: &str) -> Result<()> {
         Some("svg") => write_atomic(path, svg.as_bytes()),
         Some("png") => write_atomic(path, &svg_to_png(svg)?),
         _ => bail!("{}: the output must end in .svg or .png", path.display()),
+    }
+}
+
+/// Genome files: the I/O edge of [`Genome`]'s JSON format (src/net.rs).
+impl Genome {
+    pub fn load(path: &Path, caps: &NetConfig) -> anyhow::Result<Genome> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| anyhow::anyhow!("{}: cannot read genome: {e}", path.display()))?;
+        Genome::from_json(&text, caps).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))
+    }
+
+    /// Write atomically (temp file + rename).
+    pub fn save(&self, path: &Path) -> anyhow::Result<()> {
+        write_atomic(path, self.to_json().as_bytes())
     }
 }

@@ -4,15 +4,16 @@
 //! Formats: ray origins and distances Q10, directions Q14 (from the shared table), readings Q12.
 
 use crate::fixed::{isqrt, tables, trig_index, DIR_SHIFT, GEO_ONE, GEO_SHIFT};
-use crate::game::{Game, Robot, StepParams, WorldHeader};
+use crate::layout::{self, Game, Robot, StepParams, WorldHeader};
 
-pub const SECTORS: usize = 30;
+// the layout's constants as indices
+pub const SECTORS: usize = layout::SECTORS as usize;
 pub const CLASSES: usize = 5;
-pub const WALL: usize = 0;
-pub const TEAMMATE: usize = 1;
-pub const OPPONENT: usize = 2;
-pub const OWN_GOAL: usize = 3;
-pub const OPPONENT_GOAL: usize = 4;
+pub const WALL: usize = layout::WALL as usize;
+pub const TEAMMATE: usize = layout::TEAMMATE as usize;
+pub const OPPONENT: usize = layout::OPPONENT as usize;
+pub const OWN_GOAL: usize = layout::OWN_GOAL as usize;
+pub const OPPONENT_GOAL: usize = layout::OPPONENT_GOAL as usize;
 pub const CLASS_NAMES: [&str; CLASSES] = ["wall", "teammate", "opponent", "own goal", "opponent goal"];
 
 /// Distance (Q10) from `(px, py)` along direction `(dx, dy)` (Q14) to the first wall, or `range` if

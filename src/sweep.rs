@@ -1,5 +1,5 @@
 //! Sweeps: many evolutions at once, every cell of seeds × modes × population sizes × team sizes, their
-//! generations played in shared batches ([`crate::evolve::run::run_together`]), each cell in its own
+//! generations played in shared batches ([`crate::rundir::run_together`]), each cell in its own
 //! run directory (`cells/<name>/`, as `ctf evolve` writes it), then one tournament of every cell's best
 //! against the knowledge-based controller and a `summary.csv` / `summary.png` comparing the cells.
 //!
@@ -22,7 +22,7 @@
 //! the shards' summaries.
 
 use crate::config::{
-    CoevolutionConfig, Config, EvolveConfig, FitnessConfig, GameConfig, MutationConfig, NetConfig, SenseConfig,
+    CoevolutionConfig, Config, EvolveConfig, FitnessConfig, GameConfig, Mode, MutationConfig, NetConfig, SenseConfig,
 };
 use crate::eval::Record;
 use anyhow::{bail, Context, Result};
@@ -201,21 +201,19 @@ impl Sweep {
         if a.generations == 0 {
             bail!("sweep.generations must be at least 1");
         }
-        for m in &a.modes {
-            crate::evolve::Mode::parse(m).context("sweep.modes")?;
-        }
+        let modes = a.modes.iter().map(|m| Mode::parse(m).context("sweep.modes")).collect::<Result<Vec<_>>>()?;
         let mut cells = Vec::new();
         for &k in &a.team_sizes {
-            for m in &a.modes {
+            for &m in &modes {
                 for &p in &a.populations {
                     for &s in &seeds {
                         let mut cfg = self.base.clone();
                         cfg.game.team_size = k;
-                        cfg.evolve.mode = m.clone();
+                        cfg.evolve.mode = m;
                         cfg.evolve.population = p;
                         cfg.evolve.seed = s;
                         cfg.evolve.generations = a.generations;
-                        let name = format!("{m}-p{p}-t{k}-s{s}");
+                        let name = format!("{}-p{p}-t{k}-s{s}", m.name());
                         cfg.validate().with_context(|| {
                             let axis = if cfg.game.team_size != self.base.game.team_size && !(1..=8).contains(&k) {
                                 "team_sizes"
@@ -506,7 +504,7 @@ pub fn run(
     interrupt: &std::sync::atomic::AtomicBool,
     backend: &dyn crate::backend::Backend,
 ) -> Result<SweepOutcome> {
-    use crate::evolve::run::{run_together, Open, RunDir};
+    use crate::rundir::{run_together, Open, RunDir};
     let cells: Vec<Cell> = sweep.cells()?.into_iter().filter(|c| shard.is_none_or(|s| s.keeps(c.index))).collect();
     if cells.is_empty() {
         bail!(
@@ -564,11 +562,11 @@ pub fn run(
     for (c, r) in cells.iter().zip(&runs) {
         let p = out.join("cells").join(&c.name).join("generations.csv");
         let text = std::fs::read_to_string(&p).with_context(|| format!("{}: cannot read", p.display()))?;
-        let gens = crate::evolve::run::parse_csv(&text, &p)?;
+        let gens = crate::rundir::parse_csv(&text, &p)?;
         let e = &c.cfg.evolve;
         rows.push(SummaryRow {
             cell: c.name.clone(),
-            mode: e.mode.clone(),
+            mode: e.mode.name().to_string(),
             population: e.population,
             team_size: c.cfg.game.team_size,
             seed: e.seed,
@@ -655,7 +653,7 @@ mod tests {
         assert_eq!(cells[0].name, "incremental-p40-t3-s1");
         assert_eq!(cells[7].name, "all-in-one-p80-t3-s2");
         assert_eq!(cells[7].cfg.evolve.population, 80);
-        assert_eq!(cells[7].cfg.evolve.mode, "all-in-one");
+        assert_eq!(cells[7].cfg.evolve.mode, Mode::AllInOne);
         sw.axes.populations = vec![41];
         assert!(format!("{:#}", sw.cells().unwrap_err()).contains("sweep.populations"));
         sw.axes.populations = vec![40, 40];

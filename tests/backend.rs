@@ -60,7 +60,7 @@ fn knowledge_based_controller_abilities_hold() {
             .collect();
         let mut b = Batch::new(&cfg, &[wd], &specs).unwrap();
         be.play(&mut b).unwrap();
-        let wins = b.results().iter().filter(|r| r.outcome == "red").count();
+        let wins = b.results().iter().filter(|r| r.outcome == ctf_evo::result::Winner::Red).count();
         assert!(wins as f64 >= 100.0 * min_rate, "kb won only {wins}/100 against idle in world {w}");
     }
 }

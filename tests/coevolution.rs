@@ -152,13 +152,13 @@ fn each_individual_is_scored_from_its_own_games() {
         let ev = e.score(&specs, &who, &outcomes);
         assert!(ev.fitness[3] > 0.0, "the winner scores mode 2");
         assert_eq!(ev.records[3].len(), 2 * 4, "three peers and one hall opponent (the hall has one entry)");
-        assert!(ev.records[3].iter().all(|g| g.won));
+        assert!(ev.records[3].iter().all(|g| g.won()));
         for i in (0..10).filter(|&i| i != 3) {
             assert!(ev.fitness[i] <= 0.0, "{i} won nothing yet scored {}", ev.fitness[i]);
-            assert!(ev.records[i].iter().all(|g| !g.won));
+            assert!(ev.records[i].iter().all(|g| !g.won()));
         }
         // its peers lost to it: they are the only individuals with losses
-        let losers: HashSet<usize> = (0..10).filter(|&i| ev.records[i].iter().any(|g| g.lost)).collect();
+        let losers: HashSet<usize> = (0..10).filter(|&i| ev.records[i].iter().any(|g| g.lost())).collect();
         let peers: HashSet<usize> = who.iter().filter(|w| w.0 == 3 && w.1 < 10).map(|w| w.1).collect();
         assert_eq!(losers, peers);
         assert_eq!(ev.wins, outcomes.iter().filter(|o| o.outcome != DRAW).count() as u32);
@@ -176,8 +176,8 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
     let d = tmp("no-kb");
     let interrupt: &'static std::sync::atomic::AtomicBool =
         Box::leak(Box::new(std::sync::atomic::AtomicBool::new(false)));
-    let opts = ctf_evo::evolve::run::RunOptions { out: d.clone(), resume: false, progress: false, interrupt };
-    let s = ctf_evo::evolve::run::run(&cfg, &opts, &spy).unwrap();
+    let opts = ctf_evo::rundir::RunOptions { out: d.clone(), resume: false, progress: false, interrupt };
+    let s = ctf_evo::rundir::run(&cfg, &opts, &spy).unwrap();
     assert!(spy.games.load(Ordering::SeqCst) > 0);
     assert_eq!(spy.kb_games.load(Ordering::SeqCst), 0, "kb played in training or selection");
     let (c, g) = s.champion.expect("a champion");
@@ -195,8 +195,7 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
     cfg.evolve.champion_games = 6;
     let spy2 = Spy { cpu: CpuBackend::new(None).unwrap(), kb_games: AtomicUsize::new(0), games: AtomicUsize::new(0) };
     let d2 = tmp("kb-rule");
-    let s2 =
-        ctf_evo::evolve::run::run(&cfg, &ctf_evo::evolve::run::RunOptions { out: d2.clone(), ..opts }, &spy2).unwrap();
+    let s2 = ctf_evo::rundir::run(&cfg, &ctf_evo::rundir::RunOptions { out: d2.clone(), ..opts }, &spy2).unwrap();
     assert_eq!(spy2.kb_games.load(Ordering::SeqCst), 6 * 11, "the final population and best, 6 games each");
     assert_eq!(s2.champion.unwrap().0.against, "kb");
     std::fs::remove_dir_all(d).ok();
@@ -231,7 +230,7 @@ fn the_hall_of_fame_progress_and_diversity_are_in_the_run_directory() {
     let ck: Value = serde_json::from_str(&std::fs::read_to_string(d.join("checkpoint.json")).unwrap()).unwrap();
     let csv = std::fs::read_to_string(d.join("generations.csv")).unwrap();
     let rows: Vec<Vec<&str>> = csv.lines().skip(1).map(|l| l.split(',').collect()).collect();
-    assert_eq!(csv.lines().next().unwrap(), ctf_evo::evolve::run::CSV_HEADER_COEVOLUTION);
+    assert_eq!(csv.lines().next().unwrap(), ctf_evo::rundir::CSV_HEADER_COEVOLUTION);
     for (i, (line, row)) in hall.lines().zip(&rows).enumerate() {
         let h: Value = serde_json::from_str(line).unwrap();
         assert_eq!(h["generation"], i + 1);
@@ -404,7 +403,7 @@ fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
 fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     let be = CpuBackend::new(None).unwrap();
     let mut cfg = small();
-    cfg.evolve.mode = "all-in-one".into();
+    cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
     cfg.coevolution.generated_mazes = 3;
     let names = |e: &Evolution| e.stage_worlds().iter().map(|w| w.name.clone()).collect::<Vec<_>>();
     let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
@@ -438,15 +437,15 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     assert_eq!(e.population, r.population);
     assert_eq!(e.hall.last().map(|h| h.fitness), r.hall.last().map(|h| h.fitness));
     // the option is the last stage's: an incremental run starts in 01-arena; the paper method ignores it
-    cfg.evolve.mode = "incremental".into();
+    cfg.evolve.mode = ctf_evo::config::Mode::Incremental;
     assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), ["01-arena"]);
-    cfg.evolve.mode = "all-in-one".into();
+    cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
     cfg.evolve.method = Method::Paper;
     assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), ["07-maze"]);
     // and generated mazes change a run: a different hall than the hand-drawn 07-maze gives
     cfg.evolve.method = Method::Coevolution;
     let mut hand = small();
-    hand.evolve.mode = "all-in-one".into();
+    hand.evolve.mode = ctf_evo::config::Mode::AllInOne;
     let mut h = Evolution::new(&hand, world::training_worlds()).unwrap();
     let mut g = Evolution::new(&cfg, world::training_worlds()).unwrap();
     for _ in 0..2 {

@@ -119,11 +119,11 @@ fn graduation_moves_the_incremental_schedule_only() {
     let worlds: Vec<String> = (0..9).map(|_| e.step(&be).unwrap().world).collect();
     assert_eq!(worlds[..7], ["01-arena", "02-wall", "03-walls", "04-rooms", "05-corridors", "06-halls", "07-maze"]);
     assert_eq!(worlds[7], "01-arena", "cycles back to world 01");
-    cfg.evolve.mode = "all-in-one".into();
+    cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
     let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
     assert!((0..4).all(|_| e.step(&be).unwrap().world == "07-maze"));
     assert_eq!(e.graduations, 0);
-    cfg.evolve.mode = "incremental".into();
+    cfg.evolve.mode = ctf_evo::config::Mode::Incremental;
     cfg.evolve.graduation_fraction = 1.0; // only a generation in which every game has a winner graduates
     let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
     for _ in 0..3 {
@@ -345,7 +345,7 @@ fn several_pairs_per_generation_and_several_maze_layouts() {
     let mut cfg = small_cfg();
     cfg.evolve.pairs_per_generation = 3;
     cfg.evolve.maze_layouts = 5;
-    cfg.evolve.mode = "all-in-one".into();
+    cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
     let e = Evolution::new(&cfg, world::training_worlds()).unwrap();
     assert_eq!(e.stage_worlds().len(), 5, "the last stage draws from five layouts");
     let (specs, who) = e.pairing();
@@ -374,7 +374,7 @@ fn several_pairs_per_generation_and_several_maze_layouts() {
 
 #[test]
 fn the_champion_is_the_best_validation_record_among_the_final_population_and_best() {
-    use ctf_evo::evolve::run::{pick_champion, CHAMPION_SEED, CHAMPION_WORLD};
+    use ctf_evo::evolve::champion::{pick_champion, CHAMPION_SEED, CHAMPION_WORLD};
     let mut cfg = small_cfg();
     cfg.evolve.champion_games = 10;
     let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
@@ -410,7 +410,7 @@ fn the_champion_is_the_best_validation_record_among_the_final_population_and_bes
     let Controller::Net(want) = &cands[first].1 else { unreachable!() };
     assert_eq!(&*g, &**want);
     // played in batches of one candidate each: the same pick
-    let (c1, g1) = ctf_evo::evolve::run::pick_champion_batched(&e, &backend, 7).unwrap().expect("a champion");
+    let (c1, g1) = ctf_evo::evolve::champion::pick_champion_batched(&e, &backend, 7).unwrap().expect("a champion");
     assert_eq!((c1, &*g1), (c.clone(), &*g));
     // none when switched off
     cfg.evolve.champion_games = 0;

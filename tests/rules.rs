@@ -7,6 +7,7 @@ use ctf_evo::config::Config;
 use ctf_evo::fixed::{pos_to_f64, to_pos};
 use ctf_evo::game::{circle_hits_wall, make_start, Batch, Controller, GameSpec, Robot, RUNNING};
 use ctf_evo::net::{Connection, Genome, BIAS, N_INPUTS};
+use ctf_evo::result::{TeamResult, Winner};
 use ctf_evo::world::{self, World};
 use std::sync::Arc;
 
@@ -210,7 +211,10 @@ fn capture_win_and_simultaneous_capture_draw() {
     }
     be.play(&mut b).unwrap();
     let r = &b.results()[0];
-    assert_eq!((r.outcome, r.capture_step, r.red.result, r.green.result), ("red", Some(1), "win", "loss"));
+    assert_eq!(
+        (r.outcome, r.capture_step, r.red.result, r.green.result),
+        (Winner::Red, Some(1), TeamResult::Win, TeamResult::Loss)
+    );
     // both parked at the opponent goals: a draw at step 1
     let mut b = one_game(&cfg, &arena(), Controller::Idle, Controller::Idle);
     for t in 0..2 {
@@ -220,7 +224,7 @@ fn capture_win_and_simultaneous_capture_draw() {
     }
     be.play(&mut b).unwrap();
     let r = &b.results()[0];
-    assert_eq!((r.outcome, r.capture_step, r.steps, r.red.result), ("draw", None, 1, "draw"));
+    assert_eq!((r.outcome, r.capture_step, r.steps, r.red.result), (Winner::Draw, None, 1, TeamResult::Draw));
 }
 
 #[test]
@@ -230,9 +234,9 @@ fn idle_teams_draw_at_the_limit_and_are_stuck() {
     let mut b = one_game(&cfg, &world::resolve("07").unwrap(), Controller::Idle, Controller::Idle);
     CpuBackend::new(None).unwrap().play(&mut b).unwrap();
     let r = &b.results()[0];
-    assert_eq!((r.outcome, r.capture_step, r.steps), ("draw", None, 120));
+    assert_eq!((r.outcome, r.capture_step, r.steps), (Winner::Draw, None, 120));
     assert!(r.red.stuck && r.green.stuck && !r.red.saturated);
-    assert_eq!(r.red.best_distance, 0.0);
+    assert_eq!(r.red.distance, 0.0);
 }
 
 #[test]
@@ -254,8 +258,8 @@ fn saturation_and_distance_records() {
     let r = &b.results()[0];
     assert!(!r.red.saturated && r.green.saturated);
     if !blocked {
-        assert!((r.red.best_distance - 3.2).abs() < 0.02, "red reached {}", r.red.best_distance);
+        assert!((r.red.distance - 3.2).abs() < 0.02, "red reached {}", r.red.distance);
         assert!(!r.red.stuck);
     }
-    assert!(r.green.best_distance <= 3.2 + 0.02);
+    assert!(r.green.distance <= 3.2 + 0.02);
 }

@@ -10,8 +10,8 @@
 use super::Backend;
 use crate::fixed::tables;
 use crate::game::{Batch, Outcome, RUNNING};
+use crate::layout::Dispatch;
 use anyhow::{bail, Context, Result};
-use bytemuck::{Pod, Zeroable};
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
 
@@ -36,17 +36,6 @@ pub const UNIFORM_BLOCKS: usize = 4096 * 4;
 /// Steps per queue submission.
 const STEPS_PER_SUBMIT: u32 = 50;
 const WORKGROUP: u32 = 64;
-
-#[repr(C)]
-#[derive(Clone, Copy, Pod, Zeroable)]
-struct Dispatch {
-    n_games: u32,
-    n_robots: u32,
-    games_per_row: u32,
-    robots_per_row: u32,
-    sectors_per_row: u32,
-    pad: [u32; 3],
-}
 
 /// What the step is compiled for besides the lookups: sensing is unrolled over the batch's circle
 /// slots (2k + 1 for teams of k) and its rays (shaders/sense.wgsl, [`specialise`]), and `think`
@@ -88,7 +77,7 @@ fn specialise(source: &str, shape: Shape) -> String {
         shape.sensing == SenseLayout::Sector,
         classes.len(),
         classes.join(", ")
-    );
+    ) + &crate::layout::wgsl_constants();
     for line in source.lines() {
         let body = line.trim_start();
         if let Some(rest) = body.strip_prefix("//@each slot ") {

@@ -72,7 +72,7 @@ fn play(
 ) -> Result<Played> {
     let cfg = Config::load(&view.run.join("config.toml"))?;
     let hall = hall::load(&view.run.join("hall.jsonl"), &cfg.net)?;
-    let w: World = world::training_worlds().swap_remove(ctf_evo::evolve::run::CHAMPION_WORLD);
+    let w: World = world::training_worlds().swap_remove(ctf_evo::evolve::champion::CHAMPION_WORLD);
     let (rows, cols) = pick(&hall);
     let backend = backend::select(&view.backend, view.threads)?;
     let bar = if view.quiet { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(1000) };

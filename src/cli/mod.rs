@@ -3,3 +3,4 @@
 pub mod ancestry;
 pub mod bench;
 pub mod sweep;
+pub mod worlds;

@@ -7,7 +7,7 @@
 //! a resume with any other method is refused naming the key.
 
 use super::hall::{self, EntryFile};
-use super::{Best, Evolution, Mode};
+use super::{Best, Evolution};
 use crate::config::Config;
 use crate::config::Method;
 use crate::net::Genome;
@@ -174,7 +174,6 @@ pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Resu
     Ok(Evolution {
         layouts: crate::world::maze_layouts()[..cfg.evolve.maze_layouts as usize].to_vec(),
         cfg: cfg.clone(),
-        mode: Mode::parse(&cfg.evolve.mode)?,
         worlds,
         generation: f.generation,
         world: f.world,

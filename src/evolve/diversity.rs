@@ -74,8 +74,7 @@ mod tests {
         let g = Arc::new(Genome::random_default(3));
         let clones = vec![g.clone(); 6];
         let rec = |d: f64| GameRecord {
-            won: false,
-            lost: false,
+            result: crate::result::TeamResult::Draw,
             distance: d,
             stuck: false,
             saturated: false,

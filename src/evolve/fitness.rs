@@ -7,45 +7,10 @@
 //! its mode 2 score, whatever its mode 1 would have been.
 
 use crate::config::{CoevolutionConfig, FitnessConfig};
-use crate::game::{Outcome, TeamStats};
+use crate::result::TeamRecord;
 
 /// What one game said about one individual (the team it played).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct GameRecord {
-    pub won: bool,
-    pub lost: bool,
-    /// Best robot's largest distance from its start, in units.
-    pub distance: f64,
-    pub stuck: bool,
-    pub saturated: bool,
-    /// The step at which the team captured the goal (1-based); 0 unless it won.
-    pub capture_step: u32,
-}
-
-impl From<&TeamStats> for GameRecord {
-    fn from(t: &TeamStats) -> Self {
-        GameRecord {
-            won: t.result == "win",
-            lost: t.result == "loss",
-            distance: t.best_distance,
-            stuck: t.stuck,
-            saturated: t.saturated,
-            capture_step: 0,
-        }
-    }
-}
-
-impl GameRecord {
-    /// Team `team`'s record of a finished game (0 red, 1 green).
-    pub fn of(o: &Outcome, team: usize) -> GameRecord {
-        let r = o.result();
-        let mut g = GameRecord::from(if team == 0 { &r.red } else { &r.green });
-        if g.won {
-            g.capture_step = o.capture_step;
-        }
-        g
-    }
-}
+pub type GameRecord = TeamRecord;
 
 /// One reciprocal pair of an individual in coevolution: its opponent (a population index, or
 /// `population + j` for the j-th hall-of-fame opponent of the generation) and its two games.
@@ -61,7 +26,7 @@ pub fn pair_points(p: &PairRecord, f: &FitnessConfig, c: &CoevolutionConfig, max
     let early: f64 = p
         .games
         .iter()
-        .filter(|g| g.won)
+        .filter(|g| g.won())
         .map(|g| c.capture_bonus * (1.0 - g.capture_step as f64 / max_steps as f64))
         .sum();
     table + early
@@ -97,7 +62,7 @@ pub fn coevolution_fitness(
         .iter()
         .zip(&points)
         .map(|(ps, pts)| {
-            if ps.iter().any(|p| p.games.iter().any(|g| g.won)) {
+            if ps.iter().any(|p| p.games.iter().any(|g| g.won())) {
                 ps.iter()
                     .zip(pts)
                     .map(|(p, &x)| if c.sharing && x > 0.0 { x / beaters[p.opponent] as f64 } else { x })
@@ -118,13 +83,13 @@ pub fn mode1_game(g: &GameRecord, d_min: f64, f: &FitnessConfig) -> f64 {
 
 /// Mode 2 of a reciprocal pair (Table 1), or None if the individual won neither game.
 pub fn mode2_pair(a: &GameRecord, b: &GameRecord, f: &FitnessConfig) -> Option<f64> {
-    let wins = a.won as u32 + b.won as u32;
+    let wins = a.won() as u32 + b.won() as u32;
     match wins {
         0 => None,
         2 => Some(f.win_win),
         _ => {
-            let other = if a.won { b } else { a };
-            Some(if other.lost { f.win_lose } else { f.win_draw })
+            let other = if a.won() { b } else { a };
+            Some(if other.lost() { f.win_lose } else { f.win_draw })
         }
     }
 }
@@ -138,7 +103,7 @@ pub fn fitness(a: &GameRecord, b: &GameRecord, d_min: f64, f: &FitnessConfig) ->
 /// individual won any game, the sum of Table 1's points over its pairs; otherwise the sum of mode 1
 /// over all its games. `games` holds the pairs' games in order (2k records).
 pub fn fitness_pairs(games: &[GameRecord], d_min: f64, f: &FitnessConfig) -> f64 {
-    if games.iter().any(|g| g.won) {
+    if games.iter().any(|g| g.won()) {
         games.chunks(2).map(|p| mode2_pair(&p[0], &p[1], f).unwrap_or(0.0)).sum()
     } else {
         games.iter().map(|g| mode1_game(g, d_min, f)).sum()
@@ -149,15 +114,15 @@ pub fn fitness_pairs(games: &[GameRecord], d_min: f64, f: &FitnessConfig) -> f64
 mod tests {
     use super::*;
 
+    use crate::result::TeamResult;
+
     fn rec(result: &str, distance: f64, stuck: bool, saturated: bool) -> GameRecord {
-        GameRecord {
-            won: result == "win",
-            lost: result == "loss",
-            distance,
-            stuck,
-            saturated,
-            capture_step: if result == "win" { 100 } else { 0 },
-        }
+        let result = match result {
+            "win" => TeamResult::Win,
+            "loss" => TeamResult::Loss,
+            _ => TeamResult::Draw,
+        };
+        GameRecord { result, distance, stuck, saturated, capture_step: if result == TeamResult::Win { 100 } else { 0 } }
     }
 
     const D: f64 = 12.0;

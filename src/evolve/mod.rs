@@ -11,6 +11,7 @@
 //! checkpoint after generation g continues exactly as an uninterrupted one.
 
 pub mod ancestry;
+pub mod champion;
 pub mod checkpoint;
 pub mod diversity;
 pub mod fitness;
@@ -19,12 +20,12 @@ pub mod matches;
 pub mod mutate;
 pub mod pairing;
 pub mod panel;
-pub mod run;
 
 use crate::backend::Backend;
 use crate::config::{Config, Method};
 use crate::game::{Batch, GameSpec, Outcome};
 use crate::net::Genome;
+use crate::result::{GREEN, RED};
 use crate::rng::{derive, Rng};
 use crate::world::World;
 use anyhow::Result;
@@ -46,28 +47,7 @@ const STREAM_PANEL: u64 = 0x50414e4c;
 /// Generated mazes the champion panel plays in when the run trains on generated mazes.
 pub const PANEL_MAZES: u64 = 8;
 
-/// The world schedule: incremental (01 → 07, then 01 again) or all-in-one (07 only).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Mode {
-    Incremental,
-    AllInOne,
-}
-
-impl Mode {
-    pub fn parse(s: &str) -> Result<Mode> {
-        match s {
-            "incremental" => Ok(Mode::Incremental),
-            "all-in-one" => Ok(Mode::AllInOne),
-            _ => anyhow::bail!("unknown mode {s:?}: expected incremental or all-in-one"),
-        }
-    }
-    pub fn name(self) -> &'static str {
-        match self {
-            Mode::Incremental => "incremental",
-            Mode::AllInOne => "all-in-one",
-        }
-    }
-}
+pub use crate::config::Mode;
 
 /// The fittest individual seen so far.
 #[derive(Debug, Clone, PartialEq)]
@@ -129,7 +109,6 @@ pub type Pairing = (Vec<GameSpec>, Vec<(usize, usize)>);
 #[derive(Debug, Clone)]
 pub struct Evolution {
     pub cfg: Config,
-    pub mode: Mode,
     /// The seven training worlds.
     pub worlds: Vec<World>,
     /// The layouts of the last stage (world 7): `evolve.maze_layouts` of them.
@@ -152,7 +131,7 @@ impl Evolution {
     pub fn new(cfg: &Config, worlds: Vec<World>) -> Result<Evolution> {
         cfg.validate()?;
         anyhow::ensure!(worlds.len() == 7, "evolution needs the seven training worlds, got {}", worlds.len());
-        let mode = Mode::parse(&cfg.evolve.mode)?;
+        let mode = cfg.evolve.mode;
         let e = &cfg.evolve;
         let population = (0..e.population as u64)
             .map(|i| {
@@ -166,7 +145,6 @@ impl Evolution {
             .collect();
         Ok(Evolution {
             cfg: cfg.clone(),
-            mode,
             layouts: crate::world::maze_layouts()[..e.maze_layouts as usize].to_vec(),
             worlds,
             generation: 0,
@@ -251,8 +229,7 @@ impl Evolution {
         for (k, pair) in outcomes.chunks(2).enumerate() {
             let (a, b) = who[2 * k];
             // game 2k: a red, b green; game 2k+1: b red, a green
-            let rec =
-                |team_first: usize| [GameRecord::of(&pair[0], team_first), GameRecord::of(&pair[1], 1 - team_first)];
+            let rec = |team_first: usize| [pair[0].team(team_first), pair[1].team(1 - team_first)];
             if a < n {
                 pairs[a].push(PairRecord { opponent: b, games: rec(0) });
             }
@@ -278,8 +255,8 @@ impl Evolution {
             vec![Vec::with_capacity(2 * self.cfg.evolve.pairs_per_generation as usize); n];
         let (mut wins, mut draws) = (0u32, 0u32);
         for (o, &(red, green)) in outcomes.iter().zip(who) {
-            records[red].push(GameRecord::of(o, 0));
-            records[green].push(GameRecord::of(o, 1));
+            records[red].push(o.team(RED));
+            records[green].push(o.team(GREEN));
             if o.outcome == crate::game::DRAW {
                 draws += 1;
             } else {
@@ -322,7 +299,7 @@ impl Evolution {
                 genome: self.population[ranked[0]].clone(),
             });
         }
-        if self.first_win_win.is_none() && records.iter().any(|r| r.chunks(2).any(|p| p[0].won && p[1].won)) {
+        if self.first_win_win.is_none() && records.iter().any(|r| r.chunks(2).any(|p| p[0].won() && p[1].won())) {
             self.first_win_win = Some(generation);
         }
         let diversity = (self.cfg.evolve.method == Method::Coevolution)
@@ -354,8 +331,8 @@ impl Evolution {
         next.extend(offspring);
         self.population = next;
 
-        let graduated =
-            self.mode == Mode::Incremental && wins as f64 >= self.cfg.evolve.graduation_fraction * games as f64;
+        let graduated = self.cfg.evolve.mode == Mode::Incremental
+            && wins as f64 >= self.cfg.evolve.graduation_fraction * games as f64;
         if graduated {
             self.world = (self.world + 1) % self.worlds.len();
             self.graduations += 1;

@@ -5,8 +5,8 @@
 //! 07-maze, both on their own fixed starts: never the evaluation world
 //! (`eval-maze`) or the evaluation tournament's starts (seed 240).
 
+use super::champion::Champion;
 use super::matches::{self, Match};
-use super::run::Champion;
 use super::{Evolution, Progress};
 use crate::backend::Backend;
 use crate::game::Controller;
@@ -116,7 +116,7 @@ pub fn progress(e: &Evolution, backend: &dyn Backend) -> Result<Option<Progress>
     let Some(current) = e.hall.last() else { return Ok(None) };
     let games = e.cfg.coevolution.progress_games as usize;
     let me = Controller::Net(current.genome.clone());
-    let world = std::slice::from_ref(&e.worlds[super::run::CHAMPION_WORLD]);
+    let world = std::slice::from_ref(&e.worlds[super::champion::CHAMPION_WORLD]);
     let mut ms: Vec<Match> = (0..games / 2)
         .map(|k| Match { a: me.clone(), b: Controller::Kb, world: 0, start_seed: derive(PROGRESS_SEED, k as u64) })
         .collect();

@@ -8,18 +8,19 @@
 //! - `run.json`: a summary (best fitness and where, first win-win, graduations, the champion's record);
 //! - `champion.json`: at the end, the run's champion: with `method = "paper"` (or
 //!   `coevolution.champion = "kb"`) the member of the final population (or the fittest genome so far)
-//!   with the best record in a validation tournament against kb in world 07 ([`pick_champion`]); with
-//!   coevolution's default the winner of the kb-free champion panel ([`super::panel::pick_champion`]);
-//! - `hall.jsonl`: every generation's champion ([`super::hall`]).
+//!   with the best record in a validation tournament against kb in world 07
+//!   ([`crate::evolve::champion::pick_champion`]); with
+//!   coevolution's default the winner of the kb-free champion panel ([`crate::evolve::panel::pick_champion`]);
+//! - `hall.jsonl`: every generation's champion ([`crate::evolve::hall`]).
 //!
 //! Resuming truncates `generations.csv` to the checkpoint's generation and continues; every row but the
 //! `seconds` column is then identical to an uninterrupted run's.
 
-use super::{checkpoint, step_together, Evolution, GenerationStats};
 use crate::backend::Backend;
 use crate::config::Config;
 use crate::config::{ChampionRule, Method};
-use crate::game::Controller;
+use crate::evolve::champion::{champion_rule, pick_champion, Champion};
+use crate::evolve::{checkpoint, step_together, Evolution, GenerationStats};
 use crate::net::Genome;
 use crate::report::{write_atomic, write_picture};
 use anyhow::{bail, Context, Result};
@@ -77,11 +78,15 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
             let num = |k: usize| f[k].parse::<f64>().ok().filter(|x| x.is_finite()).ok_or_else(bad);
             let int = |k: usize| f[k].parse::<u32>().map_err(|_| bad());
             let (diversity, progress) = if cols == 18 {
-                let d = super::diversity::Diversity { distinct: num(14)?, distance: num(15)?, spread: num(16)? };
+                let d =
+                    crate::evolve::diversity::Diversity { distinct: num(14)?, distance: num(15)?, spread: num(16)? };
                 let p = if f[8].is_empty() {
                     None
                 } else {
-                    Some(super::Progress { kb: [int(8)?, int(9)?, int(10)?], past: [int(11)?, int(12)?, int(13)?] })
+                    Some(crate::evolve::Progress {
+                        kb: [int(8)?, int(9)?, int(10)?],
+                        past: [int(11)?, int(12)?, int(13)?],
+                    })
                 };
                 (Some(d), p)
             } else {
@@ -131,87 +136,6 @@ pub struct RunSummary {
     /// The validation tournament's pick at the end of the run (none when `evolve.champion_games` is 0
     /// or the run did not finish).
     pub champion: Option<(Champion, Arc<Genome>)>,
-}
-
-/// The seed of the validation starts (the evaluation tournament's are seed 240 in `eval-maze`).
-pub const CHAMPION_SEED: u64 = 7;
-/// The validation world: the training world 07-maze, whatever the schedule.
-pub const CHAMPION_WORLD: usize = 6;
-/// At most this many validation games per batch (plus one candidate's when a candidate has more).
-pub const CHAMPION_BATCH_GAMES: usize = 65_536;
-
-/// Which candidate won the validation tournament, and its record there.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
-pub struct Champion {
-    /// The generation the candidates were taken from (the run's last).
-    pub generation: u32,
-    /// `population[i]` (rank order of the last selection: survivors first) or `best`.
-    pub candidate: String,
-    pub world: String,
-    pub seed: u64,
-    pub games: u32,
-    pub wins: u32,
-    pub losses: u32,
-    pub draws: u32,
-    /// Whom the candidates played: "kb", or the champion panel of a coevolution run.
-    #[serde(default = "kb_label")]
-    pub against: String,
-}
-
-fn kb_label() -> String {
-    "kb".into()
-}
-
-/// The run's champion. `best.json` is the fittest individual of one generation: two games against one
-/// peer, often won by a lucky start. Here every member of the final population and the fittest genome
-/// so far play `evolve.champion_games` games against the knowledge-based controller on a validation set
-/// of starts in world 07 (seed [`CHAMPION_SEED`], colours alternating), and the best record — most wins
-/// minus losses, then most wins, then the earlier candidate — is the champion. The evaluation tournament
-/// (`eval-maze`, seed 240) is never used to choose. Candidates play in batches of up to
-/// [`CHAMPION_BATCH_GAMES`] games.
-pub fn pick_champion(e: &Evolution, backend: &dyn Backend) -> Result<Option<(Champion, Arc<Genome>)>> {
-    pick_champion_batched(e, backend, CHAMPION_BATCH_GAMES)
-}
-
-/// [`pick_champion`] with at most `batch_games` games per batch (at least one candidate's).
-pub fn pick_champion_batched(
-    e: &Evolution,
-    backend: &dyn Backend,
-    batch_games: usize,
-) -> Result<Option<(Champion, Arc<Genome>)>> {
-    let games = e.cfg.evolve.champion_games as usize;
-    if games == 0 || e.population.is_empty() {
-        return Ok(None);
-    }
-    let mut cands: Vec<(String, Arc<Genome>)> =
-        e.population.iter().enumerate().map(|(i, g)| (format!("population[{i}]"), g.clone())).collect();
-    if let Some(b) = &e.best {
-        cands.push(("best".into(), b.genome.clone()));
-    }
-    let ctrls: Vec<(String, Controller)> = cands.iter().map(|(l, g)| (l.clone(), Controller::Net(g.clone()))).collect();
-    let world = &e.worlds[CHAMPION_WORLD];
-    // in batches of at most `batch_games` games, so a population of 100,000 does not build one
-    // batch of 12 million (a game's result does not depend on its batch)
-    let per = (batch_games / games).max(1);
-    let mut recs = Vec::with_capacity(ctrls.len());
-    for chunk in ctrls.chunks(per) {
-        recs.extend(crate::eval::tournament(&e.cfg, world, chunk, &Controller::Kb, games, CHAMPION_SEED, backend)?);
-    }
-    let score = |r: &crate::eval::Record| (r.wins as i64 - r.losses as i64, r.wins);
-    // max_by keeps the last of equals: scan in reverse so the earliest candidate wins ties
-    let (i, r) = recs.iter().enumerate().rev().max_by(|a, b| score(a.1).cmp(&score(b.1))).expect("candidates");
-    let c = Champion {
-        generation: e.generation,
-        candidate: cands[i].0.clone(),
-        world: world.name.clone(),
-        seed: CHAMPION_SEED,
-        games: r.games,
-        wins: r.wins,
-        losses: r.losses,
-        draws: r.draws,
-        against: kb_label(),
-    };
-    Ok(Some((c, cands[i].1.clone())))
 }
 
 struct Paths {
@@ -346,15 +270,19 @@ impl RunDir {
         if let Some(b) = &e.best {
             b.genome.save(&p.best)?;
         }
-        write_atomic(&p.hall, super::hall::to_jsonl(&e.hall).as_bytes())?;
+        write_atomic(&p.hall, crate::evolve::hall::to_jsonl(&e.hall).as_bytes())?;
         let names: Vec<String> = e.worlds.iter().map(|w| w.name.clone()).collect();
-        let title =
-            format!("{} evolution, seed {}, population {}", e.mode.name(), e.cfg.evolve.seed, e.population.len());
+        let title = format!(
+            "{} evolution, seed {}, population {}",
+            e.cfg.evolve.mode.name(),
+            e.cfg.evolve.seed,
+            e.population.len()
+        );
         let svg = crate::plot::training_svg(&title, &self.rows, &names);
         write_picture(&dir.join("training.svg"), &svg)?;
         write_picture(&dir.join("training.png"), &svg)?;
         let summary = serde_json::json!({
-            "method": e.cfg.evolve.method.name(), "mode": e.mode.name(), "seed": e.cfg.evolve.seed, "population": e.population.len(),
+            "method": e.cfg.evolve.method.name(), "mode": e.cfg.evolve.mode.name(), "seed": e.cfg.evolve.seed, "population": e.population.len(),
             "generations": e.generation, "backend": backend,
             "best": e.best.as_ref().map(|b| serde_json::json!({"fitness": b.fitness, "generation": b.generation, "world": e.worlds[b.world].name})),
             "first_win_win": e.first_win_win, "graduations": e.graduations,
@@ -378,19 +306,11 @@ impl RunDir {
             let e = &self.evolution;
             self.champion = match champion_rule(&e.cfg) {
                 ChampionRule::Kb => pick_champion(e, backend)?,
-                ChampionRule::Panel => super::panel::pick_champion(e, backend)?,
+                ChampionRule::Panel => crate::evolve::panel::pick_champion(e, backend)?,
                 ChampionRule::None => None,
             };
         }
         Ok(())
-    }
-}
-
-/// How a run's champion is chosen: the paper method always validates against kb.
-pub fn champion_rule(cfg: &Config) -> ChampionRule {
-    match cfg.evolve.method {
-        Method::Paper => ChampionRule::Kb,
-        Method::Coevolution => cfg.coevolution.champion,
     }
 }
 
@@ -477,7 +397,7 @@ pub fn run_together(
             let e = &dirs[i].evolution;
             let every = e.cfg.coevolution.progress_every;
             if e.cfg.evolve.method == Method::Coevolution && every > 0 && e.generation % every == 0 {
-                s.progress = super::panel::progress(e, backend)?;
+                s.progress = crate::evolve::panel::progress(e, backend)?;
             }
             dirs[i].record(s, &name)?;
         }

@@ -1,0 +1,180 @@
+//! The one source of the batch layout: every `#[repr(C)]` type and constant the shaders bind. It imports
+//! nothing of the crate, so every module (and the GPU backend) can use it without a cycle.
+//! shaders/layout.wgsl declares the same structs field for field (tests/layout.rs checks every size,
+//! field name and offset against it), and the constants below reach the shaders only through
+//! [`wgsl_constants`], which the GPU backend puts at the head of the step's source.
+
+use bytemuck::{Pod, Zeroable};
+use serde::Serialize;
+
+/// Readings a robot senses: 30 sectors × 5 classes.
+pub const SECTORS: u32 = 30;
+pub const N_READINGS: u32 = 150;
+/// The readings and the bias input.
+pub const N_INPUTS: u32 = 151;
+
+/// Reading classes (the class of a reading `c · SECTORS + sector`).
+pub const WALL: u32 = 0;
+pub const TEAMMATE: u32 = 1;
+pub const OPPONENT: u32 = 2;
+pub const OWN_GOAL: u32 = 3;
+pub const OPPONENT_GOAL: u32 = 4;
+
+/// Integer parameters of the step, derived from the config (`Config::step_params`). Lengths are Q10 unless
+/// they say otherwise.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct StepParams {
+    pub team_size: u32,
+    pub max_steps: u32,
+    pub robot_radius: i32,
+    pub goal_radius: i32,
+    pub capture_radius: i32,
+    /// Q16 units per step at motor command 1.0.
+    pub wheel_speed: i32,
+    /// Binary-angle units per Q16 unit of wheel-speed difference, as a Q16 multiplier.
+    pub rot_mul: i32,
+    pub stuck_window: u32,
+    /// Squared displacement (Q6²) below which a window counts as stuck.
+    pub stuck_d2: i32,
+    pub range: i32,
+    /// round(2^28 / range): readings are `((range - t) · inv_range) >> 16`, Q12.
+    pub inv_range: i32,
+    pub n_rays: u32,
+    pub rays_per_sector: u32,
+    pub _pad: [u32; 3],
+}
+
+const _: () = assert!(
+    std::mem::size_of::<StepParams>() == 64 && std::mem::size_of::<Game>() == 64 && std::mem::size_of::<Robot>() == 40
+);
+
+/// One robot. Positions are Q16, the heading a binary angle (65536 per turn).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable, Serialize)]
+pub struct Robot {
+    pub x: i32,
+    pub y: i32,
+    pub heading: i32,
+    pub start_x: i32,
+    pub start_y: i32,
+    /// Position at the start of the current stuck window.
+    pub anchor_x: i32,
+    pub anchor_y: i32,
+    /// Largest squared distance from the start reached so far, Q6² (1/4096 unit²).
+    pub max_d2: i32,
+    /// 1 once the robot has been stuck in some window.
+    pub stuck: u32,
+    pub _pad: u32,
+}
+
+/// Game outcome codes in [`Game::outcome`].
+pub const RUNNING: u32 = 0;
+pub const RED_WINS: u32 = 1;
+pub const GREEN_WINS: u32 = 2;
+pub const DRAW: u32 = 3;
+
+/// Controller codes: [`CTRL_IDLE`], [`CTRL_KB`], or `CTRL_NET + genome index` in the batch.
+pub const CTRL_IDLE: u32 = 0;
+pub const CTRL_KB: u32 = 1;
+pub const CTRL_NET: u32 = 2;
+
+/// One game's header. Team 0 is red, team 1 green; `goal[t]` belongs to team t.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct Game {
+    pub world: u32,
+    /// Steps played so far.
+    pub step: u32,
+    pub outcome: u32,
+    /// The step (1-based) at which the game was won; 0 for a draw or a running game.
+    pub capture_step: u32,
+    pub goal_x: [i32; 2],
+    pub goal_y: [i32; 2],
+    pub controller: [u32; 2],
+    /// 1 once a team's network produced a raw output outside [-1, 1].
+    pub saturated: [u32; 2],
+    /// Offset of this game's network activations in the batch's activations.
+    pub act_offset: u32,
+    pub _pad: [u32; 3],
+}
+
+/// A world in the batch's packed cell array. The cells are stored with a border of wall cells one cell
+/// wide, so a ray or a circle test never needs a bounds check: cell (x, y) for x in -1..=width and y in
+/// -1..=height is at `cell_offset + (y + 1) · stride + (x + 1)`, with `stride = width + 2`.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct WorldHeader {
+    pub width: u32,
+    pub height: u32,
+    pub cell_offset: u32,
+    pub stride: u32,
+}
+
+impl WorldHeader {
+    /// Index of cell (x, y), -1 <= x <= width, -1 <= y <= height.
+    #[inline]
+    pub fn index(&self, x: i32, y: i32) -> usize {
+        (self.cell_offset as i32 + (y + 1) * self.stride as i32 + x + 1) as usize
+    }
+}
+
+/// What a finished game leaves for fitness and reports: 32 bytes per game, all that a backend needs to
+/// send back after playing a batch (shaders/step.wgsl `summarize` writes the same record; src/result.rs reads it).
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct Outcome {
+    pub outcome: u32,
+    pub step: u32,
+    pub capture_step: u32,
+    /// Bit 0/1: red/green saturated; bit 2/3: red/green had a stuck robot.
+    pub flags: u32,
+    /// Per team, the largest squared distance from its start that its best robot reached (Q4 units²,
+    /// as [`Robot::max_d2`]).
+    pub best_d2: [i32; 2],
+    pub pad: [u32; 2],
+}
+
+/// Per-genome header in the packed arrays.
+#[repr(C)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Pod, Zeroable)]
+pub struct NetHeader {
+    /// First of this genome's neurons in the packed neurons.
+    pub neuron_offset: u32,
+    pub hidden: u32,
+    pub _pad: [u32; 2],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Pod, Zeroable)]
+/// The size of the batch and of the dispatch grids (invocations per row of workgroups).
+pub struct Dispatch {
+    pub n_games: u32,
+    pub n_robots: u32,
+    pub games_per_row: u32,
+    pub robots_per_row: u32,
+    pub sectors_per_row: u32,
+    pub pad: [u32; 3],
+}
+
+/// The constants above as WGSL declarations, for the head of the step's source.
+pub fn wgsl_constants() -> String {
+    let u = [
+        ("SECTORS", SECTORS),
+        ("N_READINGS", N_READINGS),
+        ("N_INPUTS", N_INPUTS),
+        ("WALL", WALL),
+        ("TEAMMATE", TEAMMATE),
+        ("OPPONENT", OPPONENT),
+        ("OWN_GOAL", OWN_GOAL),
+        ("OPPONENT_GOAL", OPPONENT_GOAL),
+        ("RUNNING", RUNNING),
+        ("RED_WINS", RED_WINS),
+        ("GREEN_WINS", GREEN_WINS),
+        ("DRAW", DRAW),
+        ("CTRL_IDLE", CTRL_IDLE),
+        ("CTRL_KB", CTRL_KB),
+        ("CTRL_NET", CTRL_NET),
+    ];
+    u.iter().map(|(name, v)| format!("const {name}: u32 = {v}u;\n")).collect()
+}
