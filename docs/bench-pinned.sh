@@ -2,7 +2,7 @@
 # Compare two builds' GPU backends (or one build's GPU and CPU backends) on this machine without its
 # drift: both run at once, one thread each (LP_NUM_THREADS=1 / --threads 1), each pinned to its own
 # core, the cores swapped every round; prints the per-round ratios B/A and their median.
-# (docs/PERFORMANCE.md, ninth session: ratios spread about ±2 % this way, ±15 % alternating.)
+# (docs/PERFORMANCE.md: ratios spread about ±2 % this way, ±15 % alternating.)
 #
 #   bash docs/bench-pinned.sh ROUNDS OLD_CTF NEW_CTF     # NEW's GPU path / OLD's
 #   bash docs/bench-pinned.sh ROUNDS CTF cpu             # CTF's GPU path / its CPU backend (A = CPU)
