@@ -6,15 +6,19 @@
 #
 #   bash docs/bench-pinned.sh ROUNDS OLD_CTF NEW_CTF     # NEW's GPU path / OLD's
 #   bash docs/bench-pinned.sh ROUNDS CTF cpu             # CTF's GPU path / its CPU backend (A = CPU)
+#   bash docs/bench-pinned.sh ROUNDS OLD_CTF NEW_CTF cpu # NEW's CPU backend / OLD's
 set -euo pipefail
-rounds=$1 a=$2 b=$3
+rounds=$1 a=$2 b=$3 which=${4:-gpu}
 args=(bench --games 500 --max-steps 300 --repeats 2)
 rate() { grep -o "[0-9.]* M robot" | cut -d' ' -f1; }
 tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for r in $(seq "$rounds"); do
   if (( r % 2 )); then ca=0 cb=1; else ca=1 cb=0; fi
-  if [ "$b" = cpu ]; then
+  if [ "$which" = cpu ]; then
+    taskset -c $ca "$a" "${args[@]}" --backend cpu --threads 1 2>/dev/null | rate > "$tmp/a" &
+    taskset -c $cb "$b" "${args[@]}" --backend cpu --threads 1 2>/dev/null | rate > "$tmp/b" &
+  elif [ "$b" = cpu ]; then
     taskset -c $ca "$a" "${args[@]}" --backend cpu --threads 1 2>/dev/null | rate > "$tmp/a" &
     LP_NUM_THREADS=1 taskset -c $cb "$a" "${args[@]}" --backend gpu 2>/dev/null | rate > "$tmp/b" &
   else
