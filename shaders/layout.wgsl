@@ -1,5 +1,5 @@
 // The batch layout and bindings shared by every shader file. The structs are the `#[repr(C)]` types of
-// src/layout.rs, field for field (tests/layout.rs checks sizes, names and offsets); src/backend/gpu.rs binds the same arrays the CPU backend
+// src/layout.rs, field for field (tests/layout.rs checks sizes, names and offsets); src/backend/gpu/ binds the same arrays the CPU backend
 // steps. Every quantity is an integer in the formats of docs/NUMERICS.md.
 
 struct Params {
@@ -96,7 +96,7 @@ struct Dispatch {
 @group(0) @binding(5) var<storage, read> nets: array<NetHeader>;
 @group(0) @binding(6) var<storage, read> neurons: array<vec2<u32>>;
 // four connections to an element, each `weight << 9 | source`, a neuron's run padded with zeros
-// (src/backend/gpu.rs `PackedConns`); `neurons` holds each neuron's range in elements
+// (src/backend/gpu/pack.rs `PackedConns`); `neurons` holds each neuron's range in elements
 @group(0) @binding(7) var<storage, read> conns: array<vec4<i32>>;
 @group(0) @binding(8) var<storage, read_write> acts: array<i32>;
 // The ray directions relative to the heading (at most 120 rays): a uniform buffer on every adapter, as
@@ -114,7 +114,7 @@ fn ray_offset(i: u32) -> i32 {
 // Per robot, this step's 150 readings, in the per-sector layout only (written by `sense_sectors`).
 @group(0) @binding(14) var<storage, read_write> readings: array<i32>;
 
-// the lookup tables (src/backend/gpu.rs `lookup_tables`): 4096 directions, then the squash table
+// the lookup tables (src/backend/gpu/pack.rs `lookup_tables`): 4096 directions, then the squash table
 const SQUASH_AT: u32 = 4096u;
 // N_INPUTS, N_READINGS, SECTORS, the reading classes, the outcome and controller codes: generated from
 // src/layout.rs (`wgsl_constants`) at the head of the step's source.

@@ -1,4 +1,4 @@
-// The read-only lookups in storage buffers: the worlds' cell blocks (src/backend/gpu.rs `cell_blocks`:
+// The read-only lookups in storage buffers: the worlds' cell blocks (src/backend/gpu/pack.rs `cell_blocks`:
 // four quadrant tables a world, a word per cell with the 5 × 5 cells from it) and src/fixed.rs's
 // tables. The layout for hardware GPUs, where storage loads are cached and lanes that read different
 // addresses do not wait for each other (a uniform buffer read at addresses that differ across lanes is

@@ -1,7 +1,7 @@
 // The read-only lookups in uniform buffers, for software adapters: llvmpipe (Mesa 22.3) turns every
 // storage-buffer load into a loop over the 8 SIMD lanes with a bounds check and a branch per lane, and a
 // uniform-buffer load into one 8-lane gather (docs/PERFORMANCE.md). Uniform arrays have 16-byte elements.
-// The cell blocks (src/backend/gpu.rs `cell_blocks`: per world four quadrant tables, a word per cell with
+// The cell blocks (src/backend/gpu/pack.rs `cell_blocks`: per world four quadrant tables, a word per cell with
 // the 5 × 5 cells from it): 16,384 in 64 KiB, the eight worlds of a run of 24 × 18 cells (15,200); a
 // batch with more falls back to lookup_storage.wgsl.
 @group(0) @binding(2) var<uniform> cells: array<vec4<u32>, 4096>;

@@ -1,11 +1,11 @@
 // Mirrors src/sense.rs in its `CircleRays::Windows` form (the same readings as the CPU's culled search,
 // tested in tests/sensing.rs): `sense` tests each seen circle against the rays of the groups in its
 // window, `sense_sector` (the `CircleRays::All` form) every ray of its sector. TEAM_SIZE, N_RAYS and
-// RAYS_PER_SECTOR are constants that src/backend/gpu.rs `specialise` puts before the shader, for the
+// RAYS_PER_SECTOR are constants that src/backend/gpu/shader.rs `specialise` puts before the shader, for the
 // batch being played.
 
 // The index of cell (x, y)'s block in the table of quadrant (sx, sy) = (1 - 2·back_x, 1 - 2·back_y) of
-// the world (src/backend/gpu.rs `cell_blocks`), for 0 <= x <= width (sx = 1) or -1 <= x < width
+// the world (src/backend/gpu/pack.rs `cell_blocks`), for 0 <= x <= width (sx = 1) or -1 <= x < width
 // (sx = -1), likewise y.
 fn block_at(w: WorldHeader, back_x: vec4<bool>, back_y: vec4<bool>, x: i32, y: i32) -> vec4<i32> {
     let stride = i32(w.stride);
@@ -62,7 +62,7 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     let e0 = select(sx0 * ay - sy0 * ax, vec4<i32>(1), ax == zero);
     let de_x = ay * 1024;
     let de_y = ax * 1024;
-    // The walk reads a block of 5 × 5 cells at a time from its quadrant's table (src/backend/gpu.rs
+    // The walk reads a block of 5 × 5 cells at a time from its quadrant's table (src/backend/gpu/pack.rs
     // `cell_blocks`): the block of the ray's cell, cell i + 5j of it i cells along the ray's x and j
     // along its y, so that each of the next four steps, whichever axis it takes, stays in it. `b` is the
     // ray's cell in the block, moved by 1 on an x step and 5 on a y step; the table is mirrored so that
@@ -236,7 +236,7 @@ fn group_window(c: vec4<i32>, hc: i32, hs: i32) -> u32 {
 // the same readings (tests/sensing.rs) but costs far more on SIMD lanes, where its loops run as long as
 // the longest run among the lanes; a group's loop over its circles runs about once (docs/PERFORMANCE.md).
 //
-// Unrolled for the batch's shape (src/backend/gpu.rs `specialise`: TEAM_SIZE, N_RAYS, RAYS_PER_SECTOR
+// Unrolled for the batch's shape (src/backend/gpu/shader.rs `specialise`: TEAM_SIZE, N_RAYS, RAYS_PER_SECTOR
 // are constants, and each `//@each` line is repeated): every index into the private arrays is then a
 // constant, and the slots stay in registers. Private arrays indexed at run time are memory on llvmpipe,
 // read and written one SIMD lane at a time, and local memory on GPUs.

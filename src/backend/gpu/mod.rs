@@ -1,0 +1,348 @@
+//! The GPU backend: the WGSL shaders in `shaders/` step the very arrays of a [`Batch`] on any wgpu
+//! adapter with the integer formats and tables of the CPU reference, so the results are identical bit
+//! for bit (tests/gpu.rs holds it to the CPU, step by step and game by game). Each step is two
+//! dispatches, `think` (one invocation per robot: sense, controller, proposed move) and `resolve` (one per
+//! game: the rules), with a `sense_sectors` pass before them in the per-sector layout; the state stays on
+//! the device for all the steps of a call, and at the end only the 32-byte outcome records are read back
+//! (`play_outcomes`) or, where the caller needs it, the whole state (`play_steps`). The step is compiled
+//! for each batch shape (team size and rays, `specialise`) when a batch of that shape first comes.
+
+use super::Backend;
+use crate::fixed::tables;
+use crate::game::{Batch, Outcome, RUNNING};
+use crate::layout::Dispatch;
+use anyhow::{bail, Context, Result};
+use std::sync::{Arc, Mutex};
+use wgpu::util::DeviceExt;
+
+mod faults;
+mod pack;
+mod play;
+mod shader;
+
+use pack::*;
+pub use pack::{block_words, cell_blocks};
+use play::*;
+use shader::*;
+pub use shader::{LOOKUP_STORAGE, LOOKUP_UNIFORM, SHADER_FILES, UNIFORM_BLOCKS};
+
+/// The compiled step for one way of binding the lookups (cells and tables) and one shape.
+struct Pipelines {
+    layout: wgpu::BindGroupLayout,
+    think: wgpu::ComputePipeline,
+    resolve: wgpu::ComputePipeline,
+    summarize: wgpu::ComputePipeline,
+    /// The per-sector layout's sensing pass (only that layout's step has one: a hardware driver
+    /// compiles each pipeline when it is created).
+    sense_sectors: Option<wgpu::ComputePipeline>,
+}
+
+/// A clone shares the device and the compiled steps (and loses the device with the original).
+#[derive(Clone)]
+pub struct GpuBackend {
+    device: wgpu::Device,
+    queue: wgpu::Queue,
+    /// The step compiled for each binding of the lookups and shape met so far (compiled when first
+    /// needed: an unrolled step takes a second or two on llvmpipe). Batches whose cells do not fit the
+    /// uniform buffer use the storage variant.
+    pipes: Arc<Mutex<std::collections::HashMap<(LookupMemory, Shape), StepSlot>>>,
+    lookups: LookupMemory,
+    /// Cell blocks at most in the uniform buffer (UNIFORM_BLOCKS; less in tests of the fallback).
+    uniform_blocks: usize,
+    layout_of_sensing: SenseLayout,
+    /// Set by the device-lost callback: why the device was lost.
+    lost: Arc<Mutex<Option<String>>>,
+    info: wgpu::AdapterInfo,
+    limits: wgpu::Limits,
+    tables: wgpu::Buffer,
+    /// Record one dispatch beyond the device's workgroup limit in every call (tests of fault handling).
+    invalid_dispatch: bool,
+}
+
+/// How the step senses: in `think`, one invocation per robot (the default), or in a pass of its own
+/// with one invocation per (robot, sector) (`CTF_GPU_SENSE=sector`). Both give the same readings (the
+/// conformance suite runs both); which is faster depends on the device.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum SenseLayout {
+    Robot,
+    Sector,
+}
+
+/// Where the shaders read the read-only lookups, the worlds' cell blocks (binding 2, [`cell_blocks`]) and
+/// the trig and squash tables (binding 10). `Storage`: storage buffers, for hardware GPUs (lanes reading
+/// different addresses of a uniform buffer wait for each other on many of them). `Uniform`: uniform
+/// buffers of 64 KiB, for software adapters: on llvmpipe a storage load is a loop over the SIMD lanes and
+/// a uniform load one gather (docs/PERFORMANCE.md). A batch with more than
+/// [`UNIFORM_BLOCKS`] cell blocks falls back to `Storage`. The default follows the adapter;
+/// `CTF_GPU_LOOKUP=storage|uniform` chooses. Both give the same results (tests/gpu.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum LookupMemory {
+    Storage,
+    Uniform,
+}
+
+/// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
+fn grid(n: u32, max_per_dim: u32) -> (u32, u32, u32) {
+    let groups = n.div_ceil(WORKGROUP).max(1);
+    let x = groups.min(max_per_dim);
+    (x, groups.div_ceil(x), x * WORKGROUP)
+}
+
+fn rank(t: wgpu::DeviceType) -> u32 {
+    match t {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+impl GpuBackend {
+    /// Open the best adapter: a hardware GPU if there is one; a software one (lavapipe, llvmpipe)
+    /// only when `allow_software`. `WGPU_BACKEND` (vulkan, gl, …) narrows the search.
+    pub fn new(allow_software: bool) -> Result<GpuBackend> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+        let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        adapters.retain(|a| allow_software || a.get_info().device_type != wgpu::DeviceType::Cpu);
+        adapters.sort_by_key(|a| rank(a.get_info().device_type));
+        let adapter = adapters.into_iter().next().with_context(|| {
+            if allow_software {
+                "no GPU adapter found (install a Vulkan driver; on a machine without a GPU, Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1)".to_string()
+            } else {
+                "no hardware GPU adapter found".to_string()
+            }
+        })?;
+        let info = adapter.get_info();
+        let limits = adapter.limits();
+        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+            label: Some("ctf-evo"),
+            required_features: wgpu::Features::empty(),
+            required_limits: limits.clone(),
+            experimental_features: wgpu::ExperimentalFeatures::disabled(),
+            memory_hints: wgpu::MemoryHints::Performance,
+            trace: wgpu::Trace::Off,
+        }))
+        .with_context(|| format!("cannot open the GPU {} ({:?})", info.name, info.backend))?;
+        // 12 with the lookups in storage buffers (10 with them in uniform buffers; the storage layout is
+        // also the fallback for large worlds)
+        if limits.max_storage_buffers_per_shader_stage < 12 {
+            bail!(
+                "the GPU {} allows {} storage buffers per shader stage; the step needs 12",
+                info.name,
+                limits.max_storage_buffers_per_shader_stage
+            );
+        }
+        let lookups = match std::env::var("CTF_GPU_LOOKUP").as_deref() {
+            Ok("storage") => LookupMemory::Storage,
+            Ok("uniform") => LookupMemory::Uniform,
+            Ok(other) => bail!("CTF_GPU_LOOKUP={other:?}: expected storage or uniform"),
+            Err(_) if info.device_type == wgpu::DeviceType::Cpu => LookupMemory::Uniform,
+            Err(_) => LookupMemory::Storage,
+        };
+        // both uniform buffers are 64 KiB at most (the tables 32 KiB)
+        let lookups = if limits.max_uniform_buffer_binding_size < (UNIFORM_BLOCKS * 4) as u64 {
+            LookupMemory::Storage
+        } else {
+            lookups
+        };
+        let lost = Arc::new(Mutex::new(None));
+        let flag = lost.clone();
+        device.set_device_lost_callback(move |reason, message| {
+            *flag.lock().unwrap_or_else(|p| p.into_inner()) = Some(format!("{reason:?}: {message}"));
+        });
+        let all = lookup_tables();
+        let tables = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: Some("tables"),
+            contents: bytemuck::cast_slice(&all),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
+        });
+        let backend = GpuBackend {
+            device,
+            queue,
+            pipes: Default::default(),
+            lookups,
+            uniform_blocks: UNIFORM_BLOCKS,
+            layout_of_sensing: SenseLayout::Robot,
+            lost,
+            info,
+            limits,
+            tables,
+            invalid_dispatch: false,
+        };
+        let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
+            Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
+            Ok("robot") | Err(_) => backend,
+            Ok(other) => bail!("CTF_GPU_SENSE={other:?}: expected robot or sector"),
+        };
+        faults::from_env(backend)
+    }
+
+    /// Adapter name and graphics backend, e.g. "llvmpipe (LLVM 15.0.6, 256 bits) (Vulkan, Cpu), lookups
+    /// in uniform buffers", and the layouts where they are not the hardware default.
+    pub fn adapter(&self) -> String {
+        let lookups = if self.lookups == LookupMemory::Uniform { ", lookups in uniform buffers" } else { "" };
+        let layout = if self.layout_of_sensing == SenseLayout::Sector { ", sensing per sector" } else { "" };
+        // the driver's version too (e.g. "Mesa 22.3.6"): throughput on the same adapter depends on it
+        let driver: Vec<&str> =
+            [self.info.driver.as_str(), self.info.driver_info.as_str()].into_iter().filter(|s| !s.is_empty()).collect();
+        let driver = if driver.is_empty() { String::new() } else { format!(", {}", driver.join(" ")) };
+        format!("{} ({:?}, {:?}{driver}){lookups}{layout}", self.info.name, self.info.backend, self.info.device_type)
+    }
+
+    /// Whether the adapter is a software one (lavapipe, llvmpipe): its device memory is this process's
+    /// own memory.
+    pub fn is_software(&self) -> bool {
+        self.info.device_type == wgpu::DeviceType::Cpu
+    }
+
+    /// Bind the lookups as `lookups` says (the step for it is compiled when first needed).
+    pub fn with_lookup_memory(mut self, lookups: LookupMemory) -> GpuBackend {
+        self.lookups = lookups;
+        self
+    }
+
+    /// Pretend the uniform buffer holds at most `n` cell blocks (tests of the fallback to storage).
+    pub fn with_uniform_blocks(mut self, n: usize) -> GpuBackend {
+        self.uniform_blocks = n.min(UNIFORM_BLOCKS);
+        self
+    }
+
+    /// How this batch's lookups are bound: this backend's layout, or storage where its cells do not fit
+    /// the uniform buffer.
+    pub fn lookups_for(&self, batch: &Batch) -> LookupMemory {
+        if self.lookups == LookupMemory::Storage || block_words(batch) <= self.uniform_blocks {
+            self.lookups
+        } else {
+            LookupMemory::Storage
+        }
+    }
+
+    /// How this batch's lookups are bound, and the step compiled for that.
+    /// Compile the step for the default config's shape, so that a shader this adapter cannot build is
+    /// known before any batch is played (`--backend auto` then takes the CPU instead).
+    pub fn check_step_builds(&self) -> Result<()> {
+        self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params(), self.layout_of_sensing))
+            .map(drop)
+    }
+
+    fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
+        let lookups = self.lookups_for(batch);
+        Ok((self.pipelines(lookups, Shape::of(&batch.params, self.layout_of_sensing))?, lookups))
+    }
+
+    fn pipelines(&self, lookups: LookupMemory, shape: Shape) -> Result<Arc<Pipelines>> {
+        let key = (lookups, shape);
+        // the map is held only to find the key's slot: threads compile different shapes at once, and
+        // wait for each other only on the same one
+        let slot = self.pipes.lock().unwrap_or_else(|p| p.into_inner()).entry(key).or_default().clone();
+        let mut slot = slot.lock().unwrap_or_else(|p| p.into_inner());
+        if slot.is_none() {
+            *slot = Some(Arc::new(build(&self.device, &self.info, key.0, key.1)?));
+        }
+        Ok(slot.as_ref().expect("just built").clone())
+    }
+
+    /// A buffer for `contents` (zeroed: an empty array still gets 16 bytes to bind), not yet written.
+    fn buffer_for(&self, label: &str, contents: &Contents, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        let size = contents.len().max(16) as u64;
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Write `contents` into `buf` through the queue (rather than mapped at creation: on a lost device
+    /// wgpu's `create_buffer_init` panics, this reports an error). wgpu loses the device when it cannot
+    /// get the staging memory of a write, so [`GpuBackend::play_part`] makes every buffer first.
+    fn fill(&self, buf: &wgpu::Buffer, contents: &Contents) {
+        match contents {
+            Contents::Bytes([]) => {}
+            Contents::Bytes(bytes) => self.queue.write_buffer(buf, 0, bytes),
+            Contents::Conns(conns) => {
+                if let Some(mut view) =
+                    wgpu::BufferSize::new(contents.len() as u64).and_then(|n| self.queue.write_buffer_with(buf, 0, n))
+                {
+                    view.slice(..).write_iter(conns.words().flat_map(i32::to_le_bytes));
+                }
+            }
+        }
+    }
+
+    /// Copy several buffers (`(buffer, bytes)`, sizes multiples of 4) into one staging buffer with one
+    /// submission and one map, and return each one's bytes.
+    fn read(&self, srcs: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>> {
+        let total: u64 = srcs.iter().map(|s| s.1).sum();
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: total,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        let mut at = 0;
+        for &(src, len) in srcs {
+            enc.copy_buffer_to_buffer(src, 0, &staging, at, len);
+            at += len;
+        }
+        self.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow::anyhow!("GPU failed while finishing the batch: {e}"))?;
+        rx.recv().context("GPU readback was dropped")?.map_err(|e| anyhow::anyhow!("GPU readback failed: {e}"))?;
+        let view = staging.slice(..).get_mapped_range().map_err(|e| anyhow::anyhow!("GPU readback failed: {e:?}"))?;
+        let mut out = Vec::with_capacity(srcs.len());
+        let mut at = 0usize;
+        for &(_, len) in srcs {
+            out.push(view[at..at + len as usize].to_vec());
+            at += len as usize;
+        }
+        Ok(out)
+    }
+}
+
+impl Backend for GpuBackend {
+    fn name(&self) -> String {
+        format!("gpu: {}", self.adapter())
+    }
+
+    fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
+        let parts = self.parts(batch)?;
+        if parts.len() == 1 {
+            return self.play_part(batch, steps, Readback::State).map(drop);
+        }
+        for r in parts {
+            let mut sub = batch.sub_batch(r.clone());
+            self.play_part(&mut sub, steps, Readback::State)?;
+            batch.merge(r, &sub);
+        }
+        Ok(())
+    }
+
+    fn prepare(&self, batch: &Batch) -> Result<()> {
+        // llvmpipe compiles a pipeline at its first dispatch: one step of one running game, thrown away
+        // (a batch with none has nothing to play, and nothing to compile for)
+        match batch.games.iter().position(|g| g.outcome == RUNNING && g.step < batch.params.max_steps) {
+            Some(i) => self.play_part(&mut batch.sub_batch(i..i + 1), 1, Readback::State).map(drop),
+            None => Ok(()),
+        }
+    }
+
+    fn play_outcomes(&self, mut batch: Batch) -> Result<Vec<Outcome>> {
+        let parts = self.parts(&batch)?;
+        if parts.len() == 1 {
+            return self.play_part(&mut batch, u32::MAX, Readback::Outcomes);
+        }
+        let mut all = Vec::with_capacity(batch.games.len());
+        for r in parts {
+            all.extend(self.play_part(&mut batch.sub_batch(r), u32::MAX, Readback::Outcomes)?);
+        }
+        Ok(all)
+    }
+}

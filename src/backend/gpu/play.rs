@@ -1,0 +1,278 @@
+//! Playing a batch on the device: splitting it to fit the bindings, uploading, stepping, reading back.
+
+use super::*;
+
+/// What [`GpuBackend::play_part`] copies back from the device.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Readback {
+    /// Games, robots and activations, into the batch (to go on stepping, or hash the final state).
+    State,
+    /// Only the 32-byte outcome record of each game; the batch is left as it was.
+    Outcomes,
+}
+
+impl GpuBackend {
+    /// The sub-batches that each fit the device's bindings (see [`GpuBackend::split`]).
+    pub(super) fn parts(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
+        let max = self.max_binding();
+        let in_uniform = self.lookups_for(batch) == LookupMemory::Uniform;
+        let cells = if in_uniform { 0 } else { 4 * block_words(batch) };
+        let fixed = [cells, std::mem::size_of_val(batch.worlds.as_slice())];
+        if fixed.iter().any(|&b| b as u64 > max) {
+            bail!(
+                "the worlds of this batch need {} bytes in one binding; {} binds at most {max}",
+                fixed[0],
+                self.info.name
+            );
+        }
+        self.split(batch)
+    }
+
+    /// Sense per robot inside `think`, or per (robot, sector) in a pass of its own.
+    pub fn with_sense_layout(mut self, layout: SenseLayout) -> GpuBackend {
+        self.layout_of_sensing = layout;
+        self
+    }
+
+    pub(super) fn max_binding(&self) -> u64 {
+        self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size)
+    }
+
+    /// Ranges of consecutive games whose arrays (games, robots, proposals, activations, genomes) each fit
+    /// one binding of the device. A genome's bytes count once per range that uses it.
+    pub fn split(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
+        use crate::game::CTRL_NET;
+        let max = self.max_binding();
+        // robots (40 B each; 600 B of readings in the per-sector layout) or header
+        let per_robot = if self.layout_of_sensing == SenseLayout::Sector { 600 } else { 40 };
+        let per_game = (batch.robots_per_game() as u64 * per_robot).max(64);
+        let mut parts = Vec::new();
+        let (mut start, mut acts, mut nets) = (0usize, 0u64, 0u64);
+        let mut seen: std::collections::HashSet<u32> = Default::default();
+        for (i, g) in batch.games.iter().enumerate() {
+            let end = batch.games.get(i + 1).map_or(batch.activations.len(), |n| n.act_offset as usize);
+            let my_acts = 4 * (end - g.act_offset as usize) as u64;
+            let genomes: Vec<u32> = g.controller.iter().filter(|&&c| c >= CTRL_NET).map(|&c| c - CTRL_NET).collect();
+            let cost = |seen: &std::collections::HashSet<u32>| -> u64 {
+                let mut d: Vec<u32> = genomes.iter().copied().filter(|x| !seen.contains(x)).collect();
+                d.dedup();
+                d.iter().map(|&x| genome_bytes(&batch.nets, x)).sum()
+            };
+            let alone = cost(&Default::default());
+            if per_game > max || my_acts > max || alone > max {
+                bail!("game {i} alone needs more than the {max} bytes {} binds per buffer", self.info.name);
+            }
+            let n = (i - start + 1) as u64;
+            if n * per_game > max || acts + my_acts > max || nets + cost(&seen) > max {
+                parts.push(start..i);
+                (start, acts, nets) = (i, 0, 0);
+                seen.clear();
+            }
+            acts += my_acts;
+            nets += cost(&seen);
+            seen.extend(genomes);
+        }
+        parts.push(start..batch.games.len());
+        Ok(parts)
+    }
+
+    /// Play up to `steps` steps of a batch that fits the device's bindings and read back what `want`
+    /// says (the outcome records, for [`Readback::Outcomes`]).
+    /// An error if the device has been lost (a driver reset, a removed GPU, [`GpuBackend::lose_device`]).
+    pub(super) fn check_device(&self) -> Result<()> {
+        if let Some(why) = self.lost.lock().unwrap_or_else(|p| p.into_inner()).as_ref() {
+            // (wgpu loses the device when the memory for an upload runs out)
+            let hint = if why.to_lowercase().contains("memory") {
+                " (fewer games at once need less memory: a smaller --games or --pop)"
+            } else {
+                ""
+            };
+            bail!("the GPU {} was lost ({why}); no result was kept{hint}", self.info.name);
+        }
+        Ok(())
+    }
+
+    pub(super) fn play_part(&self, batch: &mut Batch, steps: u32, want: Readback) -> Result<Vec<Outcome>> {
+        self.check_device()?;
+        let n = batch.games.len() as u32;
+        let remaining = batch
+            .games
+            .iter()
+            .filter(|g| g.outcome == RUNNING)
+            .map(|g| batch.params.max_steps.saturating_sub(g.step))
+            .max()
+            .unwrap_or(0);
+        let total = steps.min(remaining);
+        if n == 0 || (total == 0 && want == Readback::State) {
+            return Ok(Vec::new());
+        }
+        let max_binding = self.max_binding();
+        let (pipes, lookups) = self.pipelines_for(batch)?;
+        let (world_blocks, mut blocks) = cell_blocks(batch);
+        // the uniform binding is always its whole 64 KiB
+        if lookups == LookupMemory::Uniform {
+            blocks.resize(UNIFORM_BLOCKS, 0);
+        }
+        // the uniform array of layout.wgsl: MAX_RAYS entries (config limits rays_per_sector to 4)
+        if batch.ray_offsets.len() > crate::sense::MAX_RAYS {
+            bail!("{} rays per robot; the GPU step holds at most {}", batch.ray_offsets.len(), crate::sense::MAX_RAYS);
+        }
+        let conns = PackedConns::of(&batch.nets);
+        let mut rays_padded = batch.ray_offsets.clone();
+        rays_padded.resize(crate::sense::MAX_RAYS, 0);
+        use Contents::Bytes;
+        let arrays: [(&str, Contents); 10] = [
+            ("params", Bytes(bytemuck::bytes_of(&batch.params))),
+            ("worlds", Bytes(bytemuck::cast_slice(&world_blocks))),
+            ("cells", Bytes(bytemuck::cast_slice(&blocks))),
+            ("games", Bytes(bytemuck::cast_slice(&batch.games))),
+            ("robots", Bytes(bytemuck::cast_slice(&batch.robots))),
+            ("nets", Bytes(bytemuck::cast_slice(&batch.nets.headers))),
+            ("neurons", Bytes(bytemuck::cast_slice(&conns.ranges))),
+            ("conns", Contents::Conns(&conns)),
+            ("activations", Bytes(bytemuck::cast_slice(&batch.activations))),
+            ("ray_offsets", Bytes(bytemuck::cast_slice(&rays_padded))),
+        ];
+        for (i, (name, contents)) in arrays.iter().enumerate() {
+            // (the uniform cells are 64 KiB, always within the uniform limit checked when opening)
+            if contents.len() as u64 > max_binding && !(i == 2 && lookups == LookupMemory::Uniform) {
+                bail!("batch too large for {}: its {name} array is {} bytes, the device binds at most {max_binding}; play fewer games per batch", self.info.name, contents.len());
+            }
+        }
+        let scope = self.device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        let out_of_memory = |e: wgpu::Error| {
+            let bytes: usize = arrays.iter().map(|a| a.1.len()).sum();
+            anyhow::anyhow!("GPU out of memory on {} for a batch of {n} games ({:.1} MB on the device): {e}; no result was kept (fewer games at once need less: a smaller --games or --pop)", self.info.name, bytes as f64 / 1e6)
+        };
+        let uniform = |i: usize| i == 0 || i == 9 || (i == 2 && lookups == LookupMemory::Uniform);
+        let bufs: Vec<wgpu::Buffer> = arrays
+            .iter()
+            .enumerate()
+            .map(|(i, (name, contents))| {
+                let usage = if uniform(i) {
+                    wgpu::BufferUsages::UNIFORM
+                } else if matches!(i, 3 | 4 | 8) {
+                    wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC
+                } else {
+                    wgpu::BufferUsages::STORAGE
+                };
+                self.buffer_for(name, contents, usage)
+            })
+            .collect();
+        let wg_max = self.limits.max_compute_workgroups_per_dimension;
+        let n_robots = batch.robots.len() as u32;
+        let (gx, gy, games_per_row) = grid(n, wg_max);
+        let (rx, ry, robots_per_row) = grid(n_robots, wg_max);
+        let sector = self.layout_of_sensing == SenseLayout::Sector;
+        let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
+        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, pad: [0; 3] };
+        let dispatch = Bytes(bytemuck::bytes_of(&d));
+        let ubuf = self.buffer_for("dispatch", &dispatch, wgpu::BufferUsages::UNIFORM);
+        let props = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("props"),
+            size: (n_robots as u64 * 16).max(16),
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let summary = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("summary"),
+            size: n as u64 * 32,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let readings_size = if sector { n_robots as u64 * 600 } else { 16 };
+        let readings = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readings"),
+            size: readings_size,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        // every buffer made before anything is written: a buffer the device cannot hold is then an error
+        // of this call with the device unharmed (where the memory for a write would lose it)
+        if let Some(e) = pollster::block_on(oom.pop()) {
+            self.check_device()?;
+            return Err(out_of_memory(e));
+        }
+        let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
+        for (buf, (_, contents)) in bufs.iter().zip(&arrays) {
+            self.fill(buf, contents);
+        }
+        self.fill(&ubuf, &dispatch);
+        let mut entries: Vec<wgpu::BindGroupEntry> = bufs
+            .iter()
+            .enumerate()
+            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+            .collect();
+        entries.push(wgpu::BindGroupEntry { binding: 10, resource: self.tables.as_entire_binding() });
+        entries.push(wgpu::BindGroupEntry { binding: 11, resource: ubuf.as_entire_binding() });
+        entries.push(wgpu::BindGroupEntry { binding: 12, resource: props.as_entire_binding() });
+        entries.push(wgpu::BindGroupEntry { binding: 13, resource: summary.as_entire_binding() });
+        entries.push(wgpu::BindGroupEntry { binding: 14, resource: readings.as_entire_binding() });
+        let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("batch"),
+            layout: &pipes.layout,
+            entries: &entries,
+        });
+        let mut done = 0;
+        loop {
+            let last = total - done <= STEPS_PER_SUBMIT;
+            let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("steps") });
+            {
+                let mut pass = enc
+                    .begin_compute_pass(&wgpu::ComputePassDescriptor { label: Some("steps"), timestamp_writes: None });
+                pass.set_bind_group(0, &bg, &[]);
+                if self.invalid_dispatch {
+                    pass.set_pipeline(&pipes.resolve);
+                    pass.dispatch_workgroups(wg_max.saturating_add(1), 1, 1);
+                }
+                for _ in 0..STEPS_PER_SUBMIT.min(total - done) {
+                    if let Some(sense) = &pipes.sense_sectors {
+                        pass.set_pipeline(sense);
+                        pass.dispatch_workgroups(sx, sy, 1);
+                    }
+                    pass.set_pipeline(&pipes.think);
+                    pass.dispatch_workgroups(rx, ry, 1);
+                    pass.set_pipeline(&pipes.resolve);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                    done += 1;
+                }
+                if last && want == Readback::Outcomes {
+                    pass.set_pipeline(&pipes.summarize);
+                    pass.dispatch_workgroups(gx, gy, 1);
+                }
+            }
+            self.queue.submit([enc.finish()]);
+            if last {
+                break;
+            }
+        }
+        // the buffers as created: an empty array got 16 bytes
+        let size = |k: usize| arrays[k].1.len().max(16) as u64;
+        let back = match want {
+            Readback::State => self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))]),
+            Readback::Outcomes => self.read(&[(&summary, n as u64 * 32)]),
+        };
+        // a device lost during the call explains any failure better than the failure itself, and an
+        // error the scopes caught (a buffer refused for want of memory) better than a failed readback
+        self.check_device()?;
+        if let Some(e) = pollster::block_on(oom.pop()) {
+            return Err(out_of_memory(e));
+        }
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            bail!("GPU error on {}: {e}; no result was kept", self.info.name);
+        }
+        let back = back?;
+        if want == Readback::Outcomes {
+            return Ok(bytemuck::cast_slice(&back[0]).to_vec());
+        }
+        let (games, robots, acts) = (&back[0], &back[1], &back[2]);
+        let gl = std::mem::size_of_val(batch.games.as_slice());
+        batch.games.copy_from_slice(bytemuck::cast_slice(&games[..gl]));
+        let rl = std::mem::size_of_val(batch.robots.as_slice());
+        batch.robots.copy_from_slice(bytemuck::cast_slice(&robots[..rl]));
+        let al = std::mem::size_of_val(batch.activations.as_slice());
+        batch.activations.copy_from_slice(bytemuck::cast_slice(&acts[..al]));
+        Ok(Vec::new())
+    }
+}

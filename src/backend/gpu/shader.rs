@@ -1,0 +1,198 @@
+//! The step's WGSL source: the files of `shaders/` in order, specialised per batch shape, and its
+//! compute pipelines.
+
+use super::*;
+
+/// The shader: the files of `shaders/` in dependency order (WGSL has no includes).
+pub const SHADER_FILES: [(&str, &str); 7] = [
+    ("layout.wgsl", include_str!("../../../shaders/layout.wgsl")),
+    ("fixed.wgsl", include_str!("../../../shaders/fixed.wgsl")),
+    ("sense.wgsl", include_str!("../../../shaders/sense.wgsl")),
+    ("net.wgsl", include_str!("../../../shaders/net.wgsl")),
+    ("control.wgsl", include_str!("../../../shaders/control.wgsl")),
+    ("game.wgsl", include_str!("../../../shaders/game.wgsl")),
+    ("step.wgsl", include_str!("../../../shaders/step.wgsl")),
+];
+
+/// The two ways of binding the read-only lookups (cells, binding 2; tables, binding 10), see [`LookupMemory`].
+pub const LOOKUP_STORAGE: (&str, &str) = ("lookup_storage.wgsl", include_str!("../../../shaders/lookup_storage.wgsl"));
+pub const LOOKUP_UNIFORM: (&str, &str) = ("lookup_uniform.wgsl", include_str!("../../../shaders/lookup_uniform.wgsl"));
+/// Cell blocks ([`cell_blocks`]) the uniform buffer of lookup_uniform.wgsl holds: 4096 elements of 16
+/// bytes, four words each (the eight worlds of a run, 24 × 18 cells, take 15,200).
+pub const UNIFORM_BLOCKS: usize = 4096 * 4;
+
+/// Steps per queue submission.
+pub(super) const STEPS_PER_SUBMIT: u32 = 50;
+pub(super) const WORKGROUP: u32 = 64;
+
+/// What the step is compiled for besides the lookups: sensing is unrolled over the batch's circle
+/// slots (2k + 1 for teams of k) and its rays (shaders/sense.wgsl, [`specialise`]), and `think`
+/// holds only the sensing of its layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub(super) struct Shape {
+    team_size: u32,
+    n_rays: u32,
+    rays_per_sector: u32,
+    sensing: SenseLayout,
+}
+
+impl Shape {
+    pub(super) fn of(p: &crate::game::StepParams, sensing: SenseLayout) -> Shape {
+        Shape { team_size: p.team_size, n_rays: p.n_rays, rays_per_sector: p.rays_per_sector, sensing }
+    }
+}
+
+/// The shader source for `shape`: its constants first (with SLOT_CLASS, each circle slot's reading
+/// class, for the per-sector layout's loop over the slots), then `source` with each line
+/// `//@each slot LINE` repeated for every circle slot (`$q` the slot, `$class` its reading class) and
+/// each `//@each group LINE` for every group of four rays (`$i` its first ray). Unrolled, every index
+/// into the private arrays of `sense` is a constant: on llvmpipe an array indexed at run time is memory
+/// read and written one SIMD lane at a time, on a GPU local memory (docs/PERFORMANCE.md).
+pub(super) fn specialise(source: &str, shape: Shape) -> String {
+    let k = shape.team_size;
+    // the slots of shaders/sense.wgsl `seen_slot`: k - 1 teammates, k opponents, own goal, opponent goal
+    let class = |q: u32| match q {
+        q if q + 1 < k => crate::sense::TEAMMATE,
+        q if q + 1 < 2 * k => crate::sense::OPPONENT,
+        q if q + 1 == 2 * k => crate::sense::OWN_GOAL,
+        _ => crate::sense::OPPONENT_GOAL,
+    };
+    let classes: Vec<String> = (0..2 * k + 1).map(|q| format!("{}u", class(q))).collect();
+    let mut out = format!(
+        "const TEAM_SIZE: u32 = {k}u;\nconst N_RAYS: u32 = {}u;\nconst RAYS_PER_SECTOR: u32 = {}u;\nconst SECTOR_LAYOUT: bool = {};\nconst SLOT_CLASS = array<u32, {}>({});\n",
+        shape.n_rays,
+        shape.rays_per_sector,
+        shape.sensing == SenseLayout::Sector,
+        classes.len(),
+        classes.join(", ")
+    ) + &crate::layout::wgsl_constants();
+    for line in source.lines() {
+        let body = line.trim_start();
+        if let Some(rest) = body.strip_prefix("//@each slot ") {
+            let indent = &line[..line.len() - body.len()];
+            for q in 0..2 * k + 1 {
+                out += &format!(
+                    "{indent}{}\n",
+                    rest.replace("$q", &q.to_string()).replace("$class", &class(q).to_string())
+                );
+            }
+        } else if let Some(rest) = body.strip_prefix("//@each group ") {
+            let indent = &line[..line.len() - body.len()];
+            for i in (0..shape.n_rays).step_by(4) {
+                out += &format!("{indent}{}\n", rest.replace("$i", &i.to_string()));
+            }
+        } else {
+            out += line;
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// One entry of the compiled steps: empty until the first batch of its key compiles it.
+pub(super) type StepSlot = Arc<Mutex<Option<Arc<Pipelines>>>>;
+
+/// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (0 the parameters, a uniform buffer, 2 the
+/// cells, 3 games, 4 robots, 8 activations written, 9 the ray offsets, a uniform buffer), 10 the tables,
+/// 11 the dispatch sizes (a uniform buffer), 12 the proposed moves, 13 the outcome records, 14 the
+/// readings of the per-sector layout; 2 and 10 are uniform buffers in the uniform lookup layout,
+/// storage buffers otherwise.
+pub(super) fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
+    (0..15u32)
+        .map(|b| wgpu::BindGroupLayoutEntry {
+            binding: b,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: if matches!(b, 0 | 9 | 11) || (matches!(b, 2 | 10) && lookups == LookupMemory::Uniform) {
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Uniform,
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                }
+            } else {
+                wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13 | 14) },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                }
+            },
+            count: None,
+        })
+        .collect()
+}
+
+/// Compile the step with the lookups bound as `lookups` says, for batches of `shape`.
+pub(super) fn build(
+    device: &wgpu::Device,
+    info: &wgpu::AdapterInfo,
+    lookups: LookupMemory,
+    shape: Shape,
+) -> Result<Pipelines> {
+    let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+    let lookup_file = if lookups == LookupMemory::Uniform { LOOKUP_UNIFORM } else { LOOKUP_STORAGE };
+    let mut files: Vec<&str> = SHADER_FILES.iter().map(|(_, s)| *s).collect();
+    files.insert(1, lookup_file.1);
+    let source = specialise(&files.join("\n"), shape);
+    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        label: Some("step"),
+        source: wgpu::ShaderSource::Wgsl(source.into()),
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("batch"),
+        entries: &layout_entries(lookups),
+    });
+    let pl = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+        label: Some("step"),
+        bind_group_layouts: &[Some(&layout)],
+        immediate_size: 0,
+    });
+    let make = |entry: &str| {
+        device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(entry),
+            layout: Some(&pl),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        })
+    };
+    let (think, resolve, summarize) = (make("think"), make("resolve"), make("summarize"));
+    let sense_sectors = (shape.sensing == SenseLayout::Sector).then(|| make("sense_sectors"));
+    if let Some(e) = pollster::block_on(scope.pop()) {
+        bail!("the step shader does not build on {}: {e}", info.name);
+    }
+    Ok(Pipelines { layout, think, resolve, summarize, sense_sectors })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn specialise_repeats_the_marked_lines_for_the_shape() {
+        let src = "a\n    //@each slot s[$q] = $class;\n  //@each group g($iu);\nb\n";
+        // 1 v 1: no teammate, the opponent, own goal, opponent goal
+        let one = specialise(src, Shape { team_size: 1, n_rays: 30, rays_per_sector: 1, sensing: SenseLayout::Robot });
+        assert!(one.starts_with("const TEAM_SIZE: u32 = 1u;\nconst N_RAYS: u32 = 30u;\nconst RAYS_PER_SECTOR: u32 = 1u;\nconst SECTOR_LAYOUT: bool = false;\nconst SLOT_CLASS = array<u32, 3>(2u, 3u, 4u);\n"), "{one}");
+        assert!(one.ends_with("a\n    s[0] = 2;\n    s[1] = 3;\n    s[2] = 4;\n  g(0u);\n  g(4u);\n  g(8u);\n  g(12u);\n  g(16u);\n  g(20u);\n  g(24u);\n  g(28u);\nb\n"), "{one}");
+        // 3 v 3: two teammates, three opponents, the goals; 60 rays in 15 groups
+        let three =
+            specialise(src, Shape { team_size: 3, n_rays: 60, rays_per_sector: 2, sensing: SenseLayout::Sector });
+        let slots: Vec<&str> = three.lines().filter(|l| l.contains("s[")).collect();
+        assert_eq!(
+            slots,
+            [
+                "    s[0] = 1;",
+                "    s[1] = 1;",
+                "    s[2] = 2;",
+                "    s[3] = 2;",
+                "    s[4] = 2;",
+                "    s[5] = 3;",
+                "    s[6] = 4;"
+            ]
+        );
+        assert_eq!(three.lines().filter(|l| l.contains("g(")).count(), 15);
+        assert!(three.contains("const SLOT_CLASS = array<u32, 7>(1u, 1u, 2u, 2u, 2u, 3u, 4u);\n"), "{three}");
+        assert!(three.contains("const SECTOR_LAYOUT: bool = true;\n"), "{three}");
+        assert!(!three.contains("//@each"));
+    }
+}
