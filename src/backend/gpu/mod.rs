@@ -18,6 +18,7 @@ use wgpu::util::DeviceExt;
 mod faults;
 mod pack;
 mod play;
+pub mod port;
 mod shader;
 
 use pack::*;
