@@ -3,7 +3,7 @@
 //! here equal to the reference it replaces.
 //!
 //! - [`march_blocks`]: shaders/sense.wgsl `march4` (one of its four rays), the grid walk by 5 × 5 blocks
-//!   of cells from the quadrant tables of [`cell_blocks`], with the range as a count of crossings and
+//!   of cells from the quadrant tables of [`super::cell_blocks`], with the range as a count of crossings and
 //!   the running difference `e`, against src/sense.rs `march`.
 
 use crate::layout::WorldHeader;
