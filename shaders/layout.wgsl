@@ -116,15 +116,14 @@ fn ray_offset(i: u32) -> i32 {
 
 // the lookup tables (src/backend/gpu/pack.rs `lookup_tables`): 4096 directions, then the squash table
 const SQUASH_AT: u32 = 4096u;
-// N_INPUTS, N_READINGS, SECTORS, the reading classes, the outcome and controller codes: generated from
-// src/layout.rs (`wgsl_constants`) at the head of the step's source.
+// N_INPUTS, N_READINGS, SECTORS, PACKED_READINGS, the reading classes, the outcome and controller codes:
+// generated from src/layout.rs (`wgsl_constants`) at the head of the step's source.
 // A robot's values as `think` holds them (array<i32, 334>): the 150 readings two to a word (a reading
 // is 0..4096; reading 2p in the low half of word p, 2p + 1 in the high half), then the bias, hidden
 // and output neurons one to a word. A network's value index i (src/net.rs: readings, bias, hidden,
 // outputs; 151 + 256 + 2 = 409 at most) is word i - 75 from the bias on. Why packed: the array is read
 // at run-time indices (the network's sources), so llvmpipe keeps it in memory and writes each element
 // one lane at a time; packing halves the 150 reading stores of every step.
-const PACKED_READINGS: u32 = 75u;
 const NEURONS_AT: u32 = N_INPUTS - PACKED_READINGS;
 
 // Direction k of the trigonometric table (Q14): its cosine in the low half of the word, its sine in

@@ -12,6 +12,9 @@ pub const SECTORS: u32 = 30;
 pub const N_READINGS: u32 = 150;
 /// The readings and the bias input.
 pub const N_INPUTS: u32 = 151;
+/// Words the readings take in the shaders' per-robot values, two to a word (a reading is 0..=4096); a
+/// value index i >= N_READINGS (bias, hidden, outputs) is word i − PACKED_READINGS (shaders/layout.wgsl).
+pub const PACKED_READINGS: u32 = N_READINGS / 2;
 
 /// Reading classes (the class of a reading `c · SECTORS + sector`).
 pub const WALL: u32 = 0;
@@ -163,6 +166,7 @@ pub fn wgsl_constants() -> String {
         ("SECTORS", SECTORS),
         ("N_READINGS", N_READINGS),
         ("N_INPUTS", N_INPUTS),
+        ("PACKED_READINGS", PACKED_READINGS),
         ("WALL", WALL),
         ("TEAMMATE", TEAMMATE),
         ("OPPONENT", OPPONENT),
