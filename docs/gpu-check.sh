@@ -2,13 +2,13 @@
 # The checks to run once on a machine with a hardware GPU, in one go (docs/PERFORMANCE.md, "On a
 # hardware GPU"): which Vulkan driver is there, robot-steps/s against batch size for the default
 # layout, the GPU conformance tests, then the two other layouts and the CPU backend of the same machine.
-# Results go to $OUT (default gpu-check/), in 8 files (what the device tool brings back at most):
-# device.txt, log.txt, tests.txt, four CSVs and bench.json.
-#   docs/gpu-kit.sh first, here (the lent machines have no cargo); then on the GPU machine, with
-#   gpu-kit/ carried: bash docs/gpu-check.sh      # at most BUDGET seconds (default 540)
+# Results go to $OUT (default gpu-check/), in 8 files: device.txt, log.txt, tests.txt, four CSVs and
+# bench.json.
+#   bash docs/gpu-kit.sh first, on a machine with cargo; then on the GPU machine, with gpu-kit/ beside
+#   the checkout: bash docs/gpu-check.sh      # at most BUDGET seconds (default 540)
 # Without gpu-kit/ it builds with cargo, where there is one. Every step runs against one deadline, most
-# important first, so that a lent machine's per-command limit (600 s) still brings back the default
-# layout's figures and the tests.
+# important first, so that a time limit on the whole check still leaves the default layout's figures and
+# the tests.
 set -uo pipefail
 OUT=${OUT:-gpu-check}
 BUDGET=${BUDGET:-540}
@@ -49,7 +49,7 @@ elif command -v cargo > /dev/null; then
   cargo build --release --tests 2>&1 | tail -2
   tests=(cargo test --release --test gpu)
 else
-  echo "no gpu-kit/ and no cargo here: run docs/gpu-kit.sh on the build machine and carry gpu-kit" | tee -a "$OUT/device.txt"
+  echo "no gpu-kit/ and no cargo here: run docs/gpu-kit.sh on a machine with cargo and copy gpu-kit/ here" | tee -a "$OUT/device.txt"
   exit 2
 fi
 CTF=target/release/ctf
