@@ -1,6 +1,8 @@
 //! The command-line contract (SPEC §7): `play --json` fields, reproducible hashes, replays and their
 //! pictures, `bench --json`, and clear errors with a non-zero exit for bad input.
 
+mod common;
+
 use serde_json::Value;
 use std::path::PathBuf;
 use std::process::{Command, Output};
@@ -189,22 +191,7 @@ fn bad_input_is_a_clear_error() {
 /// so in the commit and in docs/NUMERICS.md ("Compatibility").
 #[test]
 fn pinned_run_is_unchanged() {
-    let a = json(&[
-        "play",
-        "--world",
-        "06",
-        "--red",
-        "kb",
-        "--green",
-        "random:3",
-        "--games",
-        "20",
-        "--seed",
-        "11",
-        "--json",
-        "--backend",
-        "cpu",
-    ]);
+    let a = json(&[&common::PINNED_PLAY[..], &["--backend", "cpu"]].concat());
     assert_eq!((a["red_wins"].as_u64(), a["green_wins"].as_u64(), a["draws"].as_u64()), (Some(12), Some(3), Some(5)));
-    assert_eq!(a["state_hash"], "3e4802e2ca7372ce");
+    assert_eq!(a["state_hash"], common::PINNED_STATE_HASH);
 }

@@ -206,22 +206,7 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
     }
     // the pinned run of tests/cli.rs, on the GPU, as on a headless machine (no XDG_RUNTIME_DIR)
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"))
-        .args([
-            "play",
-            "--world",
-            "06",
-            "--red",
-            "kb",
-            "--green",
-            "random:3",
-            "--games",
-            "20",
-            "--seed",
-            "11",
-            "--json",
-            "--backend",
-            "gpu",
-        ])
+        .args([&common::PINNED_PLAY[..], &["--backend", "gpu"]].concat())
         .env_remove("XDG_RUNTIME_DIR")
         .env_remove("NODEVICE_SELECT")
         .env_remove("MESA_VK_DEVICE_SELECT")
@@ -233,7 +218,7 @@ fn play_and_evolve_give_the_same_files_on_both_backends() {
     // "error: XDG_RUNTIME_DIR is invalid" twice)
     assert!(err.lines().all(|l| l.starts_with("backend: gpu: ")), "{err}");
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(v["state_hash"], "3e4802e2ca7372ce");
+    assert_eq!(v["state_hash"], common::PINNED_STATE_HASH);
     assert!(v["backend"].as_str().unwrap().starts_with("gpu: "));
     // a whole coevolution run of 12 generations: the same rows (but the clock: progress and diversity
     // columns included), best genome, hall of fame and champion

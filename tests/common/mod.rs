@@ -27,6 +27,12 @@ pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
     }
 }
 
+/// The pinned game of the CLI contract: `ctf play` with these arguments and `--backend B` gives
+/// [`PINNED_STATE_HASH`] on every backend.
+pub const PINNED_PLAY: [&str; 12] =
+    ["play", "--world", "06", "--red", "kb", "--green", "random:3", "--games", "20", "--seed", "11", "--json"];
+pub const PINNED_STATE_HASH: &str = "3e4802e2ca7372ce";
+
 pub fn all_worlds() -> Vec<world::World> {
     let mut w = world::training_worlds();
     w.push(world::evaluation_world());
