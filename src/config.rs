@@ -197,6 +197,15 @@ pub enum Method {
 }
 
 impl Method {
+    /// A method named on the command line.
+    pub fn parse(s: &str) -> Result<Method> {
+        match s {
+            "paper" => Ok(Method::Paper),
+            "coevolution" => Ok(Method::Coevolution),
+            _ => bail!("evolve.method = {s:?} is unknown: expected \"paper\" or \"coevolution\""),
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Method::Paper => "paper",

@@ -186,15 +186,6 @@ struct PlayArgs {
     common: Common,
 }
 
-fn parse_method(s: &str) -> Result<ctf_evo::config::Method> {
-    use ctf_evo::config::Method;
-    match s {
-        "paper" => Ok(Method::Paper),
-        "coevolution" => Ok(Method::Coevolution),
-        _ => bail!("evolve.method = {s:?} is unknown: expected \"paper\" or \"coevolution\""),
-    }
-}
-
 fn parse_controller(s: &str, cfg: &Config) -> Result<Controller> {
     Ok(match s {
         "kb" => Controller::Kb,
@@ -329,7 +320,7 @@ fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
         cfg.evolve.mode = ctf_evo::config::Mode::parse(&m)?;
     }
     if let Some(m) = a.method {
-        cfg.evolve.method = parse_method(&m)?;
+        cfg.evolve.method = ctf_evo::config::Method::parse(&m)?;
     }
     if let Some(p) = a.pop {
         cfg.evolve.population = p;

@@ -10,7 +10,7 @@
 //! worlds kept for testing (`eval-maze`, the unseen mazes) is never returned.
 
 use crate::rng::Rng;
-use crate::world::{World, WorldError};
+use crate::world::World;
 
 const ROOMS_X: usize = 8;
 const ROOMS_Y: usize = 6;
@@ -48,12 +48,15 @@ pub fn from_name(name: &str) -> Option<World> {
     u64::from_str_radix(hex, 16).ok().map(generate)
 }
 
-/// The 24 × 18 worlds kept for testing, which no generated maze may equal.
-fn held_out() -> Vec<World> {
-    let mut v = vec![crate::world::evaluation_world()];
-    let unseen = include_str!("../worlds/unseen-maze.txt");
-    v.extend(World::parse(unseen.as_bytes(), "worlds/unseen-maze.txt", "unseen-maze").ok());
-    v
+/// The 24 × 18 worlds kept for testing, which no generated maze may equal (parsed once).
+fn held_out() -> &'static [World] {
+    static HELD_OUT: std::sync::OnceLock<Vec<World>> = std::sync::OnceLock::new();
+    HELD_OUT.get_or_init(|| {
+        let mut v = vec![crate::world::evaluation_world()];
+        let unseen = include_str!("../worlds/unseen-maze.txt");
+        v.extend(World::parse(unseen.as_bytes(), "worlds/unseen-maze.txt", "unseen-maze").ok());
+        v
+    })
 }
 
 /// One candidate: a spanning tree of the rooms, loops opened, walls drawn into cells.
@@ -116,14 +119,15 @@ fn draw(rng: &mut Rng) -> Vec<u8> {
     cells
 }
 
-/// Parse-validate a generated maze: the checks every world file gets (free cells, room for goals).
-pub fn validate(w: &World) -> Result<World, WorldError> {
-    World::parse(w.to_text().as_bytes(), &w.name, &w.name)
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::world::WorldError;
+
+    /// Parse-validate a generated maze: the checks every world file gets (free cells, room for goals).
+    fn validate(w: &World) -> Result<World, WorldError> {
+        World::parse(w.to_text().as_bytes(), &w.name, &w.name)
+    }
 
     /// Rooms reachable from room (0, 0) through free cells, by flood fill.
     fn reachable_rooms(w: &World) -> usize {

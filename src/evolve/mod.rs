@@ -179,6 +179,16 @@ impl Evolution {
         }
     }
 
+    /// How many worlds [`Evolution::stage_worlds`] holds, without generating them.
+    pub fn stage_world_count(&self) -> usize {
+        let last = self.world == self.worlds.len() - 1;
+        match self.generated_mazes() {
+            k if last && k > 0 => k as usize,
+            _ if last => self.layouts.len().max(1),
+            _ => 1,
+        }
+    }
+
     /// Generated training mazes per generation: `coevolution.generated_mazes` in coevolution, else 0.
     fn generated_mazes(&self) -> u32 {
         match self.cfg.evolve.method {
@@ -238,7 +248,8 @@ impl Evolution {
             }
         }
         let draws = outcomes.iter().filter(|o| o.outcome == crate::game::DRAW).count() as u32;
-        let d_min = self.stage_worlds()[0].min_competence_distance();
+        // D is the same in every world of a stage (all of world 7's layouts and generated mazes are 24 × 18)
+        let d_min = self.worlds[self.world].min_competence_distance();
         let (f, c) = (&self.cfg.fitness, &self.cfg.coevolution);
         let fitness = fitness::coevolution_fitness(&pairs, d_min, f, c, self.cfg.game.max_steps);
         let records = pairs.iter().map(|ps| ps.iter().flat_map(|p| p.games).collect()).collect();

@@ -31,7 +31,7 @@ impl Evolution {
     /// The paper's games: pairs (2p, 2p+1) of a seeded shuffle, each pair a reciprocal pair on one start
     /// (and one layout, where the stage has several).
     fn paper_pairing(&self) -> Pairing {
-        let layouts = self.stage_worlds().len() as u64;
+        let layouts = self.stage_world_count() as u64;
         let n = self.population.len();
         let (mut rng, order) = self.shuffled();
         let mut specs = Vec::with_capacity(n);
@@ -72,7 +72,7 @@ impl Evolution {
     /// own start. Hall: every individual plays one reciprocal pair against each drawn hall entry, all on
     /// the same start per entry, so their records against it compare.
     fn coevolution_pairing(&self) -> Pairing {
-        let layouts = self.stage_worlds().len() as u64;
+        let layouts = self.stage_world_count() as u64;
         let n = self.population.len();
         let (mut rng, order) = self.shuffled();
         let peers = self.cfg.coevolution.peers as usize;
