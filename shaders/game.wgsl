@@ -91,6 +91,12 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
         if (d2 > robots[ri].max_d2) {
             robots[ri].max_d2 = d2;
         }
+        let gx = (p.x >> 10u) - ((*g).goal_x[opp] >> 10u);
+        let gy = (p.y >> 10u) - ((*g).goal_y[opp] >> 10u);
+        let g2 = gx * gx + gy * gy;
+        if (g2 < robots[ri].goal_d2) {
+            robots[ri].goal_d2 = g2;
+        }
         if (window_ends) {
             let ax = (p.x >> 10u) - (robots[ri].anchor_x >> 10u);
             let ay = (p.y >> 10u) - (robots[ri].anchor_y >> 10u);

@@ -31,7 +31,7 @@ struct Robot {
     anchor_y: i32,
     max_d2: i32,
     stuck: u32,
-    pad: u32,
+    goal_d2: i32,
 }
 
 struct Game {
@@ -70,8 +70,7 @@ struct Outcome {
     capture_step: u32,
     flags: u32,
     best_d2: array<i32, 2>,
-    pad0: u32,
-    pad1: u32,
+    goal_d2: array<i32, 2>,
 }
 
 // The size of the batch and of the dispatch grids (invocations per row of workgroups).

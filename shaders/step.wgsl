@@ -124,13 +124,16 @@ fn summarize(@builtin(global_invocation_id) gid: vec3<u32>) {
     o.flags = 0u;
     for (var t = 0u; t < 2u; t = t + 1u) {
         var best = 0;
+        var near = robots[gi * 2u * k + t * k].goal_d2;
         var stuck = 0u;
         for (var i = 0u; i < k; i = i + 1u) {
             let rb = robots[gi * 2u * k + t * k + i];
             best = max(best, rb.max_d2);
+            near = min(near, rb.goal_d2);
             stuck = stuck | rb.stuck;
         }
         o.best_d2[t] = best;
+        o.goal_d2[t] = near;
         o.flags = o.flags | (select(0u, 1u, g.saturated[t] != 0u) << t) | (select(0u, 4u, stuck != 0u) << t);
     }
     summary[gi] = o;

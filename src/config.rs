@@ -248,6 +248,11 @@ pub struct CoevolutionConfig {
     /// m of mode 1 in coevolution runs, in place of `fitness.saturation_penalty` (the paper's m, which
     /// the paper method uses): 0 lets networks drive at full speed while they learn to move.
     pub saturation_penalty: f64,
+    /// Points per game the individual did not win for coming near the opponent goal:
+    /// `approach_bonus · max(0, 1 − approach / D)`, with `approach` the closest its robots came to the
+    /// goal's centre and D the stage world's minimal competence distance. Added to either mode, never
+    /// shared: a graded credit for exploring toward the goal in the draws. 0 is the paper's fitness.
+    pub approach_bonus: f64,
     /// Mazes like world 7 generated for each generation of the last stage (src/maze.rs), each reciprocal
     /// pair drawing one, in place of `evolve.maze_layouts`; the champion panel then plays in eight
     /// generated mazes of its own. 0: the hand-drawn layouts.
@@ -274,6 +279,7 @@ impl Default for CoevolutionConfig {
             sharing: true,
             capture_bonus: 1.0,
             saturation_penalty: 0.0,
+            approach_bonus: 0.0,
             generated_mazes: 0,
             champion: ChampionRule::Panel,
             panel_size: 8,
@@ -410,6 +416,7 @@ impl Config {
         check("coevolution.hall_opponents", c.hall_opponents as f64, 0.0, 64.0)?;
         check("coevolution.capture_bonus", c.capture_bonus, 0.0, 100.0)?;
         check("coevolution.saturation_penalty", c.saturation_penalty, 0.0, 100.0)?;
+        check("coevolution.approach_bonus", c.approach_bonus, 0.0, 100.0)?;
         check("coevolution.generated_mazes", c.generated_mazes as f64, 0.0, 64.0)?;
         check("coevolution.panel_size", c.panel_size as f64, 1.0, 256.0)?;
         check("coevolution.panel_pairs", c.panel_pairs as f64, 1.0, 1000.0)?;

@@ -216,7 +216,9 @@ impl Batch {
                 act_offset,
                 _pad: [0; 3],
             });
-            for &(x, y, h) in &start.robots {
+            for (j, &(x, y, h)) in start.robots.iter().enumerate() {
+                let (gx, gy) = start.goals[1 - j / k];
+                let (dx, dy) = ((x >> 10) - (gx >> 10), (y >> 10) - (gy >> 10));
                 robots.push(Robot {
                     x,
                     y,
@@ -227,7 +229,7 @@ impl Batch {
                     anchor_y: y,
                     max_d2: 0,
                     stuck: 0,
-                    _pad: 0,
+                    goal_d2: dx * dx + dy * dy,
                 });
             }
         }
@@ -263,6 +265,7 @@ impl Batch {
                     Outcome { outcome: g.outcome, step: g.step, capture_step: g.capture_step, ..Outcome::zeroed() };
                 for (t, rs) in robots.chunks_exact(k).enumerate() {
                     o.best_d2[t] = rs.iter().map(|r| r.max_d2).max().unwrap_or(0);
+                    o.goal_d2[t] = rs.iter().map(|r| r.goal_d2).min().unwrap_or(0);
                     o.flags |=
                         ((g.saturated[t] != 0) as u32 * (1 << t)) | (rs.iter().any(|r| r.stuck != 0) as u32 * (4 << t));
                 }
@@ -277,10 +280,12 @@ impl Batch {
     }
 
     /// FNV-1a over every game header, robot and activation: equal hashes mean equal final states.
+    /// [`Robot::goal_d2`], a measurement added after the hash was pinned, is hashed as 0.
     pub fn state_hash(&self) -> u64 {
         let mut h = fixed::FNV_OFFSET;
         h = fixed::fnv1a(bytemuck::cast_slice(&self.games), h);
-        h = fixed::fnv1a(bytemuck::cast_slice(&self.robots), h);
+        let robots: Vec<Robot> = self.robots.iter().map(|r| Robot { goal_d2: 0, ..*r }).collect();
+        h = fixed::fnv1a(bytemuck::cast_slice(&robots), h);
         fixed::fnv1a(bytemuck::cast_slice(&self.activations), h)
     }
 
@@ -407,6 +412,8 @@ pub fn resolve_step(
         // distances in Q6: |d| < 2^14 for worlds up to 256 units, so d² sums stay below 2^30
         let (dx, dy) = ((rb.x >> 10) - (rb.start_x >> 10), (rb.y >> 10) - (rb.start_y >> 10));
         rb.max_d2 = rb.max_d2.max(dx * dx + dy * dy);
+        let (gx, gy) = ((rb.x >> 10) - (game.goal_x[opp] >> 10), (rb.y >> 10) - (game.goal_y[opp] >> 10));
+        rb.goal_d2 = rb.goal_d2.min(gx * gx + gy * gy);
         if step % p.stuck_window == 0 {
             let (ax, ay) = ((rb.x >> 10) - (rb.anchor_x >> 10), (rb.y >> 10) - (rb.anchor_y >> 10));
             if ax * ax + ay * ay < p.stuck_d2 {

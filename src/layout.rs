@@ -68,7 +68,10 @@ pub struct Robot {
     pub max_d2: i32,
     /// 1 once the robot has been stuck in some window.
     pub stuck: u32,
-    pub _pad: u32,
+    /// Smallest squared distance from the opponent goal's centre reached so far (the start included),
+    /// Q6² as `max_d2`. A measurement for fitness shaping: it never feeds back into the game, and
+    /// `state_hash` leaves it out, so tracking it changed no game's result or hash.
+    pub goal_d2: i32,
 }
 
 /// Game outcome codes in [`Game::outcome`].
@@ -135,7 +138,9 @@ pub struct Outcome {
     /// Per team, the largest squared distance from its start that its best robot reached (Q4 units²,
     /// as [`Robot::max_d2`]).
     pub best_d2: [i32; 2],
-    pub pad: [u32; 2],
+    /// Per team, the smallest [`Robot::goal_d2`] of its robots: how near the opponent goal it came.
+    /// Left out of [`Outcome::hash`](crate::layout::Outcome), like `Robot::goal_d2` from `state_hash`.
+    pub goal_d2: [i32; 2],
 }
 
 /// Per-genome header in the packed arrays.

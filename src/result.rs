@@ -44,6 +44,8 @@ pub struct TeamRecord {
     /// step is in [`GameResult`], so the JSON leaves it out here.
     #[serde(skip)]
     pub capture_step: u32,
+    /// The closest the team's robots came to the opponent goal's centre (the start included), in units.
+    pub approach: f64,
 }
 
 impl Winner {
@@ -78,8 +80,10 @@ pub struct GameResult {
 
 impl Outcome {
     /// FNV-1a over outcome records: equal hashes mean equal results (`ctf bench` prints it).
+    /// `goal_d2`, a measurement added after the hash was pinned, is hashed as 0.
     pub fn hash(all: &[Outcome]) -> u64 {
-        fixed::fnv1a(bytemuck::cast_slice(all), fixed::FNV_OFFSET)
+        let all: Vec<Outcome> = all.iter().map(|o| Outcome { goal_d2: [0; 2], ..*o }).collect();
+        fixed::fnv1a(bytemuck::cast_slice(&all), fixed::FNV_OFFSET)
     }
 
     pub fn winner(&self) -> Winner {
@@ -103,6 +107,7 @@ impl Outcome {
             stuck: self.flags & (4 << team) != 0,
             saturated: self.flags & (1 << team) != 0,
             capture_step: if result == TeamResult::Win { self.capture_step } else { 0 },
+            approach: (self.goal_d2[team] as f64).sqrt() / 64.0,
         }
     }
 
@@ -130,7 +135,7 @@ mod tests {
             capture_step: 90,
             flags: 0b0110,
             best_d2: [64 * 64 * 4, 64 * 64 * 9],
-            pad: [0; 2],
+            goal_d2: [64 * 64 * 25, 64 * 64 * 36],
         };
         let (r, g) = (o.team(RED), o.team(GREEN));
         assert_eq!((r.result, g.result), (TeamResult::Loss, TeamResult::Win));

@@ -199,7 +199,10 @@ impl RunDir {
             if !p.checkpoint.exists() {
                 bail!("{}: no checkpoint to resume from", p.checkpoint.display());
             }
-            let e = checkpoint::load(&p.checkpoint, cfg, worlds)?;
+            let text = std::fs::read_to_string(&p.checkpoint)
+                .with_context(|| format!("{}: cannot read checkpoint", p.checkpoint.display()))?;
+            let e = checkpoint::from_json(&text, cfg, worlds)
+                .map_err(|e| anyhow::anyhow!("{}: {e:#}", p.checkpoint.display()))?;
             let text = std::fs::read_to_string(&p.csv).with_context(|| format!("{}: cannot read", p.csv.display()))?;
             let mut rows = parse_csv(&text, &p.csv)?;
             if rows.len() < e.generation as usize
@@ -266,7 +269,7 @@ impl RunDir {
 
     fn write_outputs(&self, backend: &str) -> Result<()> {
         let (e, p, dir) = (&self.evolution, &self.p, &self.dir);
-        checkpoint::save(e, &p.checkpoint)?;
+        write_atomic(&p.checkpoint, checkpoint::to_json(e)?.as_bytes())?;
         if let Some(b) = &e.best {
             b.genome.save(&p.best)?;
         }

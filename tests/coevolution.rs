@@ -123,7 +123,7 @@ fn outcome(winner: Option<usize>) -> Outcome {
         capture_step: if winner.is_some() { 100 } else { 0 },
         flags: 0,
         best_d2: [64 * 64 * 4, 64 * 64 * 4],
-        pad: [0; 2],
+        goal_d2: [0; 2],
     }
 }
 
@@ -166,6 +166,36 @@ fn each_individual_is_scored_from_its_own_games() {
 }
 
 #[test]
+fn the_approach_bonus_credits_each_individual_for_its_own_teams_approach() {
+    for bonus in [0.0, 1.0] {
+        let mut cfg = small();
+        cfg.coevolution.approach_bonus = bonus;
+        let be = CpuBackend::new(None).unwrap();
+        let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+        e.step(&be).unwrap();
+        let (specs, who) = e.pairing();
+        // every game a draw; individual 5's team came within 1 unit of the opponent goal, every other
+        // team (its opponents' included) within 10
+        let (near, far) = (64 * 64, 64 * 64 * 100);
+        let outcomes: Vec<Outcome> = who
+            .iter()
+            .map(|&(red, green)| Outcome {
+                goal_d2: [if red == 5 { near } else { far }, if green == 5 { near } else { far }],
+                ..outcome(None)
+            })
+            .collect();
+        let fit = e.score(&specs, &who, &outcomes).fitness;
+        let others: Vec<f64> = (0..10).filter(|&i| i != 5).map(|i| fit[i]).collect();
+        if bonus == 0.0 {
+            assert!(others.iter().all(|&f| f == fit[5]), "no bonus: all equal, {fit:?}");
+        } else {
+            assert!(others.iter().all(|&f| f < fit[5]), "5 came nearest: {fit:?}");
+            assert!(others.windows(2).all(|w| w[0] == w[1]), "the rest came equally near: {fit:?}");
+        }
+    }
+}
+
+#[test]
 fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick() {
     let mut cfg = small();
     cfg.evolve.generations = 5;
@@ -183,7 +213,8 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
     let (c, g) = s.champion.expect("a champion");
     assert!(c.against.starts_with("panel of 3 champions"), "{}", c.against);
     // the panel's pick, replayed by hand: every candidate's first-round record against the panel
-    let e = ctf_evo::evolve::checkpoint::load(&d.join("checkpoint.json"), &cfg, world::training_worlds()).unwrap();
+    let text = std::fs::read_to_string(d.join("checkpoint.json")).unwrap();
+    let e = ctf_evo::evolve::checkpoint::from_json(&text, &cfg, world::training_worlds()).unwrap();
     assert_eq!(ctf_evo::evolve::panel::pick_champion(&e, &spy.cpu).unwrap().unwrap(), (c.clone(), g.clone()));
     let panel = ctf_evo::evolve::panel::panel(&e);
     assert_eq!(panel, vec![1, 3, 4]);
@@ -427,10 +458,8 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     e.step(&be).unwrap();
     assert_eq!(e.panel_worlds().iter().map(|w| w.name.clone()).collect::<Vec<_>>(), panel);
     // resumed from a checkpoint, a run goes on in the same mazes as one never stopped
-    let d = tmp("gen-resume");
-    std::fs::create_dir_all(&d).unwrap();
-    ctf_evo::evolve::checkpoint::save(&e, &d.join("checkpoint.json")).unwrap();
-    let mut r = ctf_evo::evolve::checkpoint::load(&d.join("checkpoint.json"), &cfg, world::training_worlds()).unwrap();
+    let text = ctf_evo::evolve::checkpoint::to_json(&e).unwrap();
+    let mut r = ctf_evo::evolve::checkpoint::from_json(&text, &cfg, world::training_worlds()).unwrap();
     assert_eq!(names(&r), names(&e));
     e.step(&be).unwrap();
     r.step(&be).unwrap();
@@ -453,5 +482,4 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
         g.step(&be).unwrap();
     }
     assert_ne!(h.population, g.population);
-    std::fs::remove_dir_all(d).ok();
 }

@@ -234,6 +234,20 @@ fn corrupt_or_mismatched_checkpoints_are_refused_and_nothing_is_touched() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("checkpoint.json") && err.contains("corrupt"), "{err}");
     assert_eq!(snapshot(&d), before);
+    // valid JSON with a value out of range: the best's world (the run already finished, so nothing would
+    // replace it before the final files)
+    let mut v: serde_json::Value = serde_json::from_slice(&good).unwrap();
+    v["best"]["world"] = serde_json::json!(99);
+    std::fs::write(&ck, serde_json::to_vec(&v).unwrap()).unwrap();
+    let before = snapshot(&d);
+    let o = evolve(&d, &["--generations", "2", "--resume"]);
+    assert!(!o.status.success());
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("checkpoint.json: corrupt checkpoint: best from generation") && err.contains("world 99"),
+        "{err}"
+    );
+    assert_eq!(snapshot(&d), before);
     // no checkpoint at all
     let o = evolve(&tmp("nothing-here"), &["--resume"]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("no checkpoint"));

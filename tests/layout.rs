@@ -64,7 +64,7 @@ fn every_bound_struct_matches_its_wgsl_declaration() {
         ),
         (
             "Robot",
-            rust_fields!(Robot; x, y, heading, start_x, start_y, anchor_x, anchor_y, max_d2, stuck, _pad),
+            rust_fields!(Robot; x, y, heading, start_x, start_y, anchor_x, anchor_y, max_d2, stuck, goal_d2),
             size_of::<Robot>(),
         ),
         (
@@ -75,7 +75,7 @@ fn every_bound_struct_matches_its_wgsl_declaration() {
         ),
         ("WorldHeader", rust_fields!(WorldHeader; width, height, cell_offset, stride), size_of::<WorldHeader>()),
         ("NetHeader", rust_fields!(NetHeader; neuron_offset, hidden, _pad), size_of::<NetHeader>()),
-        ("Outcome", rust_fields!(Outcome; outcome, step, capture_step, flags, best_d2, pad), size_of::<Outcome>()),
+        ("Outcome", rust_fields!(Outcome; outcome, step, capture_step, flags, best_d2, goal_d2), size_of::<Outcome>()),
         (
             "Dispatch",
             rust_fields!(Dispatch; n_games, n_robots, games_per_row, robots_per_row, sectors_per_row, pad),

@@ -263,3 +263,44 @@ fn saturation_and_distance_records() {
     }
     assert!(r.green.distance <= 3.2 + 0.02);
 }
+
+/// `approach` (the closest a team came to the opponent goal) is a measurement: the start distance for a
+/// team that never moves, at most the capture radius for the winner, never more than the start's.
+#[test]
+fn approach_records_the_closest_a_team_came_to_the_opponent_goal() {
+    let cfg = Config::default();
+    let w = arena();
+    let specs: Vec<GameSpec> =
+        (0..40).map(|i| GameSpec { world: 0, start_seed: i, red: Controller::Kb, green: Controller::Idle }).collect();
+    let mut b = Batch::new(&cfg, std::slice::from_ref(&w), &specs).unwrap();
+    let k = cfg.game.team_size as usize;
+    // the start distance of each team: its robots' nearest to the opponent goal
+    let start: Vec<[f64; 2]> = b
+        .games
+        .iter()
+        .zip(b.robots.chunks_exact(2 * k))
+        .map(|(g, rs)| {
+            let near = |t: usize| {
+                rs[t * k..(t + 1) * k]
+                    .iter()
+                    .map(|r| pos_to_f64(r.x - g.goal_x[1 - t]).hypot(pos_to_f64(r.y - g.goal_y[1 - t])))
+                    .fold(f64::INFINITY, f64::min)
+            };
+            [near(0), near(1)]
+        })
+        .collect();
+    CpuBackend::new(None).unwrap().play(&mut b).unwrap();
+    let mut wins = 0;
+    for (r, s) in b.results().iter().zip(&start) {
+        // Q6 truncation of each coordinate: within 2/64 units of the exact distance
+        assert!((r.green.approach - s[1]).abs() < 0.04, "idle green: {} vs its start {}", r.green.approach, s[1]);
+        assert!(r.red.approach <= s[0] + 0.04, "red {} beyond its start {}", r.red.approach, s[0]);
+        if r.red.result == TeamResult::Win {
+            wins += 1;
+            assert!(r.red.approach < 1.0 + 0.04, "a capture within 1.0, approach {}", r.red.approach);
+        } else {
+            assert!(r.red.approach > 1.0 - 0.04);
+        }
+    }
+    assert!(wins >= 30, "kb captures in the arena: {wins} of 40");
+}

@@ -1,6 +1,7 @@
 //! The CPU reference backend: each game is stepped to its end by one thread, games in parallel with
-//! rayon. The per-robot work calls the same kernels (`sense`, `net::eval`, `control::kb`,
-//! `game::propose`, `game::resolve_step`) that the shaders mirror.
+//! rayon. A step is the shaders' two passes, [`think`] per robot and [`resolve`] per game, calling the
+//! same kernels (`sense`, `net::eval`, `control::kb`, `game::propose`, `game::resolve_step`) that the
+//! shaders mirror.
 
 use super::Backend;
 use crate::fixed::{tables, VAL_ONE};
@@ -32,8 +33,9 @@ pub struct RobotTrace {
     pub motors: (i32, i32),
 }
 
-/// Advance one game by one step. `acts` is this game's slice of the activation array. If `trace` is
-/// given, each robot's readings and motor commands are appended to it.
+/// Advance one game by one step, as the shaders do (shaders/step.wgsl): [`think`] for every robot, from
+/// the state before the step, then [`resolve`]. `acts` is this game's slice of the activation array. If
+/// `trace` is given, each robot's readings and motor commands are appended to it.
 pub fn step_game(
     sh: &Shared,
     game: &mut Game,
@@ -41,45 +43,83 @@ pub fn step_game(
     acts: &mut [i32],
     mut trace: Option<&mut Vec<RobotTrace>>,
 ) {
+    let mut proposals = [(0i32, 0i32, 0i32); 16];
+    let mut saturated = [false; 16];
+    let mut vals = [0i32; VALS];
+    for i in 0..robots.len() {
+        let (p, sat) = think(sh, game, robots, i, acts, &mut vals, trace.as_deref_mut());
+        proposals[i] = p;
+        saturated[i] = sat;
+    }
+    resolve(sh, game, robots, &proposals[..robots.len()], &saturated[..robots.len()]);
+}
+
+/// Values a network evaluation works on: the inputs (readings and bias), then hidden neurons and outputs.
+pub const VALS: usize = N_INPUTS + net::MAX_HIDDEN + net::N_OUTPUTS;
+
+/// Mirrors `think` in shaders/step.wgsl: robot `i` senses, its controller computes its wheel commands
+/// (a network reads and writes its slice of `acts`: red's robots first, then green's), and it proposes
+/// a move. Returns the proposal and whether the network saturated. `vals` is scratch space, passed in
+/// so that a step does not clear 1.6 KB per robot.
+// inlined into `step_game`: as a call it cost 3.5 % of the CPU backend's speed (docs/bench-pinned.sh)
+#[inline(always)]
+pub fn think(
+    sh: &Shared,
+    game: &Game,
+    robots: &[Robot],
+    i: usize,
+    acts: &mut [i32],
+    vals: &mut [i32; VALS],
+    trace: Option<&mut Vec<RobotTrace>>,
+) -> ((i32, i32, i32), bool) {
     let p = sh.params;
     let k = p.team_size as usize;
-    let world = &sh.worlds[game.world as usize];
-    let squash = &tables().squash;
-    let mut vals = [0i32; N_INPUTS + net::MAX_HIDDEN + net::N_OUTPUTS];
-    let mut proposals = [(0i32, 0i32, 0i32); 16];
-    let mut act_at = 0usize;
-    for i in 0..robots.len() {
-        let team = i / k;
-        let ctrl = game.controller[team];
-        let (left, right) = if ctrl == CTRL_IDLE {
-            if let Some(t) = trace.as_deref_mut() {
-                t.push(RobotTrace { readings: vec![0; N_READINGS], motors: (0, 0) });
-            }
-            (0, 0)
+    let team = i / k;
+    let ctrl = game.controller[team];
+    let mut sat = false;
+    let (left, right) = if ctrl == CTRL_IDLE {
+        if let Some(t) = trace {
+            t.push(RobotTrace { readings: vec![0; N_READINGS], motors: (0, 0) });
+        }
+        (0, 0)
+    } else {
+        let world = &sh.worlds[game.world as usize];
+        sense::sense(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
+        vals[net::BIAS] = VAL_ONE;
+        let m = if ctrl == CTRL_KB {
+            crate::control::kb(&vals[..N_READINGS])
         } else {
-            sense::sense(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
-            vals[net::BIAS] = VAL_ONE;
-            let m = if ctrl == CTRL_KB {
-                crate::control::kb(&vals[..N_READINGS])
-            } else {
-                let idx = ctrl - CTRL_NET;
-                let s = sh.nets.state_size(idx);
-                let state = &mut acts[act_at..act_at + s];
-                act_at += s;
-                vals[N_INPUTS..N_INPUTS + s].copy_from_slice(state);
-                let (l, r, sat) = net::eval(sh.nets, idx, &mut vals, squash);
-                state.copy_from_slice(&vals[N_INPUTS..N_INPUTS + s]);
-                game.saturated[team] |= sat as u32;
-                (l, r)
-            };
-            if let Some(t) = trace.as_deref_mut() {
-                t.push(RobotTrace { readings: vals[..N_READINGS].to_vec(), motors: m });
+            let idx = ctrl - CTRL_NET;
+            let s = sh.nets.state_size(idx);
+            let mut at = (i % k) * s;
+            let red = game.controller[0];
+            if team == 1 && red >= CTRL_NET {
+                at += k * sh.nets.state_size(red - CTRL_NET);
             }
-            m
+            let state = &mut acts[at..at + s];
+            vals[N_INPUTS..N_INPUTS + s].copy_from_slice(state);
+            let (l, r, s_) = net::eval(sh.nets, idx, vals, &tables().squash);
+            state.copy_from_slice(&vals[N_INPUTS..N_INPUTS + s]);
+            sat = s_;
+            (l, r)
         };
-        proposals[i] = game::propose(p, &robots[i], left, right);
+        if let Some(t) = trace {
+            t.push(RobotTrace { readings: vals[..N_READINGS].to_vec(), motors: m });
+        }
+        m
+    };
+    (game::propose(p, &robots[i], left, right), sat)
+}
+
+/// Mirrors `resolve` in shaders/step.wgsl: a team whose network saturated this step is marked, then the
+/// moves and the rules apply ([`game::resolve_step`]).
+#[inline(always)]
+pub fn resolve(sh: &Shared, game: &mut Game, robots: &mut [Robot], proposals: &[(i32, i32, i32)], saturated: &[bool]) {
+    let k = sh.params.team_size as usize;
+    for (i, &s) in saturated.iter().enumerate() {
+        game.saturated[i / k] |= s as u32;
     }
-    game::resolve_step(p, world, sh.cells, game, robots, &proposals[..robots.len()]);
+    game::resolve_step(sh.params, &sh.worlds[game.world as usize], sh.cells, game, robots, proposals);
 }
 
 /// One game's mutable part of a batch: its header, robots and activations.

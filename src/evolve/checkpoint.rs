@@ -1,6 +1,7 @@
-//! Checkpoints: the whole state of a run between generations, as one JSON file written atomically.
-//! A resumed run continues exactly as an uninterrupted one (tested). A corrupt checkpoint, or one written
-//! with another config, is refused with the reason, and nothing is changed.
+//! Checkpoints: the whole state of a run between generations, as one JSON text (src/rundir.rs writes it
+//! atomically and reads it back). A resumed run continues exactly as an uninterrupted one (tested). A
+//! corrupt checkpoint, or one written with another config, is refused with the reason, and nothing is
+//! changed.
 //!
 //! Version 2 adds the hall of fame. A version 1 checkpoint (written before coevolution existed) is a
 //! `method = "paper"` run with an empty hall before its checkpointed generation; it resumes as such, and
@@ -11,9 +12,8 @@ use super::{Best, Evolution};
 use crate::config::Config;
 use crate::config::Method;
 use crate::net::Genome;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::sync::Arc;
 
 const FORMAT: &str = "ctf-evo checkpoint";
@@ -43,7 +43,8 @@ struct CheckpointFile {
     hall: Vec<EntryFile>,
 }
 
-pub fn save(e: &Evolution, path: &Path) -> Result<()> {
+/// The checkpoint of `e` as JSON text.
+pub fn to_json(e: &Evolution) -> Result<String> {
     let f = CheckpointFile {
         format: FORMAT.into(),
         version: 2,
@@ -61,7 +62,7 @@ pub fn save(e: &Evolution, path: &Path) -> Result<()> {
         population: e.population.iter().map(|g| g.to_value()).collect(),
         hall: e.hall.iter().map(|h| h.to_file()).collect(),
     };
-    crate::report::write_atomic(path, serde_json::to_string(&f)?.as_bytes())
+    Ok(serde_json::to_string(&f)?)
 }
 
 /// The settings that may differ between a checkpoint and the run that resumes it: where to stop and
@@ -97,18 +98,12 @@ fn differences(a: &Config, b: &Config) -> Vec<String> {
         .collect()
 }
 
-/// Load a checkpoint and check it against the config of the run that resumes it.
-pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Result<Evolution> {
-    let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read checkpoint", path.display()))?;
-    let mut f: CheckpointFile =
-        serde_json::from_str(&text).map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {e}", path.display()))?;
+/// A run from checkpoint text, checked against the config of the run that resumes it and against the
+/// worlds: every index, length and count. Errors name what is wrong; the caller names the file.
+pub fn from_json(text: &str, cfg: &Config, worlds: Vec<crate::world::World>) -> Result<Evolution> {
+    let mut f: CheckpointFile = serde_json::from_str(text).map_err(|e| anyhow::anyhow!("corrupt checkpoint: {e}"))?;
     if f.format != FORMAT || !(1..=2).contains(&f.version) {
-        bail!(
-            "{}: not a ctf-evo checkpoint of version 1 or 2 (format {:?}, version {})",
-            path.display(),
-            f.format,
-            f.version
-        );
+        bail!("not a ctf-evo checkpoint of version 1 or 2 (format {:?}, version {})", f.format, f.version);
     }
     if f.version == 1 {
         f.config.evolve.method = Method::Paper;
@@ -121,24 +116,16 @@ pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Resu
             ""
         };
         bail!(
-            "{}: the checkpoint was written with another config, so resuming would not continue that run:\n  {}{old}",
-            path.display(),
+            "the checkpoint was written with another config, so resuming would not continue that run:\n  {}{old}",
             diffs.join("\n  ")
         );
     }
     let n = cfg.evolve.population as usize;
     if f.population.len() != n || f.world >= worlds.len() {
-        bail!(
-            "{}: corrupt checkpoint: {} individuals (expected {n}), world {}",
-            path.display(),
-            f.population.len(),
-            f.world
-        );
+        bail!("corrupt checkpoint: {} individuals (expected {n}), world {}", f.population.len(), f.world);
     }
     let genome = |v: serde_json::Value, what: &str| {
-        Genome::from_value(v, &cfg.net)
-            .map(Arc::new)
-            .map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: {what}: {e}", path.display()))
+        Genome::from_value(v, &cfg.net).map(Arc::new).map_err(|e| anyhow::anyhow!("corrupt checkpoint: {what}: {e}"))
     };
     let population = f
         .population
@@ -147,22 +134,24 @@ pub fn load(path: &Path, cfg: &Config, worlds: Vec<crate::world::World>) -> Resu
         .map(|(i, v)| genome(v, &format!("individual {i}")))
         .collect::<Result<Vec<_>>>()?;
     if f.hall.len() > f.generation as usize {
-        bail!(
-            "{}: corrupt checkpoint: a hall of fame of {} entries at generation {}",
-            path.display(),
-            f.hall.len(),
-            f.generation
-        );
+        bail!("corrupt checkpoint: a hall of fame of {} entries at generation {}", f.hall.len(), f.generation);
     }
     let hall = f
         .hall
         .into_iter()
         .map(|h| hall::HallEntry::from_file(h, &cfg.net))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
+        .map_err(|e| anyhow::anyhow!("corrupt checkpoint: hall of fame: {e}"))?;
     hall::check_order(&hall, (!hall.is_empty()).then_some(f.generation))
-        .map_err(|e| anyhow::anyhow!("{}: corrupt checkpoint: hall of fame: {e}", path.display()))?;
+        .map_err(|e| anyhow::anyhow!("corrupt checkpoint: hall of fame: {e}"))?;
     let best = match f.best {
+        Some(b) if b.world >= worlds.len() || b.generation == 0 || b.generation > f.generation => bail!(
+            "corrupt checkpoint: best from generation {} in world {} (the run is at generation {}, {} worlds)",
+            b.generation,
+            b.world,
+            f.generation,
+            worlds.len()
+        ),
         Some(b) => Some(Best {
             generation: b.generation,
             world: b.world,

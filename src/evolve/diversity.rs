@@ -79,6 +79,7 @@ mod tests {
             stuck: false,
             saturated: false,
             capture_step: 0,
+            approach: 1.0,
         };
         let same = vec![vec![rec(2.0), rec(4.0)]; 6];
         let d = measure(&clones, &same, 1);

@@ -62,16 +62,27 @@ pub fn coevolution_fitness(
         .iter()
         .zip(&points)
         .map(|(ps, pts)| {
-            if ps.iter().any(|p| p.games.iter().any(|g| g.won())) {
-                ps.iter()
-                    .zip(pts)
-                    .map(|(p, &x)| if c.sharing && x > 0.0 { x / beaters[p.opponent] as f64 } else { x })
-                    .sum()
-            } else {
-                ps.iter().flat_map(|p| &p.games).map(|g| mode1_game(g, d_min, &mode1)).sum()
-            }
+            let approach: f64 = ps.iter().flat_map(|p| &p.games).map(|g| approach_points(g, d_min, c)).sum();
+            approach
+                + if ps.iter().any(|p| p.games.iter().any(|g| g.won())) {
+                    ps.iter()
+                        .zip(pts)
+                        .map(|(p, &x)| if c.sharing && x > 0.0 { x / beaters[p.opponent] as f64 } else { x })
+                        .sum::<f64>()
+                } else {
+                    ps.iter().flat_map(|p| &p.games).map(|g| mode1_game(g, d_min, &mode1)).sum::<f64>()
+                }
         })
         .collect()
+}
+
+/// The approach credit of one game (`coevolution.approach_bonus`): for a game the individual did not
+/// win, `approach_bonus · max(0, 1 − approach / D)`; 0 for a won game, which Table 1 already pays.
+pub fn approach_points(g: &GameRecord, d_min: f64, c: &CoevolutionConfig) -> f64 {
+    if g.won() || c.approach_bonus == 0.0 {
+        return 0.0;
+    }
+    c.approach_bonus * (1.0 - g.approach / d_min).max(0.0)
 }
 
 /// Mode 1 of one game: `F_dist − s·stuck − m·saturated`, with D the world's minimal competence distance.
@@ -122,7 +133,8 @@ mod tests {
             "loss" => TeamResult::Loss,
             _ => TeamResult::Draw,
         };
-        GameRecord { result, distance, stuck, saturated, capture_step: if result == TeamResult::Win { 100 } else { 0 } }
+        let capture_step = if result == TeamResult::Win { 100 } else { 0 };
+        GameRecord { result, distance, stuck, saturated, capture_step, approach: 6.0 }
     }
 
     const D: f64 = 12.0;
@@ -256,5 +268,33 @@ mod tests {
         // bonus 0 is Table 1
         let c0 = CoevolutionConfig { capture_bonus: 0.0, ..c };
         assert_eq!(coevolution_fitness(&[vec![pair(1, early, l)]], D, &f, &c0, 1000), vec![0.5]);
+    }
+
+    #[test]
+    fn approach_bonus_credits_coming_near_the_goal_in_games_not_won() {
+        let f = FitnessConfig::default();
+        let c = CoevolutionConfig { sharing: true, capture_bonus: 0.0, approach_bonus: 1.0, ..Default::default() };
+        let near = |result: &str, approach: f64| GameRecord { approach, ..rec(result, 12.0, false, false) };
+        // no win: mode 1 (0 here) plus 1 − approach / D for each game
+        let fit = coevolution_fitness(&[vec![pair(1, near("draw", 3.0), near("loss", 9.0))]], D, &f, &c, 1000);
+        assert!((fit[0] - (0.75 + 0.25)).abs() < 1e-12, "{fit:?}");
+        // farther than D earns nothing, and a won game earns its Table 1 points only
+        let fit = coevolution_fitness(&[vec![pair(1, near("win", 0.5), near("draw", 20.0))]], D, &f, &c, 1000);
+        assert_eq!(fit, vec![1.0]);
+        // a winner with sharing keeps its approach credit unshared: two individuals beat opponent 2
+        let pairs = vec![
+            vec![pair(2, near("win", 0.5), near("draw", 6.0))],
+            vec![pair(2, near("win", 0.5), near("draw", 12.0))],
+        ];
+        assert_eq!(coevolution_fitness(&pairs, D, &f, &c, 1000), vec![0.5 + 0.5, 0.5]);
+        // coming nearer ranks higher among non-winners; bonus 0 is the paper's fitness
+        let a = coevolution_fitness(&[vec![pair(1, near("draw", 2.0), near("draw", 2.0))]], D, &f, &c, 1000);
+        let b = coevolution_fitness(&[vec![pair(1, near("draw", 8.0), near("draw", 8.0))]], D, &f, &c, 1000);
+        assert!(a[0] > b[0]);
+        let c0 = CoevolutionConfig { approach_bonus: 0.0, ..c };
+        assert_eq!(
+            coevolution_fitness(&[vec![pair(1, near("draw", 2.0), near("draw", 2.0))]], D, &f, &c0, 1000),
+            vec![0.0]
+        );
     }
 }
