@@ -122,6 +122,30 @@ impl Default for FitnessConfig {
     }
 }
 
+/// A class of readings (SPEC §2; src/sense.rs), as named in a config.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SensorClass {
+    Wall,
+    Teammate,
+    Opponent,
+    OwnGoal,
+    OpponentGoal,
+}
+
+impl SensorClass {
+    /// The class's index in the readings (reading `index · 30 + sector`).
+    pub fn index(self) -> usize {
+        match self {
+            SensorClass::Wall => crate::sense::WALL,
+            SensorClass::Teammate => crate::sense::TEAMMATE,
+            SensorClass::Opponent => crate::sense::OPPONENT,
+            SensorClass::OwnGoal => crate::sense::OWN_GOAL,
+            SensorClass::OpponentGoal => crate::sense::OPPONENT_GOAL,
+        }
+    }
+}
+
 /// The evolutionary run (SPEC §4).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -142,6 +166,10 @@ pub struct EvolveConfig {
     pub initial_hidden_max: u32,
     /// Initial random networks: about this many connections (± 4).
     pub initial_connections: u32,
+    /// Reading classes whose every sector the initial networks read: for each class listed, a
+    /// connection from each of its 30 readings to each motor output, weight uniform in [−2, 2], on top
+    /// of `initial_connections`. Empty (the paper's random networks) by default.
+    pub initial_wiring: Vec<SensorClass>,
     /// How many layouts of world 7 (07-maze, 07-maze-b, …) the last stage trains on; each reciprocal
     /// pair draws one. 1 is the paper's single world.
     pub maze_layouts: u32,
@@ -302,6 +330,7 @@ impl Default for EvolveConfig {
             checkpoint_every: 10,
             initial_hidden_max: 4,
             initial_connections: 20,
+            initial_wiring: Vec::new(),
             maze_layouts: 1,
             pairs_per_generation: 1,
             champion_games: 120,
@@ -400,6 +429,20 @@ impl Config {
         check("evolve.checkpoint_every", e.checkpoint_every as f64, 1.0, 1_000_000.0)?;
         check("evolve.initial_hidden_max", e.initial_hidden_max as f64, 0.0, self.net.max_hidden as f64)?;
         check("evolve.initial_connections", e.initial_connections as f64, 2.0, self.net.max_connections as f64)?;
+        for (i, c) in e.initial_wiring.iter().enumerate() {
+            if e.initial_wiring[..i].contains(c) {
+                bail!("evolve.initial_wiring names {} twice", serde_json::to_string(c).unwrap_or_default());
+            }
+        }
+        let wired = e.initial_connections as usize + 4 + 2 * crate::sense::SECTORS * e.initial_wiring.len();
+        if wired > self.net.max_connections as usize {
+            bail!(
+                "evolve.initial_connections = {} and {} classes of evolve.initial_wiring give up to {wired} connections, above net.max_connections = {}",
+                e.initial_connections,
+                e.initial_wiring.len(),
+                self.net.max_connections
+            );
+        }
         check("evolve.pairs_per_generation", e.pairs_per_generation as f64, 1.0, 100.0)?;
         check("evolve.champion_games", e.champion_games as f64, 0.0, 100_000.0)?;
         check("evolve.maze_layouts", e.maze_layouts as f64, 1.0, crate::world::maze_layouts().len() as f64)?;

@@ -202,6 +202,21 @@ impl Genome {
         Genome::random(rng, hidden, n)
     }
 
+    /// Add a connection from each of the 30 readings of class `class` to each motor output that does not
+    /// have one yet, weights uniform in [-2, 2] (`evolve.initial_wiring`).
+    pub fn wire_class(&mut self, rng: &mut Rng, class: usize) {
+        let outputs = (N_INPUTS + self.hidden) as u32;
+        for s in 0..crate::sense::SECTORS as u32 {
+            let from = (class * crate::sense::SECTORS) as u32 + s;
+            for to in [outputs, outputs + 1] {
+                let weight = (rng.range(-2.0, 2.0) * VAL_ONE as f64).round() as i32;
+                if !self.connections.iter().any(|c| c.from == from && c.to == to) {
+                    self.connections.push(Connection { from, to, weight });
+                }
+            }
+        }
+    }
+
     /// The random genome of `random:SEED`: as an initial population's, with the default sizes (0 to 4
     /// hidden neurons, about 20 connections).
     pub fn random_default(seed: u64) -> Genome {

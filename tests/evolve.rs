@@ -475,3 +475,32 @@ fn evolve_writes_the_champion_and_a_continued_run_picks_it_again() {
         std::fs::remove_dir_all(x).ok();
     }
 }
+
+#[test]
+fn initial_wiring_connects_every_sector_of_the_classes_named_to_both_motors() {
+    use ctf_evo::config::SensorClass;
+    use ctf_evo::net::N_INPUTS;
+    let plain = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    let mut cfg = small_cfg();
+    cfg.evolve.initial_wiring = vec![SensorClass::OpponentGoal, SensorClass::Wall];
+    let wired = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    for (p, w) in plain.population.iter().zip(&wired.population) {
+        let outputs = [(N_INPUTS + w.hidden) as u32, (N_INPUTS + w.hidden + 1) as u32];
+        for from in (0..30).chain(120..150) {
+            for to in outputs {
+                assert_eq!(w.connections.iter().filter(|c| c.from == from && c.to == to).count(), 1, "{from} -> {to}");
+            }
+        }
+        // the random part is the plain population's, the wiring added after it
+        assert_eq!(w.hidden, p.hidden);
+        assert_eq!(&w.connections[..p.connections.len()], &p.connections[..]);
+        assert!(w.connections.len() > p.connections.len() + 100);
+        w.validate(&cfg.net).unwrap();
+    }
+    // a class named twice, or more connections than the cap, is refused
+    cfg.evolve.initial_wiring = vec![SensorClass::Wall, SensorClass::Wall];
+    assert!(format!("{:#}", cfg.validate().unwrap_err()).contains("names \"wall\" twice"));
+    cfg.evolve.initial_wiring = vec![SensorClass::Wall, SensorClass::OpponentGoal];
+    cfg.net.max_connections = 100;
+    assert!(format!("{:#}", cfg.validate().unwrap_err()).contains("above net.max_connections = 100"));
+}

@@ -136,11 +136,12 @@ impl Evolution {
         let population = (0..e.population as u64)
             .map(|i| {
                 let mut rng = Rng::new(derive(e.seed, i), STREAM_INIT);
-                Arc::new(Genome::random_initial(
-                    &mut rng,
-                    e.initial_hidden_max as usize,
-                    e.initial_connections as usize,
-                ))
+                let mut g =
+                    Genome::random_initial(&mut rng, e.initial_hidden_max as usize, e.initial_connections as usize);
+                for c in &e.initial_wiring {
+                    g.wire_class(&mut rng, c.index());
+                }
+                Arc::new(g)
             })
             .collect();
         Ok(Evolution {
