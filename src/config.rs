@@ -371,7 +371,7 @@ impl Config {
     /// Every bound here keeps an integer intermediate of the step below 2^31 (docs/NUMERICS.md).
     pub fn validate(&self) -> Result<()> {
         let g = &self.game;
-        check("game.team_size", g.team_size as f64, 1.0, 8.0)?;
+        check("game.team_size", g.team_size as f64, 1.0, crate::layout::MAX_TEAM_SIZE as f64)?;
         check("game.robot_radius", g.robot_radius, 0.1, 0.49)?;
         check("game.goal_radius", g.goal_radius, 0.1, 0.49)?;
         check("game.wheel_speed", g.wheel_speed, 0.001, 0.25)?;

@@ -74,6 +74,10 @@ pub struct Robot {
     pub goal_d2: i32,
 }
 
+/// Most robots per team: a game's per-robot arrays in the step (here and in the shaders) hold
+/// 2 · 8 = 16 robots.
+pub const MAX_TEAM_SIZE: u32 = 8;
+
 /// Game outcome codes in [`Game::outcome`].
 pub const RUNNING: u32 = 0;
 pub const RED_WINS: u32 = 1;

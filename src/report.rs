@@ -101,6 +101,9 @@ impl Replay {
             bail!("{}: format {:?} version {} is not a ctf-evo replay version 1", path.display(), r.format, r.version);
         }
         let world = World::parse(r.world.join("\n").as_bytes(), &format!("{} (world)", path.display()), &r.world_name)?;
+        if !(1..=crate::layout::MAX_TEAM_SIZE as usize).contains(&r.team_size) {
+            bail!("{}: team_size = {} is outside 1..={}", path.display(), r.team_size, crate::layout::MAX_TEAM_SIZE);
+        }
         let n = 2 * r.team_size;
         if r.frames.is_empty() || r.frames.iter().any(|f| f.len() != n) {
             bail!("{}: every frame must hold {n} robots (2 × team_size)", path.display());

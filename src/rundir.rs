@@ -162,6 +162,23 @@ impl Paths {
     }
 }
 
+/// Refuse to restart a run whose recorded config (`config.toml`, if it got as far as writing it)
+/// is not `cfg` in anything that changes its course.
+fn same_run_config(path: &Path, cfg: &Config) -> Result<()> {
+    let Ok(text) = std::fs::read_to_string(path) else { return Ok(()) };
+    let then: Config =
+        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: not a ctf-evo config: {e}", path.display()))?;
+    let diffs = checkpoint::run_differences(&then, cfg);
+    if !diffs.is_empty() {
+        bail!(
+            "{}: the run (stopped before its first checkpoint) had another config, so starting it over would not continue it:\n  {}",
+            path.display(),
+            diffs.join("\n  ")
+        );
+    }
+    Ok(())
+}
+
 /// How [`RunDir::open`] treats a directory.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Open {
@@ -192,6 +209,12 @@ impl RunDir {
         let worlds = crate::world::training_worlds();
         let resume = match how {
             Open::New => false,
+            // a run killed before its first checkpoint left rows but nothing to continue from: it starts
+            // over, which gives what it would have (runs are deterministic), if its config is this one
+            Open::Resume if !p.checkpoint.exists() && p.csv.exists() => {
+                same_run_config(&p.config, cfg)?;
+                false
+            }
             Open::Resume => true,
             Open::ResumeOrNew => p.checkpoint.exists(),
         };

@@ -101,6 +101,18 @@ fn replay_renders_to_svg_and_png() {
     let p = std::fs::read(&png).unwrap();
     assert_eq!(&p[..8], b"\x89PNG\r\n\x1a\n");
     assert!(p.len() > 2000);
+    // a huge team size is refused, not overflowed, and the picture is left as it was
+    let good = std::fs::read_to_string(&replay).unwrap();
+    let before = std::fs::read(&svg).unwrap();
+    for k in ["9", "0", "9223372036854775808", "18446744073709551615"] {
+        let mut v: Value = serde_json::from_str(&good).unwrap();
+        v["team_size"] = serde_json::from_str(k).unwrap();
+        std::fs::write(&replay, serde_json::to_string(&v).unwrap()).unwrap();
+        let out = ctf(&["render", replay.to_str().unwrap(), "-o", svg.to_str().unwrap()]);
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(!out.status.success() && err.contains("game.json") && err.contains("team_size"), "{k}: {err}");
+        assert_eq!(std::fs::read(&svg).unwrap(), before);
+    }
     // a broken replay is refused with the file named
     std::fs::write(&replay, "{\"format\": 3}").unwrap();
     let out = ctf(&["render", replay.to_str().unwrap(), "-o", svg.to_str().unwrap()]);

@@ -504,3 +504,30 @@ fn initial_wiring_connects_every_sector_of_the_classes_named_to_both_motors() {
     cfg.net.max_connections = 100;
     assert!(format!("{:#}", cfg.validate().unwrap_err()).contains("above net.max_connections = 100"));
 }
+
+#[test]
+fn a_run_stopped_before_its_first_checkpoint_resumes_by_starting_over() {
+    let whole = tmp("whole");
+    ok(&evolve(&whole, &["--generations", "3", "--checkpoint-every", "10"]));
+    // as a kill -9 before generation 10 leaves it: the rows so far and the config, no checkpoint
+    let d = tmp("early-kill");
+    std::fs::create_dir_all(&d).unwrap();
+    let csv = std::fs::read_to_string(whole.join("generations.csv")).unwrap();
+    let two_rows: String = csv.lines().take(3).map(|l| format!("{l}\n")).collect();
+    std::fs::write(d.join("generations.csv"), &two_rows).unwrap();
+    std::fs::copy(whole.join("config.toml"), d.join("config.toml")).unwrap();
+    // another seed is not this run: refused, nothing touched
+    let o = evolve(&d, &["--generations", "3", "--checkpoint-every", "10", "--resume", "--seed", "9"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("config.toml") && err.contains("evolve.seed = 1 then, 9 now"), "{err}");
+    assert_eq!(std::fs::read_to_string(d.join("generations.csv")).unwrap(), two_rows);
+    assert!(!d.join("checkpoint.json").exists());
+    // the same run starts over and ends as the uninterrupted one
+    ok(&evolve(&d, &["--generations", "3", "--checkpoint-every", "10", "--resume"]));
+    assert_eq!(csv_without_seconds(&d), csv_without_seconds(&whole));
+    for f in ["best.json", "checkpoint.json", "champion.json"] {
+        assert_eq!(std::fs::read(d.join(f)).unwrap(), std::fs::read(whole.join(f)).unwrap(), "{f} differs");
+    }
+    std::fs::remove_dir_all(whole).ok();
+    std::fs::remove_dir_all(d).ok();
+}

@@ -78,8 +78,14 @@ fn comparable(c: &Config) -> Config {
     c
 }
 
+/// The keys whose values differ between a run's config and the config now, beyond where to stop and
+/// how often to checkpoint: empty when `now` continues the run of `then`.
+pub fn run_differences(then: &Config, now: &Config) -> Vec<String> {
+    differences(&comparable(then), &comparable(now), "then")
+}
+
 /// The keys whose values differ between two configs, as "key = a (checkpoint) vs b (now)".
-fn differences(a: &Config, b: &Config) -> Vec<String> {
+fn differences(a: &Config, b: &Config, label: &str) -> Vec<String> {
     fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
         match v {
             serde_json::Value::Object(m) => m
@@ -94,7 +100,7 @@ fn differences(a: &Config, b: &Config) -> Vec<String> {
     fa.iter()
         .zip(fb.iter())
         .filter(|(x, y)| x.1 != y.1)
-        .map(|(x, y)| format!("{} = {} in the checkpoint, {} now", x.0, x.1, y.1))
+        .map(|(x, y)| format!("{} = {} {label}, {} now", x.0, x.1, y.1))
         .collect()
 }
 
@@ -108,7 +114,7 @@ pub fn from_json(text: &str, cfg: &Config, worlds: Vec<crate::world::World>) -> 
     if f.version == 1 {
         f.config.evolve.method = Method::Paper;
     }
-    let diffs = differences(&comparable(&f.config), &comparable(cfg));
+    let diffs = differences(&comparable(&f.config), &comparable(cfg), "in the checkpoint");
     if !diffs.is_empty() {
         let old = if f.version == 1 {
             "\n  (a run directory of an older version resumes only as method = \"paper\": pass --method paper)"
