@@ -46,7 +46,10 @@ impl Drop for AddressLimit {
 fn running_out_of_device_memory_is_a_clear_error_and_the_batch_is_untouched() {
     let Some(g) = common::gpu_or_skip(&GpuBackend::new(true).map_err(|e| format!("{e:#}"))) else { return };
     if !g.is_software() {
-        return eprintln!("\n*** out-of-memory test not run on {}: only a software adapter's memory is bounded by the address-space limit ***\n", g.adapter());
+        return common::skip_notice(&format!(
+            "SKIPPING the out-of-memory test on {}: only a software adapter's memory is bounded by the address-space limit",
+            g.adapter()
+        ));
     }
     let cfg = Config::default();
     // compiled before the limit (the compiler's memory is not what is tested), on a batch of the same shape

@@ -19,12 +19,18 @@ pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
             if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") {
                 panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e}");
             }
-            eprintln!(
-                "\n*** SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure. ***\n"
-            );
+            skip_notice(&format!("SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure."));
             None
         }
     }
+}
+
+/// Say that (part of) a test did not run, past the harness's capture: `eprintln!` output is shown
+/// only for failing tests, so a skip would read as a plain `ok`; a direct write to stderr is not
+/// captured and shows on every run.
+pub fn skip_notice(what: &str) {
+    use std::io::Write;
+    let _ = writeln!(std::io::stderr(), "\n*** {what} ***\n");
 }
 
 /// The pinned game of the CLI contract: `ctf play` with these arguments and `--backend B` gives
