@@ -146,10 +146,13 @@ fn resume_after_fewer_generations_equals_an_uninterrupted_run() {
     for f in ["training.png", "training.svg", "run.json"] {
         assert!(a.join(f).exists(), "{f} missing");
     }
-    // a 1-thread run gives the same generations
+    // a 1-thread run gives the same generations and files
     let c = tmp("one-thread");
     ok(&evolve(&c, &["--generations", "6", "--checkpoint-every", "2", "--threads", "1"]));
     assert_eq!(csv_without_seconds(&a), csv_without_seconds(&c));
+    for f in ["checkpoint.json", "best.json", "config.toml", "hall.jsonl", "champion.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(c.join(f)).unwrap(), "{f} differs on one thread");
+    }
     // best.json is a genome that play and tournament take, config.toml a config that loads
     let best = a.join("best.json");
     ok(&ctf(&["play", "--red", best.to_str().unwrap(), "--games", "2", "--max-steps", "50", "--backend", "cpu"]));
