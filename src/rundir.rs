@@ -265,7 +265,11 @@ impl RunDir {
             write_atomic(&p.csv, format!("{}\n", csv_header(cfg.evolve.method)).as_bytes())?;
             (e, Vec::new())
         };
-        write_atomic(&p.config, toml::to_string(cfg)?.as_bytes())?;
+        // a resumed run's config.toml (its new target of generations) is written with its next
+        // checkpoint, so that a run that fails before then leaves every file as it was
+        if !resume {
+            write_atomic(&p.config, toml::to_string(cfg)?.as_bytes())?;
+        }
         let champion = if resume { load_champion(&p, &e)? } else { None };
         let csv = std::fs::OpenOptions::new()
             .append(true)
@@ -293,6 +297,7 @@ impl RunDir {
     fn write_outputs(&self, backend: &str) -> Result<()> {
         let (e, p, dir) = (&self.evolution, &self.p, &self.dir);
         write_atomic(&p.checkpoint, checkpoint::to_json(e)?.as_bytes())?;
+        write_atomic(&p.config, toml::to_string(&e.cfg)?.as_bytes())?;
         if let Some(b) = &e.best {
             b.genome.save(&p.best)?;
         }

@@ -401,15 +401,25 @@ fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
     };
     assert!(run(&whole, "8", "cpu", false, None).status.success());
     assert!(run(&faulty, "4", "cpu", false, None).status.success());
-    let before = std::fs::read(faulty.join("checkpoint.json")).unwrap();
+    let snapshot = |d: &std::path::Path| {
+        let mut files: Vec<(std::path::PathBuf, Vec<u8>)> = std::fs::read_dir(d)
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
+            .collect();
+        files.sort();
+        files
+    };
+    let before = snapshot(&faulty);
     // a device that cannot bind even one game's arrays (100 bytes; a game of 3 v 3 has 240 of robots): a
     // clear error, nothing written as if complete
     let out = run(&faulty, "8", "gpu", true, Some("100"));
     assert!(!out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("binds"), "{err}");
-    assert_eq!(std::fs::read(faulty.join("checkpoint.json")).unwrap(), before, "the checkpoint was changed");
-    assert_eq!(std::fs::read_to_string(faulty.join("generations.csv")).unwrap().lines().count(), 5);
+    let after = snapshot(&faulty);
+    let changed: Vec<_> = after.iter().filter(|f| !before.contains(f)).map(|f| f.0.clone()).collect();
+    assert!(changed.is_empty() && after.len() == before.len(), "files of the run changed: {changed:?}");
     // resumed on a working GPU, the run ends as the uninterrupted CPU run did
     assert!(run(&faulty, "8", "gpu", true, None).status.success());
     let strip = |d: &std::path::Path| {
@@ -420,6 +430,8 @@ fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
             .collect::<Vec<_>>()
     };
     assert_eq!(strip(&whole), strip(&faulty));
-    assert_eq!(std::fs::read(whole.join("best.json")).unwrap(), std::fs::read(faulty.join("best.json")).unwrap());
+    for f in ["best.json", "checkpoint.json", "hall.jsonl", "champion.json"] {
+        assert_eq!(std::fs::read(whole.join(f)).unwrap(), std::fs::read(faulty.join(f)).unwrap(), "{f} differs");
+    }
     std::fs::remove_dir_all(&base).ok();
 }

@@ -19,7 +19,9 @@ pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
             if std::env::var("CTF_REQUIRE_GPU").is_ok_and(|v| v == "1") {
                 panic!("CTF_REQUIRE_GPU=1 but no GPU adapter: {e}");
             }
-            skip_notice(&format!("SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure."));
+            skip_notice(&format!(
+                "SKIPPING GPU TEST: no GPU adapter ({e}). Set CTF_REQUIRE_GPU=1 to make this a failure."
+            ));
             None
         }
     }
