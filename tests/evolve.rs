@@ -80,6 +80,43 @@ fn pairs_are_reciprocal_and_cover_everyone_once() {
 }
 
 #[test]
+fn the_paper_method_scores_each_individual_from_its_own_team() {
+    use ctf_evo::game::{Outcome, DRAW, GREEN_WINS, RED_WINS};
+    let e = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    let (specs, who) = e.pairing();
+    // individual 3 wins both its games, as red and as green, its team driving 6 units from the start;
+    // every other game is a draw in which both teams stayed within 1 unit
+    let outcomes: Vec<Outcome> = who
+        .iter()
+        .map(|&(red, green)| {
+            let won = [red == 3, green == 3];
+            Outcome {
+                outcome: if won[0] {
+                    RED_WINS
+                } else if won[1] {
+                    GREEN_WINS
+                } else {
+                    DRAW
+                },
+                step: 100,
+                capture_step: if won[0] || won[1] { 100 } else { 0 },
+                flags: 0,
+                best_d2: won.map(|w| if w { 64 * 64 * 36 } else { 64 * 64 }),
+                goal_d2: [0; 2],
+            }
+        })
+        .collect();
+    let ev = e.score(&specs, &who, &outcomes);
+    assert_eq!(ev.fitness[3], 3.0, "win-win");
+    assert!(ev.records[3].iter().all(|g| g.won() && g.distance == 6.0));
+    let peer = who.iter().find(|w| w.0 == 3).unwrap().1;
+    assert!(ev.records[peer].iter().all(|g| g.lost() && g.distance == 1.0));
+    for i in (0..10).filter(|&i| i != 3) {
+        assert!(ev.fitness[i] < 0.0, "{i} won nothing and barely moved, yet scored {}", ev.fitness[i]);
+    }
+}
+
+#[test]
 fn the_fittest_half_survives_and_breeds() {
     let be = CpuBackend::new(None).unwrap();
     let mut e = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
