@@ -82,3 +82,15 @@ fn sub_batches_played_apart_and_merged_equal_the_whole() {
         assert_eq!(parts.results(), whole.results());
     }
 }
+
+#[test]
+fn every_conformance_batch_holds_a_genome_exactly_at_the_caps() {
+    for b in common::mixed_batches(4, 10) {
+        let at_caps = b.nets.headers.iter().any(|h| {
+            let neurons = &b.nets.neurons[h.neuron_offset as usize..][..h.hidden as usize + 2];
+            let conns: u32 = neurons.iter().map(|[a, e]| e - a).sum();
+            h.hidden == 256 && conns as usize == ctf_evo::net::MAX_CONNECTIONS
+        });
+        assert!(at_caps, "team size {}: no genome at 256 hidden neurons and 2048 connections", b.params.team_size);
+    }
+}

@@ -21,7 +21,8 @@ use std::sync::{Arc, OnceLock};
 fn gpu() -> Option<GpuBackend> {
     static SHARED: OnceLock<Result<GpuBackend, String>> = OnceLock::new();
     let g = common::gpu_or_skip(SHARED.get_or_init(|| GpuBackend::new(true).map_err(|e| format!("{e:#}"))))?;
-    eprintln!("GPU tests on {}", g.adapter());
+    static SAID: std::sync::Once = std::sync::Once::new();
+    SAID.call_once(|| common::notice(&format!("GPU tests on {}", g.adapter())));
     Some(g)
 }
 

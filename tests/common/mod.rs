@@ -31,8 +31,13 @@ pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
 /// only for failing tests, so a skip would read as a plain `ok`; a direct write to stderr is not
 /// captured and shows on every run.
 pub fn skip_notice(what: &str) {
+    notice(&format!("\n*** {what} ***\n"));
+}
+
+/// A line on stderr past the harness's capture (see [`skip_notice`]).
+pub fn notice(line: &str) {
     use std::io::Write;
-    let _ = writeln!(std::io::stderr(), "\n*** {what} ***\n");
+    let _ = writeln!(std::io::stderr(), "{line}");
 }
 
 /// The pinned game of the CLI contract: `ctf play` with these arguments and `--backend B` gives
@@ -48,7 +53,8 @@ pub fn all_worlds() -> Vec<world::World> {
 }
 
 /// The config and specs of `n` games with team size `k` across every world, controllers mixed: kb, idle,
-/// and random networks from 2 connections to the caps (256 hidden neurons, 2048 connections).
+/// and random networks from 2 connections to the caps (256 hidden neurons, 2048 connections), game 0's
+/// red team exactly at the caps.
 pub fn mixed_specs(k: u32, n: usize, max_steps: u32, seed: u64, n_worlds: usize) -> (Config, Vec<GameSpec>) {
     let mut cfg = Config::default();
     cfg.game.team_size = k;
@@ -57,6 +63,8 @@ pub fn mixed_specs(k: u32, n: usize, max_steps: u32, seed: u64, n_worlds: usize)
     let specs = (0..n)
         .map(|i| {
             let mut pick = |j: usize| match (i * 2 + j) % 6 {
+                // game 0's red team is a genome exactly at the caps, so every batch has one
+                _ if i == 0 && j == 0 => Controller::Net(Arc::new(Genome::random(&mut rng, 256, 2048))),
                 0 => Controller::Kb,
                 1 => Controller::Idle,
                 2 => Controller::Net(Arc::new(Genome::random(&mut rng, 0, 2))),
