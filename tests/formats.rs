@@ -63,6 +63,13 @@ fn samples() -> &'static Samples {
     })
 }
 
+/// The number of cases of a property: `n`, times `CTF_FUZZ_SCALE` when set (a longer campaign:
+/// `CTF_FUZZ_SCALE=50 cargo test --release --test formats`).
+fn cases(n: u32) -> u32 {
+    let scale = std::env::var("CTF_FUZZ_SCALE").ok().and_then(|v| v.parse::<u32>().ok()).unwrap_or(1);
+    n.saturating_mul(scale.max(1))
+}
+
 /// A file of its own for each case (cases of different tests run in parallel).
 fn scratch(name: &str) -> PathBuf {
     use std::sync::atomic::{AtomicU64, Ordering};
@@ -198,7 +205,7 @@ fn small_config() -> Config {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 96, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(96), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_bytes_are_refused_or_accepted_never_a_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
@@ -255,7 +262,7 @@ proptest! {
 
 proptest! {
     // each accepted case plays a generation: fewer cases
-    #![proptest_config(ProptestConfig { cases: 48, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(48), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_checkpoints_are_refused_or_play_on(pick in any::<usize>(), how in any::<usize>(), cut in any::<usize>()) {
@@ -282,7 +289,7 @@ fn snapshot(d: &Path) -> Vec<(PathBuf, Vec<u8>)> {
 
 proptest! {
     // each case resumes a run with the binary: fewer cases
-    #![proptest_config(ProptestConfig { cases: 24, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: cases(24), failure_persistence: None, ..ProptestConfig::default() })]
 
     /// `ctf evolve --resume` over a mutated checkpoint: refused with the file named and every file of the
     /// run as it was, or the run goes on to its end; never a panic (exit code 101).
@@ -312,5 +319,65 @@ proptest! {
             prop_assert!(snapshot(&d) == before, "a refused resume changed files: {}", err);
         }
         std::fs::remove_dir_all(&d).ok();
+    }
+}
+
+/// One plain case per class of mutation, per format, with the message it must give.
+#[test]
+fn each_class_of_mutation_gets_its_message() {
+    let s = samples();
+    let caps = NetConfig::default();
+    let set = |text: &str, path: &[&str], v: Option<Value>| {
+        let mut j: Value = serde_json::from_str(text).unwrap();
+        mutate(&mut j, &path.iter().map(|p| p.to_string()).collect::<Vec<_>>(), v);
+        serde_json::to_string(&j).unwrap()
+    };
+    let genome = std::fs::read_to_string(s.run.join("best.json")).unwrap();
+    let replay = std::fs::read_to_string(&s.replay).unwrap();
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("genome.json", set(&genome, &["hidden"], None), "missing field `hidden`"),
+        ("genome.json", set(&genome, &["hidden"], Some(Value::from("x"))), "invalid type: string \"x\""),
+        ("genome.json", set(&genome, &["hidden"], Some(Value::from(300))), "300 hidden neurons, at most 256"),
+        ("genome.json", set(&genome, &["hidden"], Some(Value::from(u64::MAX))), "hidden neurons, at most 256"),
+        ("genome.json", set(&genome, &["connections", "#0", "weight"], Some(serde_json::json!(1e300))), "weight"),
+        ("genome.json", genome[..genome.len() / 2].to_string(), "EOF"),
+        ("replay.json", set(&replay, &["frames"], None), "missing field `frames`"),
+        ("replay.json", set(&replay, &["team_size"], Some(Value::from(u64::MAX))), "team_size = 18446744073709551615"),
+        (
+            "replay.json",
+            set(&replay, &["frames", "#0", "#0", "#0"], Some(serde_json::json!(1e300))),
+            "outside the world",
+        ),
+        ("replay.json", set(&replay, &["version"], Some(Value::from(7))), "version 7"),
+        ("replay.json", replay[..replay.len() / 3].to_string(), "EOF"),
+    ];
+    for (name, text, want) in cases {
+        let p = write(&scratch(name), text.as_bytes());
+        let err = match name {
+            "genome.json" => Genome::load(&p, &caps).map(|_| ()),
+            _ => Replay::load(&p).map(|_| ()),
+        }
+        .map_err(|e| format!("{e:#}"))
+        .expect_err(want);
+        assert!(err.contains(&p.display().to_string()) && err.contains(want), "{name}: {want:?} not in {err}");
+    }
+    // checkpoints: the message names what is wrong (the run directory adds the file)
+    let ck = std::fs::read_to_string(s.run.join("checkpoint.json")).unwrap();
+    let cfg = small_config();
+    let cases: Vec<(String, &str)> = vec![
+        (set(&ck, &["population"], None), "missing field `population`"),
+        (set(&ck, &["generation"], Some(Value::from("x"))), "invalid type: string \"x\""),
+        (set(&ck, &["world"], Some(Value::from(7))), "world 7"),
+        (set(&ck, &["best", "world"], Some(Value::from(4_294_967_296u64))), "in world 4294967296"),
+        (set(&ck, &["population", "#0"], None), "7 individuals (expected 8)"),
+        (
+            set(&ck, &["hall", "#1", "generation"], Some(Value::from(9))),
+            "hall of fame: entry 2 is generation 9, expected 2",
+        ),
+        (ck[..ck.len() / 2].to_string(), "EOF"),
+    ];
+    for (text, want) in cases {
+        let err = format!("{:#}", checkpoint::from_json(&text, &cfg, world::training_worlds()).err().expect(want));
+        assert!(err.contains(want), "{want:?} not in {err}");
     }
 }
