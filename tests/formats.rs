@@ -377,7 +377,8 @@ fn each_class_of_mutation_gets_its_message() {
         (ck[..ck.len() / 2].to_string(), "EOF"),
     ];
     for (text, want) in cases {
-        let err = format!("{:#}", checkpoint::from_json(&text, &cfg, world::training_worlds()).err().expect(want));
+        let Err(e) = checkpoint::from_json(&text, &cfg, world::training_worlds()) else { panic!("accepted: {want}") };
+        let err = format!("{e:#}");
         assert!(err.contains(want), "{want:?} not in {err}");
     }
 }
