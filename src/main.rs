@@ -200,7 +200,7 @@ fn parse_controller(s: &str, cfg: &Config) -> Result<Controller> {
             } else if let Some((file, g)) = s.rsplit_once('@').filter(|(f, _)| Path::new(f).exists()) {
                 let g: u32 =
                     g.parse().with_context(|| format!("controller {s:?}: after @ comes a generation number"))?;
-                let hall = ctf_evo::evolve::hall::load(Path::new(file), &cfg.net)?;
+                let hall = ctf_evo::rundir::load_hall(Path::new(file), &cfg.net)?;
                 let e = hall.iter().find(|h| h.generation == g).with_context(|| {
                     format!(
                         "controller {s:?}: {file} holds generations {} to {}",

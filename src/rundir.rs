@@ -162,6 +162,13 @@ impl Paths {
     }
 }
 
+/// Read a run's `hall.jsonl` ([`crate::evolve::hall::parse`] checks every line).
+pub fn load_hall(path: &Path, caps: &crate::config::NetConfig) -> Result<Vec<crate::evolve::hall::HallEntry>> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the hall of fame", path.display()))?;
+    crate::evolve::hall::parse(&text, &path.display().to_string(), caps)
+}
+
 /// Refuse to restart a run whose recorded config (`config.toml`, if it got as far as writing it)
 /// is not `cfg` in anything that changes its course.
 fn same_run_config(path: &Path, cfg: &Config) -> Result<()> {

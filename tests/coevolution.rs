@@ -376,7 +376,7 @@ fn ciao_and_master_tournament_from_a_runs_hall_of_fame() {
     // cell (9, 3) is what `play` gives on the cell's starts
     let hall = d.join("hall.jsonl");
     let cfg = Config::load(&d.join("config.toml")).unwrap();
-    let h = ctf_evo::evolve::hall::load(&hall, &cfg.net).unwrap();
+    let h = ctf_evo::rundir::load_hall(&hall, &cfg.net).unwrap();
     let w = world::training_worlds().swap_remove(6);
     let ms: Vec<_> = (0..2)
         .map(|p| ctf_evo::evolve::matches::Match {

@@ -177,7 +177,7 @@ fn resume_after_fewer_generations_equals_an_uninterrupted_run() {
     assert_eq!(std::fs::read_to_string(b.join("generations.csv")).unwrap().lines().count(), 4);
     ok(&evolve(&b, &["--generations", "6", "--checkpoint-every", "2", "--resume"]));
     assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
-    for f in ["checkpoint.json", "best.json", "config.toml", "hall.jsonl", "champion.json"] {
+    for f in ["checkpoint.json", "best.json", "config.toml", "hall.jsonl", "champion.json", "run.json"] {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }
     for f in ["training.png", "training.svg", "run.json"] {
@@ -236,7 +236,7 @@ fn ctrl_c_checkpoints_and_resume_continues_identically() {
     assert_eq!(ck["generation"].as_u64().unwrap() as usize, rows);
     ok(&evolve(&b, &["--generations", "300", "--checkpoint-every", "100", "--resume"]));
     assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
-    for f in ["checkpoint.json", "best.json", "hall.jsonl", "champion.json"] {
+    for f in ["checkpoint.json", "best.json", "hall.jsonl", "champion.json", "config.toml", "run.json"] {
         assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
     }
     std::fs::remove_dir_all(a).ok();

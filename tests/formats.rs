@@ -9,7 +9,7 @@ mod common;
 
 use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::config::{Config, NetConfig};
-use ctf_evo::evolve::{checkpoint, hall};
+use ctf_evo::evolve::checkpoint;
 use ctf_evo::net::Genome;
 use ctf_evo::report::Replay;
 use ctf_evo::{rundir, sweep, world};
@@ -23,6 +23,7 @@ use std::sync::OnceLock;
 struct Samples {
     run: PathBuf,
     replay: PathBuf,
+    sweep: PathBuf,
 }
 
 fn samples() -> &'static Samples {
@@ -59,7 +60,25 @@ fn samples() -> &'static Samples {
             .copied()
             .chain([replay.to_str().unwrap()])
             .collect::<Vec<_>>());
-        Samples { run, replay }
+        let sweep = base.join("sweep");
+        ctf(&[
+            "sweep",
+            "--seeds",
+            "1",
+            "--mode",
+            "all-in-one",
+            "--pop",
+            "4",
+            "--max-steps",
+            "40",
+            "--generations",
+            "2",
+        ]
+        .iter()
+        .copied()
+        .chain(["--tournament-games", "4", "--quiet", "--backend", "cpu", "--out", sweep.to_str().unwrap()])
+        .collect::<Vec<_>>());
+        Samples { run, replay, sweep }
     })
 }
 
@@ -219,10 +238,14 @@ proptest! {
         let p = write(&scratch("replay.json"), &bytes);
         refused_or_accepted(Replay::load(&p).map(|r| r.to_svg()), &p)?;
         let p = write(&scratch("hall.jsonl"), &bytes);
-        refused_or_accepted(hall::load(&p, &caps), &p)?;
+        refused_or_accepted(rundir::load_hall(&p, &caps), &p)?;
         let text = String::from_utf8_lossy(&bytes);
         let p = scratch("generations.csv");
         refused_or_accepted(rundir::parse_csv(&text, &p), &p)?;
+        let p = scratch("summary.csv");
+        refused_or_accepted(sweep::parse_summary(&text, &p), &p)?;
+        let p = write(&scratch("sweep.json"), &bytes);
+        refused_or_accepted(sweep::Manifest::load(&p), &p)?;
         let _ = checkpoint::from_json(&text, &small_config(), world::training_worlds());
     }
 
@@ -242,7 +265,7 @@ proptest! {
         let mut lines: Vec<String> = lines.iter().map(|l| l.to_string()).collect();
         lines[i] = json_variant(&lines[i], pick, how, cut / 3);
         let p = write(&scratch("hall.jsonl"), (lines.join("\n") + "\n").as_bytes());
-        refused_or_accepted(hall::load(&p, &caps), &p)?;
+        refused_or_accepted(rundir::load_hall(&p, &caps), &p)?;
     }
 
     #[test]
@@ -257,6 +280,12 @@ proptest! {
         let valid = std::fs::read_to_string(s.run.join("generations.csv")).unwrap();
         let p = scratch("generations.csv");
         refused_or_accepted(rundir::parse_csv(&text_variant(&valid, pick, how, cut), &p), &p)?;
+        let valid = std::fs::read_to_string(s.sweep.join("summary.csv")).unwrap();
+        let p = scratch("summary.csv");
+        refused_or_accepted(sweep::parse_summary(&text_variant(&valid, pick, how, cut), &p), &p)?;
+        let valid = std::fs::read_to_string(s.sweep.join("sweep.json")).unwrap();
+        let p = write(&scratch("sweep.json"), json_variant(&valid, pick, how, cut).as_bytes());
+        refused_or_accepted(sweep::Manifest::load(&p), &p)?;
     }
 }
 
@@ -291,10 +320,11 @@ proptest! {
     // each case resumes a run with the binary: fewer cases
     #![proptest_config(ProptestConfig { cases: cases(24), failure_persistence: None, ..ProptestConfig::default() })]
 
-    /// `ctf evolve --resume` over a mutated checkpoint: refused with the file named and every file of the
-    /// run as it was, or the run goes on to its end; never a panic (exit code 101).
+    /// `ctf evolve --resume` over a mutated checkpoint, run.json, generations.csv, hall.jsonl, champion.json
+    /// or config.toml: refused with that file named and every file of the run as it was, or the run goes
+    /// on to its end; never a panic (exit code 101).
     #[test]
-    fn a_run_resumed_from_a_mutated_checkpoint_is_refused_untouched_or_finishes(
+    fn a_run_resumed_from_a_mutated_file_is_refused_untouched_or_finishes(
         pick in any::<usize>(), how in any::<usize>(), cut in any::<usize>()
     ) {
         let s = samples();
@@ -303,8 +333,15 @@ proptest! {
         for (p, bytes) in snapshot(&s.run) {
             std::fs::write(d.join(p.file_name().unwrap()), bytes).unwrap();
         }
-        let valid = std::fs::read_to_string(s.run.join("checkpoint.json")).unwrap();
-        std::fs::write(d.join("checkpoint.json"), json_variant(&valid, pick, how, cut)).unwrap();
+        // the checkpoint most often, else another file the resume reads back
+        let files = ["checkpoint.json", "checkpoint.json", "run.json", "generations.csv", "hall.jsonl", "champion.json", "config.toml"];
+        let name = files[(cut / 11) % files.len()];
+        let valid = std::fs::read_to_string(s.run.join(name)).unwrap();
+        let bad = match name {
+            "generations.csv" | "config.toml" | "hall.jsonl" => text_variant(&valid, pick, how, cut),
+            _ => json_variant(&valid, pick, how, cut),
+        };
+        std::fs::write(d.join(name), bad).unwrap();
         let before = snapshot(&d);
         let quick = common::quick_config();
         let o = Command::new(env!("CARGO_BIN_EXE_ctf"))
@@ -315,7 +352,7 @@ proptest! {
         let err = String::from_utf8_lossy(&o.stderr);
         prop_assert_ne!(o.status.code(), Some(101), "a panic: {}", err);
         if !o.status.success() {
-            prop_assert!(err.contains("checkpoint.json"), "the error does not name the checkpoint: {}", err);
+            prop_assert!(err.contains(name), "the error does not name {}: {}", name, err);
             prop_assert!(snapshot(&d) == before, "a refused resume changed files: {}", err);
         }
         std::fs::remove_dir_all(&d).ok();

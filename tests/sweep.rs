@@ -172,11 +172,9 @@ fn ctrl_c_checkpoints_every_cell_and_resume_ends_as_an_uninterrupted_sweep() {
     for c in CELLS {
         let (x, y) = (a.join("cells").join(c), b.join("cells").join(c));
         assert_eq!(without_seconds(&x.join("generations.csv")), without_seconds(&y.join("generations.csv")), "{c}");
-        assert_eq!(
-            std::fs::read(x.join("checkpoint.json")).unwrap(),
-            std::fs::read(y.join("checkpoint.json")).unwrap(),
-            "{c}"
-        );
+        for f in ["checkpoint.json", "best.json", "hall.jsonl", "champion.json", "config.toml", "run.json"] {
+            assert_eq!(std::fs::read(x.join(f)).unwrap(), std::fs::read(y.join(f)).unwrap(), "{c}: {f} differs");
+        }
     }
     std::fs::remove_dir_all(a).ok();
     std::fs::remove_dir_all(b).ok();

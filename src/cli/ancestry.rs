@@ -6,7 +6,7 @@ use clap::Args;
 use ctf_evo::backend;
 use ctf_evo::config::Config;
 use ctf_evo::evolve::ancestry::{self, Cells};
-use ctf_evo::evolve::hall::{self, HallEntry};
+use ctf_evo::evolve::hall::HallEntry;
 use ctf_evo::evolve::matches::{self, Wld};
 use ctf_evo::report;
 use ctf_evo::world::{self, World};
@@ -71,7 +71,7 @@ fn play(
     cells: Cells,
 ) -> Result<Played> {
     let cfg = Config::load(&view.run.join("config.toml"))?;
-    let hall = hall::load(&view.run.join("hall.jsonl"), &cfg.net)?;
+    let hall = ctf_evo::rundir::load_hall(&view.run.join("hall.jsonl"), &cfg.net)?;
     let w: World = world::training_worlds().swap_remove(ctf_evo::evolve::champion::CHAMPION_WORLD);
     let (rows, cols) = pick(&hall);
     let backend = backend::select(&view.backend, view.threads)?;

@@ -7,9 +7,8 @@
 
 use crate::config::NetConfig;
 use crate::net::Genome;
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
-use std::path::Path;
 use std::sync::Arc;
 
 /// Generation `generation`'s champion.
@@ -70,19 +69,18 @@ pub fn to_jsonl(hall: &[HallEntry]) -> String {
     hall.iter().map(|h| serde_json::to_string(&h.to_file()).expect("hall entries serialise") + "\n").collect()
 }
 
-/// Read a `hall.jsonl`; every line is checked (a genome within `caps`, generations 1, 2, … in order).
-pub fn load(path: &Path, caps: &NetConfig) -> Result<Vec<HallEntry>> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("{}: cannot read the hall of fame", path.display()))?;
+/// Parse a `hall.jsonl` named `name` (for messages); every line is checked (a genome within `caps`,
+/// generations 1, 2, … in order). src/rundir.rs reads the file.
+pub fn parse(text: &str, name: &str, caps: &NetConfig) -> Result<Vec<HallEntry>> {
     let mut hall = Vec::new();
     for (i, line) in text.lines().enumerate() {
         let f: EntryFile = serde_json::from_str(line)
-            .map_err(|e| anyhow::anyhow!("{}:{}: not a hall-of-fame entry: {e}", path.display(), i + 1))?;
-        hall.push(HallEntry::from_file(f, caps).map_err(|e| anyhow::anyhow!("{}:{}: {e}", path.display(), i + 1))?);
+            .map_err(|e| anyhow::anyhow!("{name}:{}: not a hall-of-fame entry: {e}", i + 1))?;
+        hall.push(HallEntry::from_file(f, caps).map_err(|e| anyhow::anyhow!("{name}:{}: {e}", i + 1))?);
     }
-    check_order(&hall, None).map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
+    check_order(&hall, None).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
     if hall.is_empty() {
-        bail!("{}: the hall of fame is empty (the run has not finished a generation)", path.display());
+        bail!("{name}: the hall of fame is empty (the run has not finished a generation)");
     }
     Ok(hall)
 }
