@@ -27,6 +27,30 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
     Ok(())
 }
 
+/// One CSV record without its terminator, a field quoted only where it must be (`csv`'s
+/// `QuoteStyle::Necessary`; `non_numeric` quotes every field that is not a number).
+pub fn csv_record<S: AsRef<[u8]>>(fields: impl IntoIterator<Item = S>, non_numeric: bool) -> String {
+    let style = if non_numeric { csv::QuoteStyle::NonNumeric } else { csv::QuoteStyle::Necessary };
+    let mut w = csv::WriterBuilder::new().has_headers(false).quote_style(style).from_writer(Vec::new());
+    // writing to memory has no I/O to fail; the fields are this crate's own numbers and names
+    w.write_record(fields).expect("a CSV record in memory");
+    let mut line = String::from_utf8(w.into_inner().expect("a CSV record in memory")).unwrap_or_default();
+    line.pop();
+    line
+}
+
+/// The records of a CSV text after its header line, each with the line it starts on (1-based); a
+/// malformed record (an unclosed quote, invalid UTF-8) is refused naming `path` and the line.
+pub fn csv_rows(text: &str, path: &Path) -> Result<Vec<(u64, Vec<String>)>> {
+    let mut r = csv::ReaderBuilder::new().has_headers(true).flexible(true).from_reader(text.as_bytes());
+    r.records()
+        .map(|rec| {
+            let rec = rec.map_err(|e| anyhow::anyhow!("{}: malformed CSV: {e}", path.display()))?;
+            Ok((rec.position().map_or(0, |p| p.line()), rec.iter().map(str::to_string).collect()))
+        })
+        .collect()
+}
+
 /// A recorded game: the world, the goals, and every robot's pose (x, y, heading in degrees) per step,
 /// frame 0 being the start. Red robots come first in each frame.
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]

@@ -45,21 +45,30 @@ pub fn csv_header(m: Method) -> &'static str {
 }
 
 pub fn csv_row(s: &GenerationStats) -> String {
-    let head =
-        format!("{},{},{},{},{},{},{},{}", s.generation, s.world, s.best, s.mean, s.worst, s.wins, s.draws, s.games);
-    let Some(d) = &s.diversity else { return format!("{head},{:.3}", s.seconds) };
-    let progress = match &s.progress {
-        Some(p) => format!("{},{},{},{},{},{}", p.kb[0], p.kb[1], p.kb[2], p.past[0], p.past[1], p.past[2]),
-        None => ",,,,,".into(),
-    };
-    format!("{head},{progress},{:.4},{:.4},{:.4},{:.3}", d.distinct, d.distance, d.spread, s.seconds)
+    let mut f: Vec<String> = vec![
+        s.generation.to_string(),
+        s.world.clone(),
+        s.best.to_string(),
+        s.mean.to_string(),
+        s.worst.to_string(),
+        s.wins.to_string(),
+        s.draws.to_string(),
+        s.games.to_string(),
+    ];
+    if let Some(d) = &s.diversity {
+        match &s.progress {
+            Some(p) => f.extend(p.kb.iter().chain(&p.past).map(u32::to_string)),
+            None => f.extend(std::iter::repeat_n(String::new(), 6)),
+        }
+        f.extend([format!("{:.4}", d.distinct), format!("{:.4}", d.distance), format!("{:.4}", d.spread)]);
+    }
+    f.push(format!("{:.3}", s.seconds));
+    crate::report::csv_record(&f, false)
 }
 
 /// Parse the rows of a `generations.csv` (after its header) of either method.
 pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
-    let mut lines = text.lines();
-    let header = lines.next();
-    let cols = match header {
+    let cols = match text.lines().next() {
         Some(CSV_HEADER) => 9,
         Some(CSV_HEADER_COEVOLUTION) => 18,
         _ => bail!(
@@ -67,11 +76,10 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
             path.display()
         ),
     };
-    lines
-        .enumerate()
-        .map(|(i, l)| {
-            let f: Vec<&str> = l.split(',').collect();
-            let bad = || anyhow::anyhow!("{}:{}: malformed row {l:?}", path.display(), i + 2);
+    crate::report::csv_rows(text, path)?
+        .into_iter()
+        .map(|(line, f)| {
+            let bad = || anyhow::anyhow!("{}:{line}: malformed row {:?}", path.display(), f.join(","));
             if f.len() != cols {
                 return Err(bad());
             }

@@ -108,7 +108,9 @@ pub fn cmd_ciao(a: CiaoArgs) -> Result<()> {
     let mut csv = String::from("generation,opponent_generation,wins,losses,draws,score\n");
     for (r, row) in gens.iter().zip(&m) {
         for (c, rec) in gens.iter().zip(row) {
-            csv.push_str(&format!("{r},{c},{},{},{},{:.4}\n", rec[0], rec[1], rec[2], ancestry::score(rec)));
+            let f = [r.to_string(), c.to_string(), rec[0].to_string(), rec[1].to_string(), rec[2].to_string()];
+            csv.push_str(&report::csv_record(f.into_iter().chain([format!("{:.4}", ancestry::score(rec))]), false));
+            csv.push('\n');
         }
     }
     let labels: Vec<String> = gens.iter().map(|g| g.to_string()).collect();
@@ -133,7 +135,9 @@ pub fn cmd_master(a: MasterArgs) -> Result<()> {
     for (g, row) in gens.iter().zip(&m) {
         let t = matches::total(row);
         let n = t.iter().sum::<u32>();
-        csv.push_str(&format!("{g},{n},{},{},{},{:.4}\n", t[0], t[1], t[2], ancestry::score(&t)));
+        let f = [g.to_string(), n.to_string(), t[0].to_string(), t[1].to_string(), t[2].to_string()];
+        csv.push_str(&report::csv_record(f.into_iter().chain([format!("{:.4}", ancestry::score(&t))]), false));
+        csv.push('\n');
         win.push((*g as f64, t[0] as f64 / n as f64));
         loss.push((*g as f64, t[1] as f64 / n as f64));
     }

@@ -103,17 +103,19 @@ pub fn cmd_bench(a: BenchArgs) -> Result<()> {
         let mut out =
             String::from("backend,games,team_size,connections,max_steps,robot_steps,robot_steps_per_s,games_per_s\n");
         for r in &runs {
-            out += &format!(
-                "\"{}\",{},{},{},{},{},{:.0},{:.2}\n",
-                r.backend,
-                r.games,
-                cfg.game.team_size,
-                a.connections,
-                cfg.game.max_steps,
-                r.robot_steps,
-                r.robot_steps_per_s,
-                r.games_per_s
-            );
+            // the backend quoted, as its name holds commas; the numbers bare
+            let f = [
+                r.backend.clone(),
+                r.games.to_string(),
+                cfg.game.team_size.to_string(),
+                a.connections.to_string(),
+                cfg.game.max_steps.to_string(),
+                r.robot_steps.to_string(),
+                format!("{:.0}", r.robot_steps_per_s),
+                format!("{:.2}", r.games_per_s),
+            ];
+            out += &report::csv_record(&f, true);
+            out.push('\n');
         }
         report::write_atomic(p, out.as_bytes())?;
     }

@@ -28,23 +28,23 @@ pub const SUMMARY_HEADER: &str = "cell,mode,population,team_size,seed,generation
 
 impl SummaryRow {
     pub fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.cell,
-            self.mode,
-            self.population,
-            self.team_size,
-            self.seed,
-            self.generations,
-            self.final_best,
-            self.best_ever,
+        let f = [
+            self.cell.clone(),
+            self.mode.clone(),
+            self.population.to_string(),
+            self.team_size.to_string(),
+            self.seed.to_string(),
+            self.generations.to_string(),
+            self.final_best.to_string(),
+            self.best_ever.to_string(),
             self.first_win_win.map(|g| g.to_string()).unwrap_or_default(),
-            self.graduations,
-            self.kb_games,
-            self.kb_wins,
-            self.kb_losses,
-            self.kb_draws
-        )
+            self.graduations.to_string(),
+            self.kb_games.to_string(),
+            self.kb_wins.to_string(),
+            self.kb_losses.to_string(),
+            self.kb_draws.to_string(),
+        ];
+        crate::report::csv_record(&f, false)
     }
 
     pub fn record(&self) -> Record {
@@ -65,15 +65,13 @@ impl SummaryRow {
 
 /// Parse a `summary.csv`.
 pub fn parse_summary(text: &str, path: &Path) -> Result<Vec<SummaryRow>> {
-    let mut lines = text.lines();
-    if lines.next() != Some(SUMMARY_HEADER) {
+    if text.lines().next() != Some(SUMMARY_HEADER) {
         bail!("{}: not a sweep summary.csv (the first line must be {SUMMARY_HEADER:?})", path.display());
     }
-    lines
-        .enumerate()
-        .map(|(i, l)| {
-            let f: Vec<&str> = l.split(',').collect();
-            let bad = || anyhow::anyhow!("{}:{}: malformed row {l:?}", path.display(), i + 2);
+    crate::report::csv_rows(text, path)?
+        .into_iter()
+        .map(|(line, f)| {
+            let bad = || anyhow::anyhow!("{}:{line}: malformed row {:?}", path.display(), f.join(","));
             if f.len() != 14 {
                 return Err(bad());
             }
