@@ -218,6 +218,42 @@ fn shards_cover_the_sweep_and_merge_to_its_summary() {
         std::fs::read_to_string(whole.join("summary.csv")).unwrap()
     );
     assert!(merged.join("summary.png").exists());
+    // a shard whose summary.csv is corrupt is refused naming the file and line, the merged files untouched
+    let bytes = |d: &Path| -> Vec<Vec<u8>> {
+        ["summary.csv", "summary.png", "sweep.json"]
+            .iter()
+            .map(|f| std::fs::read(d.join(f)).unwrap_or_default())
+            .collect()
+    };
+    let before = bytes(&merged);
+    let good = std::fs::read_to_string(s2.join("summary.csv")).unwrap();
+    std::fs::write(s2.join("summary.csv"), good.replacen(",all-in-one,", ",all-in-one,\"", 1)).unwrap();
+    let o = ctf(&[
+        "sweep",
+        "--out",
+        merged.to_str().unwrap(),
+        "--merge",
+        s3.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        s2.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("summary.csv") && err.contains("sh-2"), "{err}");
+    assert_eq!(bytes(&merged), before);
+    std::fs::write(s2.join("summary.csv"), good.replacen(",all-in-one,", ",all-in-one,x", 1)).unwrap();
+    let o = ctf(&[
+        "sweep",
+        "--out",
+        merged.to_str().unwrap(),
+        "--merge",
+        s3.to_str().unwrap(),
+        s1.to_str().unwrap(),
+        s2.to_str().unwrap(),
+    ]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("summary.csv:") && err.contains("malformed row"), "{err}");
+    assert_eq!(bytes(&merged), before);
+    std::fs::write(s2.join("summary.csv"), good).unwrap();
     // the same shard twice is refused
     let o = ctf(&["sweep", "--out", merged.to_str().unwrap(), "--merge", s1.to_str().unwrap(), s1.to_str().unwrap()]);
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("also in another shard"));
