@@ -227,32 +227,16 @@ fn shards_cover_the_sweep_and_merge_to_its_summary() {
     };
     let before = bytes(&merged);
     let good = std::fs::read_to_string(s2.join("summary.csv")).unwrap();
-    std::fs::write(s2.join("summary.csv"), good.replacen(",all-in-one,", ",all-in-one,\"", 1)).unwrap();
-    let o = ctf(&[
-        "sweep",
-        "--out",
-        merged.to_str().unwrap(),
-        "--merge",
-        s3.to_str().unwrap(),
-        s1.to_str().unwrap(),
-        s2.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("summary.csv") && err.contains("sh-2"), "{err}");
-    assert_eq!(bytes(&merged), before);
-    std::fs::write(s2.join("summary.csv"), good.replacen(",all-in-one,", ",all-in-one,x", 1)).unwrap();
-    let o = ctf(&[
-        "sweep",
-        "--out",
-        merged.to_str().unwrap(),
-        "--merge",
-        s3.to_str().unwrap(),
-        s1.to_str().unwrap(),
-        s2.to_str().unwrap(),
-    ]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(!o.status.success() && err.contains("summary.csv:") && err.contains("malformed row"), "{err}");
-    assert_eq!(bytes(&merged), before);
+    // an unclosed quote, then a population that is not a number
+    for (bad, want) in [("\"", "sh-2"), ("x", "malformed row")] {
+        std::fs::write(s2.join("summary.csv"), good.replacen(",all-in-one,", &format!(",all-in-one,{bad}"), 1))
+            .unwrap();
+        let shards = [s3.to_str().unwrap(), s1.to_str().unwrap(), s2.to_str().unwrap()];
+        let o = ctf(&[&["sweep", "--out", merged.to_str().unwrap(), "--merge"][..], &shards].concat());
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains("summary.csv") && err.contains(want), "{err}");
+        assert_eq!(bytes(&merged), before);
+    }
     std::fs::write(s2.join("summary.csv"), good).unwrap();
     // the same shard twice is refused
     let o = ctf(&["sweep", "--out", merged.to_str().unwrap(), "--merge", s1.to_str().unwrap(), s1.to_str().unwrap()]);
