@@ -218,7 +218,6 @@ impl Batch {
             });
             for (j, &(x, y, h)) in start.robots.iter().enumerate() {
                 let (gx, gy) = start.goals[1 - j / k];
-                let (dx, dy) = ((x >> 10) - (gx >> 10), (y >> 10) - (gy >> 10));
                 robots.push(Robot {
                     x,
                     y,
@@ -229,7 +228,7 @@ impl Batch {
                     anchor_y: y,
                     max_d2: 0,
                     stuck: 0,
-                    goal_d2: dx * dx + dy * dy,
+                    goal_d2: d2_q6(x, y, gx, gy),
                 });
             }
         }
@@ -365,6 +364,14 @@ pub fn propose(p: &StepParams, r: &Robot, left: i32, right: i32) -> (i32, i32, i
     (nx, ny, nh)
 }
 
+/// The squared distance between two Q16 points, each coordinate cut to Q6 first (the shaders do the
+/// same): |d| < 2^14 for worlds up to 256 units, so the sum stays below 2^30.
+#[inline]
+fn d2_q6(ax: i32, ay: i32, bx: i32, by: i32) -> i32 {
+    let (dx, dy) = ((ax >> 10) - (bx >> 10), (ay >> 10) - (by >> 10));
+    dx * dx + dy * dy
+}
+
 /// Apply the proposed moves of one game's robots in parallel (SPEC §1): a move is refused if the robot
 /// would overlap a wall, a goal, or another robot at its old or its proposed place, so the result does
 /// not depend on the order robots are processed in; rotation always applies. Then capture, stuck
@@ -409,14 +416,10 @@ pub fn resolve_step(
         let opp = 1 - team;
         captured[team] |=
             closer_than(rb.x >> 6, rb.y >> 6, game.goal_x[opp] >> 6, game.goal_y[opp] >> 6, p.capture_radius);
-        // distances in Q6: |d| < 2^14 for worlds up to 256 units, so d² sums stay below 2^30
-        let (dx, dy) = ((rb.x >> 10) - (rb.start_x >> 10), (rb.y >> 10) - (rb.start_y >> 10));
-        rb.max_d2 = rb.max_d2.max(dx * dx + dy * dy);
-        let (gx, gy) = ((rb.x >> 10) - (game.goal_x[opp] >> 10), (rb.y >> 10) - (game.goal_y[opp] >> 10));
-        rb.goal_d2 = rb.goal_d2.min(gx * gx + gy * gy);
+        rb.max_d2 = rb.max_d2.max(d2_q6(rb.x, rb.y, rb.start_x, rb.start_y));
+        rb.goal_d2 = rb.goal_d2.min(d2_q6(rb.x, rb.y, game.goal_x[opp], game.goal_y[opp]));
         if step % p.stuck_window == 0 {
-            let (ax, ay) = ((rb.x >> 10) - (rb.anchor_x >> 10), (rb.y >> 10) - (rb.anchor_y >> 10));
-            if ax * ax + ay * ay < p.stuck_d2 {
+            if d2_q6(rb.x, rb.y, rb.anchor_x, rb.anchor_y) < p.stuck_d2 {
                 rb.stuck = 1;
             }
             rb.anchor_x = rb.x;

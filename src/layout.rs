@@ -70,7 +70,7 @@ pub struct Robot {
     pub stuck: u32,
     /// Smallest squared distance from the opponent goal's centre reached so far (the start included),
     /// Q6² as `max_d2`. A measurement for fitness shaping: it never feeds back into the game, and
-    /// `state_hash` leaves it out, so tracking it changed no game's result or hash.
+    /// `state_hash` leaves it out, so no game's result or hash depends on it.
     pub goal_d2: i32,
 }
 
@@ -143,7 +143,7 @@ pub struct Outcome {
     /// as [`Robot::max_d2`]).
     pub best_d2: [i32; 2],
     /// Per team, the smallest [`Robot::goal_d2`] of its robots: how near the opponent goal it came.
-    /// Left out of [`Outcome::hash`](crate::layout::Outcome), like `Robot::goal_d2` from `state_hash`.
+    /// Left out of `Outcome::hash` (src/result.rs), as `Robot::goal_d2` is out of `state_hash`.
     pub goal_d2: [i32; 2],
 }
 

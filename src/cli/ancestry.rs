@@ -108,8 +108,9 @@ pub fn cmd_ciao(a: CiaoArgs) -> Result<()> {
     let mut csv = String::from("generation,opponent_generation,wins,losses,draws,score\n");
     for (r, row) in gens.iter().zip(&m) {
         for (c, rec) in gens.iter().zip(row) {
-            let f = [r.to_string(), c.to_string(), rec[0].to_string(), rec[1].to_string(), rec[2].to_string()];
-            csv.push_str(&report::csv_record(f.into_iter().chain([format!("{:.4}", ancestry::score(rec))]), false));
+            let score = format!("{:.4}", ancestry::score(rec));
+            let f = [r.to_string(), c.to_string(), rec[0].to_string(), rec[1].to_string(), rec[2].to_string(), score];
+            csv.push_str(&report::csv_record(&f, false));
             csv.push('\n');
         }
     }
@@ -135,8 +136,9 @@ pub fn cmd_master(a: MasterArgs) -> Result<()> {
     for (g, row) in gens.iter().zip(&m) {
         let t = matches::total(row);
         let n = t.iter().sum::<u32>();
-        let f = [g.to_string(), n.to_string(), t[0].to_string(), t[1].to_string(), t[2].to_string()];
-        csv.push_str(&report::csv_record(f.into_iter().chain([format!("{:.4}", ancestry::score(&t))]), false));
+        let score = format!("{:.4}", ancestry::score(&t));
+        let f = [g.to_string(), n.to_string(), t[0].to_string(), t[1].to_string(), t[2].to_string(), score];
+        csv.push_str(&report::csv_record(&f, false));
         csv.push('\n');
         win.push((*g as f64, t[0] as f64 / n as f64));
         loss.push((*g as f64, t[1] as f64 / n as f64));
