@@ -7,6 +7,7 @@
 
 mod common;
 
+use common::snapshot;
 use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::config::{Config, NetConfig};
 use ctf_evo::evolve::checkpoint;
@@ -34,50 +35,19 @@ fn samples() -> &'static Samples {
         std::fs::create_dir_all(&base).unwrap();
         let run = base.join("run");
         let quick = common::quick_config();
-        let ctf = |args: &[&str]| {
-            let o = Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap();
+        // `ctf FLAGS… PATH`: the flags split at spaces, the path last
+        let ctf = |flags: &str, path: &Path| {
+            let o = Command::new(env!("CARGO_BIN_EXE_ctf")).args(flags.split_whitespace()).arg(path).output().unwrap();
             assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         };
-        ctf(&[
-            "evolve",
-            "--pop",
-            "8",
-            "--generations",
-            "3",
-            "--max-steps",
-            "60",
-            "--quiet",
-            "--backend",
-            "cpu",
-            "--config",
-            quick.to_str().unwrap(),
-            "--out",
-            run.to_str().unwrap(),
-        ]);
+        let quick = quick.to_str().unwrap();
+        let cpu = "--quiet --backend cpu";
+        ctf(&format!("evolve --pop 8 --generations 3 --max-steps 60 {cpu} --config {quick} --out"), &run);
         let replay = base.join("replay.json");
-        ctf(&["play", "--world", "02", "--games", "1", "--max-steps", "30", "--backend", "cpu", "--replay"]
-            .iter()
-            .copied()
-            .chain([replay.to_str().unwrap()])
-            .collect::<Vec<_>>());
+        ctf("play --world 02 --games 1 --max-steps 30 --backend cpu --replay", &replay);
         let sweep = base.join("sweep");
-        ctf(&[
-            "sweep",
-            "--seeds",
-            "1",
-            "--mode",
-            "all-in-one",
-            "--pop",
-            "4",
-            "--max-steps",
-            "40",
-            "--generations",
-            "2",
-        ]
-        .iter()
-        .copied()
-        .chain(["--tournament-games", "4", "--quiet", "--backend", "cpu", "--out", sweep.to_str().unwrap()])
-        .collect::<Vec<_>>());
+        let flags = "sweep --seeds 1 --mode all-in-one --pop 4 --max-steps 40 --generations 2 --tournament-games 4";
+        ctf(&format!("{flags} {cpu} --out"), &sweep);
         Samples { run, replay, sweep }
     })
 }
@@ -303,17 +273,6 @@ proptest! {
             e.step(&CpuBackend::new(Some(1)).unwrap()).unwrap();
         }
     }
-}
-
-/// Every file of a directory and its bytes.
-fn snapshot(d: &Path) -> Vec<(PathBuf, Vec<u8>)> {
-    let mut v: Vec<_> = std::fs::read_dir(d)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
-        .collect();
-    v.sort();
-    v
 }
 
 proptest! {

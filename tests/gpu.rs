@@ -402,15 +402,7 @@ fn a_gpu_failure_keeps_the_last_checkpoint_and_resume_continues() {
     };
     assert!(run(&whole, "8", "cpu", false, None).status.success());
     assert!(run(&faulty, "4", "cpu", false, None).status.success());
-    let snapshot = |d: &std::path::Path| {
-        let mut files: Vec<(std::path::PathBuf, Vec<u8>)> = std::fs::read_dir(d)
-            .unwrap()
-            .map(|e| e.unwrap().path())
-            .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
-            .collect();
-        files.sort();
-        files
-    };
+    use common::snapshot;
     let before = snapshot(&faulty);
     // a device that cannot bind even one game's arrays (100 bytes; a game of 3 v 3 has 240 of robots): a
     // clear error, nothing written as if complete

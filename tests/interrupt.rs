@@ -28,33 +28,22 @@ fn rows(csv: &Path) -> Vec<String> {
         .collect()
 }
 
-fn evolve_args(out: &Path, resume: bool) -> Vec<String> {
+/// The arguments of `ctf CMD --out OUT --config QUICK FLAGS… [--resume]` (FLAGS split at spaces).
+fn args(cmd: &str, out: &Path, flags: &str, resume: bool) -> Vec<String> {
     let quick = common::quick_config();
-    let mut a: Vec<String> = [
-        "evolve",
-        "--out",
-        out.to_str().unwrap(),
-        "--config",
-        quick.to_str().unwrap(),
-        "--pop",
-        "8",
-        "--max-steps",
-        "150",
-        "--generations",
-        "12",
-        "--checkpoint-every",
-        "1",
-        "--quiet",
-        "--backend",
-        "cpu",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+    let mut a: Vec<String> = vec![cmd.into(), "--out".into(), out.to_str().unwrap().into()];
+    a.extend(["--config".into(), quick.to_str().unwrap().into()]);
+    a.extend(flags.split_whitespace().map(str::to_string));
     if resume {
         a.push("--resume".into());
     }
     a
+}
+
+const EVOLVE: &str = "--pop 8 --max-steps 150 --generations 12 --checkpoint-every 1 --quiet --backend cpu";
+
+fn evolve_args(out: &Path, resume: bool) -> Vec<String> {
+    args("evolve", out, EVOLVE, resume)
 }
 
 /// Start `args`, wait until `ready` holds (or the process ends, or 60 s pass), then SIGKILL it.
@@ -100,23 +89,8 @@ fn evolve_killed_again_and_again_resumes_to_the_uninterrupted_files() {
 #[test]
 fn a_sweep_killed_during_its_cells_and_its_tournaments_resumes_to_the_same_summary() {
     let (whole, cut) = (tmp("sweep-whole"), tmp("sweep-killed"));
-    let quick = common::quick_config();
-    let args = |out: &Path, resume: bool| {
-        let mut a: Vec<String> = ["sweep", "--out", out.to_str().unwrap(), "--config", quick.to_str().unwrap()]
-            .iter()
-            .map(|s| s.to_string())
-            .collect();
-        a.extend(
-            ["--seeds", "1..2", "--mode", "all-in-one", "--pop", "6", "--max-steps", "100", "--generations", "6"]
-                .iter()
-                .map(|s| s.to_string()),
-        );
-        a.extend(["--tournament-games", "200", "--quiet", "--backend", "cpu"].iter().map(|s| s.to_string()));
-        if resume {
-            a.push("--resume".into());
-        }
-        a
-    };
+    let flags = "--seeds 1..2 --mode all-in-one --pop 6 --max-steps 100 --generations 6 --tournament-games 200 --quiet --backend cpu";
+    let args = |out: &Path, resume: bool| args("sweep", out, flags, resume);
     let run = |a: Vec<String>| Command::new(env!("CARGO_BIN_EXE_ctf")).args(a).output().unwrap();
     ok(&run(args(&whole, false)));
     let cells: Vec<PathBuf> =

@@ -27,6 +27,17 @@ pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
     }
 }
 
+/// Every file directly in `d` with its bytes, sorted by path: a directory compared before and after.
+pub fn snapshot(d: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
+    let mut files: Vec<_> = std::fs::read_dir(d)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
+        .collect();
+    files.sort();
+    files
+}
+
 /// Say that (part of) a test did not run, past the harness's capture: `eprintln!` output is shown
 /// only for failing tests, so a skip would read as a plain `ok`; a direct write to stderr is not
 /// captured and shows on every run.
