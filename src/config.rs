@@ -79,6 +79,12 @@ pub struct MutationConfig {
     /// Add a neuron by splitting a connection.
     pub add_neuron: f64,
     pub remove_neuron: f64,
+    /// Probability of one sector-coherent mutation per offspring (`mutate::perturb_sectors`): a smooth
+    /// function of the sector angle, mirrored between the motors, added to every sector of one reading
+    /// class (or to the bias), so a change acts on the whole field of view at once. 0 (off) by default.
+    pub sector: f64,
+    /// Amplitude (standard deviation) of a sector-coherent mutation.
+    pub sector_sigma: f64,
 }
 
 impl Default for MutationConfig {
@@ -90,6 +96,8 @@ impl Default for MutationConfig {
             remove_connection: 0.2,
             add_neuron: 0.1,
             remove_neuron: 0.05,
+            sector: 0.0,
+            sector_sigma: 0.3,
         }
     }
 }
@@ -164,7 +172,7 @@ pub struct EvolveConfig {
     pub checkpoint_every: u32,
     /// Initial random networks: 0 to this many hidden neurons.
     pub initial_hidden_max: u32,
-    /// Initial random networks: about this many connections (± 4).
+    /// Initial random networks: about this many connections (± 4); 0: none, not even from the bias.
     pub initial_connections: u32,
     /// Reading classes whose every sector the initial networks read: for each class listed, a
     /// connection from each of its 30 readings to each motor output, weight uniform in [−2, 2], on top
@@ -256,6 +264,18 @@ pub enum ChampionRule {
     None,
 }
 
+/// How a coevolution run makes its initial networks and its offspring.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Variation {
+    /// Initial networks with no connection, built by `coevolution.initial_sector_mutations`
+    /// sector-coherent mutations; each offspring is its parent plus one (`mutation.sector_sigma`), no
+    /// other operator: smooth, mirror-symmetric networks without hidden neurons.
+    Sector,
+    /// The `[evolve]` initial networks and the `[mutation]` operators, as the paper method uses them.
+    Mutation,
+}
+
 /// The options of `method = "coevolution"` (docs/COEVOLUTION.md). None of them is used by the paper
 /// method. Each is a departure from the paper that docs/REPRODUCTION.md measures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -297,6 +317,10 @@ pub struct CoevolutionConfig {
     /// many against earlier champions, on fixed starts in 07-maze, for `generations.csv` only. 0: never.
     pub progress_every: u32,
     pub progress_games: u32,
+    /// How initial networks and offspring are made.
+    pub variation: Variation,
+    /// Sector-coherent mutations that build each initial network under `variation = "sector"`.
+    pub initial_sector_mutations: u32,
 }
 
 impl Default for CoevolutionConfig {
@@ -315,6 +339,8 @@ impl Default for CoevolutionConfig {
             finalists: 16,
             progress_every: 10,
             progress_games: 20,
+            variation: Variation::Sector,
+            initial_sector_mutations: 10,
         }
     }
 }
@@ -399,10 +425,12 @@ impl Config {
             ("mutation.remove_connection", m.remove_connection),
             ("mutation.add_neuron", m.add_neuron),
             ("mutation.remove_neuron", m.remove_neuron),
+            ("mutation.sector", m.sector),
         ] {
             check(k, v, 0.0, 1.0)?;
         }
         check("mutation.weight_sigma", m.weight_sigma, 0.0, 8.0)?;
+        check("mutation.sector_sigma", m.sector_sigma, 0.0, 8.0)?;
         let f = &self.fitness;
         for (k, v) in [
             ("fitness.alpha_d", f.alpha_d),
@@ -428,7 +456,7 @@ impl Config {
         check("evolve.graduation_fraction", e.graduation_fraction, 0.0, 1.0)?;
         check("evolve.checkpoint_every", e.checkpoint_every as f64, 1.0, 1_000_000.0)?;
         check("evolve.initial_hidden_max", e.initial_hidden_max as f64, 0.0, self.net.max_hidden as f64)?;
-        check("evolve.initial_connections", e.initial_connections as f64, 2.0, self.net.max_connections as f64)?;
+        check("evolve.initial_connections", e.initial_connections as f64, 0.0, self.net.max_connections as f64)?;
         for (i, c) in e.initial_wiring.iter().enumerate() {
             if e.initial_wiring[..i].contains(c) {
                 bail!("evolve.initial_wiring names {} twice", serde_json::to_string(c).unwrap_or_default());
@@ -466,6 +494,7 @@ impl Config {
         check("coevolution.finalists", c.finalists as f64, 1.0, 100_000.0)?;
         check("coevolution.progress_every", c.progress_every as f64, 0.0, 1_000_000.0)?;
         check("coevolution.progress_games", c.progress_games as f64, 2.0, 100_000.0)?;
+        check("coevolution.initial_sector_mutations", c.initial_sector_mutations as f64, 0.0, 10_000.0)?;
         if c.progress_games % 2 != 0 {
             bail!("coevolution.progress_games = {} must be even (colours alternate)", c.progress_games);
         }

@@ -195,9 +195,12 @@ impl Genome {
     }
 
     /// A random genome of an initial population (SPEC §3): 0 to `hidden_max` hidden neurons and
-    /// `connections` ± 4 connections.
+    /// `connections` ± 4 connections; with `connections` 0, none at all (not even from the bias).
     pub fn random_initial(rng: &mut Rng, hidden_max: usize, connections: usize) -> Genome {
         let hidden = rng.below(hidden_max as u64 + 1) as usize;
+        if connections == 0 {
+            return Genome { hidden, connections: Vec::new() };
+        }
         let n = connections.saturating_sub(4) + rng.below(9) as usize;
         Genome::random(rng, hidden, n)
     }

@@ -328,10 +328,84 @@ fn an_older_run_directory_resumes_as_the_paper_method_only() {
         vec![3, 4]
     );
     let ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(ck["version"], 2);
-    // and it resumes once more from its own version 2 checkpoint
+    assert_eq!(ck["version"], 3);
+    // and it resumes once more from its own checkpoint
     ok(&evolve(&d, &["--generations", "5", "--resume", "--method", "paper", "--champion-games", "4"]));
     assert_eq!(std::fs::read_to_string(d.join("hall.jsonl")).unwrap().lines().count(), 3);
+    std::fs::remove_dir_all(d).ok();
+}
+
+/// The hall of fame of a short run with the given extra flags, as genomes.
+fn hall_genomes(name: &str, extra: &[&str]) -> Vec<ctf_evo::net::Genome> {
+    let d = tmp(name);
+    let mut args = vec!["--generations", "4"];
+    args.extend_from_slice(extra);
+    ok(&evolve(&d, &args));
+    let caps = ctf_evo::net::NetConfig::default();
+    let hall = std::fs::read_to_string(d.join("hall.jsonl")).unwrap();
+    let g = hall
+        .lines()
+        .map(|l| ctf_evo::net::Genome::from_value(serde_json::from_str::<Value>(l).unwrap()["genome"].clone(), &caps))
+        .collect::<Result<Vec<_>, _>>()
+        .unwrap();
+    std::fs::remove_dir_all(d).ok();
+    g
+}
+
+#[test]
+fn the_sector_variation_evolves_mirror_symmetric_networks_that_read_the_whole_field_of_view() {
+    let reads = |g: &ctf_evo::net::Genome| g.connections.iter().map(|c| c.from).collect::<HashSet<u32>>().len();
+    for g in hall_genomes("sector", &[]) {
+        assert_eq!(g.hidden, 0);
+        assert!(reads(&g) >= 30, "a sector network reads {} inputs", reads(&g));
+        // sector s of a class into the left motor weighs what sector 29 - s does into the right one
+        let w: std::collections::HashMap<(u32, u32), i32> =
+            g.connections.iter().map(|c| ((c.from, c.to), c.weight)).collect();
+        let mirror = |f: u32| if f == 150 { f } else { f - f % 30 + 29 - f % 30 };
+        for c in &g.connections {
+            let other = if c.to == 151 { 152 } else { 151 };
+            assert_eq!(w.get(&(mirror(c.from), other)), Some(&c.weight), "{c:?} has no mirror image");
+        }
+    }
+    let cfgfile = tmp("mutation").with_extension("toml");
+    std::fs::write(&cfgfile, "[coevolution]\nvariation = \"mutation\"\n").unwrap();
+    for g in hall_genomes("mutation", &["--config", cfgfile.to_str().unwrap()]) {
+        assert!(reads(&g) < 30, "a mutation network of 4 generations reads {} inputs", reads(&g));
+    }
+    std::fs::remove_file(cfgfile).ok();
+}
+
+#[test]
+fn a_version_2_coevolution_run_resumes_with_the_mutation_variation_only() {
+    let d = tmp("v2");
+    ok(&evolve(&d, &["--generations", "2"]));
+    // a checkpoint of version 2: its config has no variation keys
+    let path = d.join("checkpoint.json");
+    let mut ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    ck["version"] = 2.into();
+    for k in ["variation", "initial_sector_mutations"] {
+        ck["config"]["coevolution"].as_object_mut().unwrap().remove(k);
+    }
+    std::fs::write(&path, serde_json::to_string(&ck).unwrap()).unwrap();
+    let before = std::fs::read(&path).unwrap();
+    let o = evolve(&d, &["--generations", "3", "--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        !o.status.success()
+            && err.contains("coevolution.variation = \"mutation\" in the checkpoint")
+            && err.contains("older version resumes only with coevolution.variation"),
+        "{err}"
+    );
+    assert_eq!(std::fs::read(&path).unwrap(), before, "a refused resume changes nothing");
+    let cfgfile = d.with_extension("toml");
+    std::fs::write(&cfgfile, "[coevolution]\nvariation = \"mutation\"\n").unwrap();
+    ok(&evolve(&d, &["--generations", "3", "--resume", "--config", cfgfile.to_str().unwrap()]));
+    let ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    assert_eq!(
+        (ck["version"].as_u64(), ck["config"]["coevolution"]["variation"].as_str()),
+        (Some(3), Some("mutation"))
+    );
+    std::fs::remove_file(cfgfile).ok();
     std::fs::remove_dir_all(d).ok();
 }
 

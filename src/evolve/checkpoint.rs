@@ -5,12 +5,13 @@
 //!
 //! Version 2 adds the hall of fame. A version 1 checkpoint (written before coevolution existed) is a
 //! `method = "paper"` run with an empty hall before its checkpointed generation; it resumes as such, and
-//! a resume with any other method is refused naming the key.
+//! a resume with any other method is refused naming the key. Version 3 adds `coevolution.variation`:
+//! a version 2 coevolution run was made with `variation = "mutation"`, and resumes only with it.
 
 use super::hall::{self, EntryFile};
 use super::{Best, Evolution};
 use crate::config::Config;
-use crate::config::Method;
+use crate::config::{Method, Variation};
 use crate::net::Genome;
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
@@ -47,7 +48,7 @@ struct CheckpointFile {
 pub fn to_json(e: &Evolution) -> Result<String> {
     let f = CheckpointFile {
         format: FORMAT.into(),
-        version: 2,
+        version: 3,
         config: e.cfg.clone(),
         generation: e.generation,
         world: e.world,
@@ -108,18 +109,21 @@ fn differences(a: &Config, b: &Config, label: &str) -> Vec<String> {
 /// worlds: every index, length and count. Errors name what is wrong; the caller names the file.
 pub fn from_json(text: &str, cfg: &Config, worlds: Vec<crate::world::World>) -> Result<Evolution> {
     let mut f: CheckpointFile = serde_json::from_str(text).map_err(|e| anyhow::anyhow!("corrupt checkpoint: {e}"))?;
-    if f.format != FORMAT || !(1..=2).contains(&f.version) {
-        bail!("not a ctf-evo checkpoint of version 1 or 2 (format {:?}, version {})", f.format, f.version);
+    if f.format != FORMAT || !(1..=3).contains(&f.version) {
+        bail!("not a ctf-evo checkpoint of version 1 to 3 (format {:?}, version {})", f.format, f.version);
     }
     if f.version == 1 {
         f.config.evolve.method = Method::Paper;
     }
+    if f.version <= 2 {
+        f.config.coevolution.variation = Variation::Mutation;
+    }
     let diffs = differences(&comparable(&f.config), &comparable(cfg), "in the checkpoint");
     if !diffs.is_empty() {
-        let old = if f.version == 1 {
-            "\n  (a run directory of an older version resumes only as method = \"paper\": pass --method paper)"
-        } else {
-            ""
+        let old = match f.version {
+            1 => "\n  (a run directory of an older version resumes only as method = \"paper\": pass --method paper)",
+            2 => "\n  (a coevolution run of an older version resumes only with coevolution.variation = \"mutation\" in --config)",
+            _ => "",
         };
         bail!(
             "the checkpoint was written with another config, so resuming would not continue that run:\n  {}{old}",

@@ -136,8 +136,15 @@ impl Evolution {
         let population = (0..e.population as u64)
             .map(|i| {
                 let mut rng = Rng::new(derive(e.seed, i), STREAM_INIT);
-                let mut g =
-                    Genome::random_initial(&mut rng, e.initial_hidden_max as usize, e.initial_connections as usize);
+                let mut g = if sector_variation(cfg) {
+                    let mut g = Genome { hidden: 0, connections: Vec::new() };
+                    for _ in 0..cfg.coevolution.initial_sector_mutations {
+                        mutate::perturb_sectors(&mut g, &mut rng, cfg.mutation.sector_sigma, &cfg.net);
+                    }
+                    g
+                } else {
+                    Genome::random_initial(&mut rng, e.initial_hidden_max as usize, e.initial_connections as usize)
+                };
                 for c in &e.initial_wiring {
                     g.wire_class(&mut rng, c.index());
                 }
@@ -327,16 +334,19 @@ impl Evolution {
         // the fittest half survives, in rank order; survivor i's offspring replaces a least-fit one
         let half = n / 2;
         let (m, caps) = (&self.cfg.mutation, &self.cfg.net);
+        let sector = sector_variation(&self.cfg);
         let offspring: Vec<Arc<Genome>> = ranked[..half]
             .par_iter()
             .enumerate()
             .map(|(i, &p)| {
-                Arc::new(mutate::mutate(
-                    &self.population[p],
-                    &mut Rng::new(derive(gen_seed, i as u64), STREAM_MUTATE),
-                    m,
-                    caps,
-                ))
+                let mut rng = Rng::new(derive(gen_seed, i as u64), STREAM_MUTATE);
+                Arc::new(if sector {
+                    let mut g = (*self.population[p]).clone();
+                    mutate::perturb_sectors(&mut g, &mut rng, m.sector_sigma, caps);
+                    g
+                } else {
+                    mutate::mutate(&self.population[p], &mut rng, m, caps)
+                })
             })
             .collect();
         let mut next: Vec<Arc<Genome>> = ranked[..half].iter().map(|&i| self.population[i].clone()).collect();
@@ -434,6 +444,11 @@ pub fn step_together(evos: &mut [&mut Evolution], backend: &dyn Backend) -> Resu
         .collect();
     timing.host_s = t0.elapsed().as_secs_f64() - timing.play_s;
     Ok((stats, timing))
+}
+
+/// Whether a run makes its networks by sector-coherent mutations alone (`coevolution.variation`).
+fn sector_variation(cfg: &Config) -> bool {
+    cfg.evolve.method == Method::Coevolution && cfg.coevolution.variation == crate::config::Variation::Sector
 }
 
 /// Indices sorted by fitness, fittest first; ties broken by a seeded random key per individual.

@@ -7,8 +7,9 @@
 
 use crate::config::{MutationConfig, NetConfig};
 use crate::fixed::VAL_ONE;
-use crate::net::{Connection, Genome, MAX_WEIGHT_Q, N_INPUTS, N_OUTPUTS};
+use crate::net::{Connection, Genome, BIAS, MAX_WEIGHT_Q, N_INPUTS, N_OUTPUTS};
 use crate::rng::Rng;
+use crate::sense::{CLASSES, SECTORS};
 
 /// Approximately N(0, 1): the sum of 12 uniforms minus 6 (mean 0, variance 1, bounded by ±6).
 pub fn normal(rng: &mut Rng) -> f64 {
@@ -107,6 +108,55 @@ pub fn remove_neuron(g: &mut Genome, rng: &mut Rng) -> bool {
     true
 }
 
+/// Add `dw` (Q12) to the weight of `from → to`, making the connection if it is missing and the cap
+/// allows; a missing connection with `dw` 0 is not made.
+fn add_weight(g: &mut Genome, from: u32, to: u32, dw: i32, caps: &NetConfig) {
+    if let Some(c) = g.connections.iter_mut().find(|c| c.from == from && c.to == to) {
+        c.weight = (c.weight + dw).clamp(-MAX_WEIGHT_Q, MAX_WEIGHT_Q);
+    } else if dw != 0 && g.connections.len() < caps.max_connections as usize {
+        g.connections.push(Connection { from, to, weight: dw.clamp(-MAX_WEIGHT_Q, MAX_WEIGHT_Q) });
+    }
+}
+
+/// A sector-coherent mutation: a smooth profile over the 30 sectors, times an amplitude N(0, `sigma`),
+/// added to the weights from every sector of one reading class to the left motor, and its mirror image
+/// (sector s ↔ 29 − s) to the right motor; or, one time in six, the same amount added to both motors'
+/// bias weights. The profile is a ramp across the field of view (with the mirror, a turn toward one
+/// side: the shape of steering toward what is seen) or an inverted parabola over a random span of
+/// sectors (1 to 15 either side of a random centre: a response to what is seen there). Why: point
+/// mutations tune one of the 60 weights of a class at a time, and the networks they evolve read a few
+/// sectors only (docs/REPRODUCTION.md); this operator changes the response to a class over the whole
+/// field of view in one step, and a network built by it alone stays mirror-symmetric, as the robot is.
+pub fn perturb_sectors(g: &mut Genome, rng: &mut Rng, sigma: f64, caps: &NetConfig) {
+    let left = (N_INPUTS + g.hidden) as u32;
+    let right = left + 1;
+    let target = rng.below(CLASSES as u64 + 1) as usize;
+    let ramp = rng.chance(0.5);
+    let (centre, span) = (rng.range(0.0, (SECTORS - 1) as f64), rng.range(1.0, 15.0));
+    let amplitude = normal(rng) * sigma * VAL_ONE as f64;
+    if target == CLASSES {
+        let dw = amplitude.round() as i32;
+        add_weight(g, BIAS as u32, left, dw, caps);
+        add_weight(g, BIAS as u32, right, dw, caps);
+        return;
+    }
+    let last = (SECTORS - 1) as f64;
+    let profile = |s: usize| {
+        let s = s as f64;
+        if ramp {
+            (2.0 * s - last) / last
+        } else {
+            let x = (s - centre) / span;
+            (1.0 - x * x).max(0.0)
+        }
+    };
+    for s in 0..SECTORS {
+        let from = (target * SECTORS + s) as u32;
+        add_weight(g, from, left, (amplitude * profile(s)).round() as i32, caps);
+        add_weight(g, from, right, (amplitude * profile(SECTORS - 1 - s)).round() as i32, caps);
+    }
+}
+
 /// One offspring: every operator applied with its probability, in a fixed order.
 pub fn mutate(parent: &Genome, rng: &mut Rng, m: &MutationConfig, caps: &NetConfig) -> Genome {
     let mut g = parent.clone();
@@ -123,13 +173,16 @@ pub fn mutate(parent: &Genome, rng: &mut Rng, m: &MutationConfig, caps: &NetConf
     if rng.chance(m.remove_neuron) {
         remove_neuron(&mut g, rng);
     }
+    // Drawn only when enabled, so runs without it keep their random streams (and results).
+    if m.sector > 0.0 && rng.chance(m.sector) {
+        perturb_sectors(&mut g, rng, m.sector_sigma, caps);
+    }
     g
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::net::BIAS;
 
     fn caps() -> NetConfig {
         NetConfig::default()
@@ -278,5 +331,68 @@ mod tests {
         let a = mutate(&g, &mut Rng::new(5, 5), &m, &caps);
         let b = mutate(&g, &mut Rng::new(5, 5), &m, &caps);
         assert_eq!(a, b);
+    }
+
+    /// Is every weight from sector s of a class to the left motor equal to the one from sector 29 − s
+    /// to the right motor, and the two bias weights equal?
+    fn mirrored(g: &Genome) -> bool {
+        let left = (N_INPUTS + g.hidden) as u32;
+        let w = |from: u32, to: u32| g.connections.iter().find(|c| c.from == from && c.to == to).map(|c| c.weight);
+        let mirror = |from: u32| if from == BIAS as u32 { from } else { from - from % 30 + 29 - from % 30 };
+        g.connections.iter().all(|c| {
+            let (from, to) = if c.to == left { (mirror(c.from), left + 1) } else { (mirror(c.from), left) };
+            w(from, to) == Some(c.weight)
+        })
+    }
+
+    #[test]
+    fn sector_mutations_change_a_whole_class_and_keep_the_mirror() {
+        let mut whole_class = 0;
+        for seed in 0..200 {
+            let mut rng = Rng::new(seed, 7);
+            let mut g = Genome { hidden: 0, connections: vec![] };
+            perturb_sectors(&mut g, &mut rng, 0.5, &caps());
+            g.validate(&caps()).unwrap();
+            assert!(mirrored(&g), "seed {seed}: one mutation broke the mirror: {g:?}");
+            // one class (or the bias) only, both motors
+            let classes: std::collections::BTreeSet<u32> = g.connections.iter().map(|c| c.from / 30).collect();
+            assert!(classes.len() <= 1, "seed {seed}: {classes:?}");
+            if g.connections.len() >= 2 * 10 {
+                whole_class += 1;
+            }
+            for _ in 0..50 {
+                perturb_sectors(&mut g, &mut rng, 0.5, &caps());
+            }
+            g.validate(&caps()).unwrap();
+            assert!(mirrored(&g), "seed {seed}: 51 mutations broke the mirror");
+        }
+        // the ramps (half the class draws) touch all 30 sectors: many single mutations reach 10 or more
+        assert!(whole_class > 50, "{whole_class} of 200 single mutations reached 10 sectors");
+    }
+
+    #[test]
+    fn sector_mutations_respect_the_cap_and_only_run_when_enabled() {
+        let tight = NetConfig { max_hidden: 0, max_connections: 25 };
+        let mut g = Genome { hidden: 0, connections: vec![] };
+        let mut rng = Rng::new(3, 3);
+        for _ in 0..200 {
+            perturb_sectors(&mut g, &mut rng, 0.5, &tight);
+        }
+        g.validate(&tight).unwrap();
+        assert_eq!(g.connections.len(), 25);
+        // with every other operator off, sector = 0 leaves a genome as it is and sector = 1 changes it
+        let off = MutationConfig {
+            weight_rate: 0.0,
+            add_connection: 0.0,
+            remove_connection: 0.0,
+            add_neuron: 0.0,
+            remove_neuron: 0.0,
+            ..MutationConfig::default()
+        };
+        let on = MutationConfig { sector: 1.0, ..off.clone() };
+        let g = sample(4);
+        assert_eq!(mutate(&g, &mut Rng::new(1, 1), &off, &caps()), g);
+        let changed = (0..20).filter(|&k| mutate(&g, &mut Rng::new(k, 1), &on, &caps()) != g).count();
+        assert!(changed >= 18, "{changed} of 20");
     }
 }
