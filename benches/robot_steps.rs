@@ -35,10 +35,13 @@ fn batch_sizes(c: &mut Criterion, group: &str, backend: &dyn Backend) {
             std::process::exit(2);
         }
     }
-    if let Err(e) = cfg.validate() {
-        eprintln!("CTF_BENCH_MAX_STEPS: {e:#}");
-        std::process::exit(2);
-    }
+    let cfg = match cfg.validated() {
+        Ok(cfg) => cfg,
+        Err(e) => {
+            eprintln!("CTF_BENCH_MAX_STEPS: {e:#}");
+            std::process::exit(2);
+        }
+    };
     let mut g = c.benchmark_group(group);
     g.sample_size(10);
     for games in env_list::<usize>("CTF_BENCH_GAMES", &[1, 10, 100, 1000]) {

@@ -4,7 +4,7 @@
 //! own goal (defence), how often they touch an opponent (blocking), and how far apart they keep.
 
 use crate::backend::cpu;
-use crate::config::Config;
+use crate::config::ValidConfig;
 use crate::fixed::POS_ONE;
 use crate::game::{Batch, GameSpec, GREEN_WINS, RED_WINS, RUNNING};
 use crate::world::World;
@@ -55,7 +55,7 @@ struct Acc {
 /// Returns per game (the measured team's, its opponent's) accumulators merged over the games of each
 /// group: `group[g]` says which of `groups` results game g adds to.
 pub fn measure(
-    cfg: &Config,
+    cfg: &ValidConfig,
     worlds: &[World],
     specs: &[GameSpec],
     team_of: &[usize],

@@ -1,7 +1,7 @@
 //! The throughput workload shared by `ctf bench` and the criterion bench: a batch of games in world 07,
 //! both teams played by random networks of a fixed size (default about 50 connections).
 
-use crate::config::Config;
+use crate::config::ValidConfig;
 use crate::game::{Batch, Controller, GameSpec};
 use crate::net::Genome;
 use crate::rng::{derive, Rng};
@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 /// A batch of `games` games between random networks of `connections` connections and 2 hidden
 /// neurons, each game with its own pair of genomes and its own start.
-pub fn workload(cfg: &Config, games: usize, connections: usize, seed: u64) -> anyhow::Result<Batch> {
+pub fn workload(cfg: &ValidConfig, games: usize, connections: usize, seed: u64) -> anyhow::Result<Batch> {
     let world = crate::world::resolve("07")?;
     let specs: Vec<GameSpec> = (0..games as u64)
         .map(|i| {

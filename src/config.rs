@@ -384,18 +384,54 @@ fn check(key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
     Ok(())
 }
 
+/// A config that passed [`Config::validate`]. The batch, evolution and the run directory take only
+/// this, so a config is checked once, where it is made (a file read, the command line's values applied),
+/// and nothing downstream checks it again. It derefs to the [`Config`]; a changed value needs a new one
+/// ([`ValidConfig::into_inner`], then [`Config::validated`]).
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct ValidConfig(Config);
+
+impl std::ops::Deref for ValidConfig {
+    type Target = Config;
+    fn deref(&self) -> &Config {
+        &self.0
+    }
+}
+
+impl Default for ValidConfig {
+    fn default() -> Self {
+        Config::default().validated().expect("the defaults are valid")
+    }
+}
+
+impl ValidConfig {
+    pub fn into_inner(self) -> Config {
+        self.0
+    }
+}
+
 impl Config {
-    /// Load a TOML config; the error names the file and the key.
-    pub fn load(path: &Path) -> Result<Config> {
+    /// Read a TOML config without checking its values (for values still to be overridden); the error
+    /// names the file and the key.
+    pub fn read(path: &Path) -> Result<Config> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read config", path.display()))?;
-        let cfg: Config =
-            toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))?;
-        cfg.validate().with_context(|| format!("{}: invalid config", path.display()))?;
-        Ok(cfg)
+        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))
+    }
+
+    /// Read and check a TOML config; the error names the file and the key.
+    pub fn load(path: &Path) -> Result<ValidConfig> {
+        Config::read(path)?.validated().with_context(|| format!("{}: invalid config", path.display()))
+    }
+
+    /// This config, checked.
+    pub fn validated(&self) -> Result<ValidConfig> {
+        self.validate()?;
+        Ok(ValidConfig(self.clone()))
     }
 
     /// Every bound here keeps an integer intermediate of the step below 2^31 (docs/NUMERICS.md).
-    pub fn validate(&self) -> Result<()> {
+    fn validate(&self) -> Result<()> {
         let g = &self.game;
         check("game.team_size", g.team_size as f64, 1.0, crate::layout::MAX_TEAM_SIZE as f64)?;
         check("game.robot_radius", g.robot_radius, 0.1, 0.49)?;

@@ -3,7 +3,7 @@
 //! alternating, with 95% Wilson intervals on the win, loss and draw rates.
 
 use crate::backend::Backend;
-use crate::config::Config;
+use crate::config::ValidConfig;
 use crate::game::{Batch, Controller, GameSpec};
 use crate::result::{TeamResult, GREEN, RED};
 use crate::rng::derive;
@@ -54,7 +54,7 @@ pub fn tournament_specs(controller: &Controller, opponent: &Controller, games: u
 
 /// Play every controller's tournament, all in one batch.
 pub fn tournament(
-    cfg: &Config,
+    cfg: &ValidConfig,
     world: &World,
     controllers: &[(String, Controller)],
     opponent: &Controller,

@@ -161,8 +161,7 @@ pub struct Batch {
 
 impl Batch {
     /// Build a batch: seeded starts for every game, genomes packed into CSR arrays.
-    pub fn new(cfg: &crate::config::Config, worlds: &[World], specs: &[GameSpec]) -> Result<Batch> {
-        cfg.validate()?;
+    pub fn new(cfg: &crate::config::ValidConfig, worlds: &[World], specs: &[GameSpec]) -> Result<Batch> {
         let params = cfg.step_params();
         let mut headers = Vec::new();
         let mut cells = Vec::new();

@@ -9,7 +9,7 @@ use cli::bench::BenchArgs;
 use cli::sweep::SweepArgs;
 use cli::worlds::WorldsCmd;
 use ctf_evo::backend::{self, cpu, Backend};
-use ctf_evo::config::Config;
+use ctf_evo::config::{Config, ValidConfig};
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
 use ctf_evo::report::{self, Replay};
@@ -140,9 +140,15 @@ struct Common {
 }
 
 impl Common {
-    fn config(&self) -> Result<Config> {
+    /// The config file (or the defaults) with the command line's values applied, checked once.
+    fn config(&self) -> Result<ValidConfig> {
+        self.config_with(|_| Ok(()))
+    }
+
+    /// As [`Common::config`], with a command's own values applied by `edit` before the check.
+    fn config_with(&self, edit: impl FnOnce(&mut Config) -> Result<()>) -> Result<ValidConfig> {
         let mut cfg = match &self.config {
-            Some(p) => Config::load(p)?,
+            Some(p) => Config::read(p)?,
             None => Config::default(),
         };
         if let Some(k) = self.team_size {
@@ -151,8 +157,11 @@ impl Common {
         if let Some(m) = self.max_steps {
             cfg.game.max_steps = m;
         }
-        cfg.validate().context("invalid parameters")?;
-        Ok(cfg)
+        edit(&mut cfg)?;
+        cfg.validated().with_context(|| match &self.config {
+            Some(p) => format!("{}: invalid config (with the command line's values)", p.display()),
+            None => "invalid parameters".to_string(),
+        })
     }
 
     fn backend(&self) -> Result<Box<dyn Backend>> {
@@ -237,7 +246,7 @@ fn play_with_progress(b: &dyn Backend, batch: &mut Batch, show: bool) -> Result<
     Ok(())
 }
 
-fn record_replay(cfg: &Config, w: &World, spec: &GameSpec, labels: (&str, &str), path: &Path) -> Result<()> {
+fn record_replay(cfg: &ValidConfig, w: &World, spec: &GameSpec, labels: (&str, &str), path: &Path) -> Result<()> {
     let mut batch = Batch::new(cfg, std::slice::from_ref(w), std::slice::from_ref(spec))?;
     let mut replay = Replay::begin(&batch, 0, w, cfg, labels.0, labels.1);
     let (sh, mut parts) = cpu::split_games(&mut batch);
@@ -315,29 +324,30 @@ fn cmd_play(a: PlayArgs) -> Result<()> {
 static INTERRUPT: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
-    let mut cfg = a.common.config()?;
-    if let Some(m) = a.mode {
-        cfg.evolve.mode = ctf_evo::config::Mode::parse(&m)?;
-    }
-    if let Some(m) = a.method {
-        cfg.evolve.method = ctf_evo::config::Method::parse(&m)?;
-    }
-    if let Some(p) = a.pop {
-        cfg.evolve.population = p;
-    }
-    if let Some(g) = a.generations {
-        cfg.evolve.generations = g;
-    }
-    if let Some(s) = a.seed {
-        cfg.evolve.seed = s;
-    }
-    if let Some(c) = a.checkpoint_every {
-        cfg.evolve.checkpoint_every = c;
-    }
-    if let Some(c) = a.champion_games {
-        cfg.evolve.champion_games = c;
-    }
-    cfg.validate().context("invalid parameters")?;
+    let cfg = a.common.config_with(|cfg| {
+        if let Some(m) = a.mode {
+            cfg.evolve.mode = ctf_evo::config::Mode::parse(&m)?;
+        }
+        if let Some(m) = a.method {
+            cfg.evolve.method = ctf_evo::config::Method::parse(&m)?;
+        }
+        if let Some(p) = a.pop {
+            cfg.evolve.population = p;
+        }
+        if let Some(g) = a.generations {
+            cfg.evolve.generations = g;
+        }
+        if let Some(s) = a.seed {
+            cfg.evolve.seed = s;
+        }
+        if let Some(c) = a.checkpoint_every {
+            cfg.evolve.checkpoint_every = c;
+        }
+        if let Some(c) = a.champion_games {
+            cfg.evolve.champion_games = c;
+        }
+        Ok(())
+    })?;
     let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode.name(), cfg.evolve.seed)));
     let backend = a.common.backend()?;
     ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst))

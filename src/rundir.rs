@@ -17,8 +17,8 @@
 //! `seconds` column is then identical to an uninterrupted run's.
 
 use crate::backend::Backend;
-use crate::config::Config;
 use crate::config::{ChampionRule, Method};
+use crate::config::{Config, ValidConfig};
 use crate::evolve::champion::{champion_rule, pick_champion, Champion};
 use crate::evolve::{checkpoint, step_together, Evolution, GenerationStats};
 use crate::net::Genome;
@@ -219,7 +219,7 @@ pub struct RunDir {
 impl RunDir {
     /// Open `dir` for the run of `cfg`: a fresh evolution, or the checkpointed one (with
     /// `generations.csv` cut back to the checkpoint's generation).
-    pub fn open(cfg: &Config, dir: &Path, how: Open) -> Result<RunDir> {
+    pub fn open(cfg: &ValidConfig, dir: &Path, how: Open) -> Result<RunDir> {
         let p = Paths::new(dir);
         let worlds = crate::world::training_worlds();
         let resume = match how {
@@ -377,7 +377,7 @@ fn load_champion(p: &Paths, e: &Evolution) -> Result<Option<(Champion, Arc<Genom
 }
 
 /// Run (or resume) an evolution in `opts.out` until `cfg.evolve.generations` or an interrupt.
-pub fn run(cfg: &Config, opts: &RunOptions, backend: &dyn Backend) -> Result<RunSummary> {
+pub fn run(cfg: &ValidConfig, opts: &RunOptions, backend: &dyn Backend) -> Result<RunSummary> {
     let dir = RunDir::open(cfg, &opts.out, if opts.resume { Open::Resume } else { Open::New })?;
     Ok(run_together(vec![dir], opts.progress, opts.interrupt, backend)?.remove(0))
 }

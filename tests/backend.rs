@@ -37,7 +37,7 @@ fn batch_composition_does_not_change_a_game() {
     let worlds = all_worlds();
     let (cfg, specs) = mixed_specs(3, 24, 400, 3, worlds.len());
     for i in [0usize, 5, 23] {
-        let mut alone = Batch::new(&cfg, &worlds, &specs[i..i + 1]).unwrap();
+        let mut alone = Batch::new(&cfg.validated().unwrap(), &worlds, &specs[i..i + 1]).unwrap();
         be.play(&mut alone).unwrap();
         assert_eq!(alone.results()[0], all[i], "game {i}");
     }
@@ -58,7 +58,7 @@ fn knowledge_based_controller_abilities_hold() {
                 green: Controller::Idle,
             })
             .collect();
-        let mut b = Batch::new(&cfg, &[wd], &specs).unwrap();
+        let mut b = Batch::new(&cfg.validated().unwrap(), &[wd], &specs).unwrap();
         be.play(&mut b).unwrap();
         let wins = b.results().iter().filter(|r| r.outcome == ctf_evo::result::Winner::Red).count();
         assert!(wins as f64 >= 100.0 * min_rate, "kb won only {wins}/100 against idle in world {w}");

@@ -67,7 +67,7 @@ fn net(c: &Controller) -> &Arc<ctf_evo::net::Genome> {
 #[test]
 fn every_individual_meets_distinct_peers_and_the_same_hall_opponents() {
     let be = CpuBackend::new(None).unwrap();
-    let mut e = Evolution::new(&small(), world::training_worlds()).unwrap();
+    let mut e = Evolution::new(&small().validated().unwrap(), world::training_worlds()).unwrap();
     // generation 1: no hall yet, three rounds of peers
     let (specs, who) = e.pairing();
     assert_eq!(specs.len(), 10 * 3);
@@ -105,9 +105,8 @@ fn every_individual_meets_distinct_peers_and_the_same_hall_opponents() {
     // a peer count the population cannot give is refused
     let mut cfg = small();
     cfg.coevolution.peers = 10;
-    assert!(
-        format!("{:#}", Evolution::new(&cfg, world::training_worlds()).unwrap_err()).contains("coevolution.peers = 10")
-    );
+    assert!(format!("{:#}", Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap_err())
+        .contains("coevolution.peers = 10"));
 }
 
 /// An outcome where `winner` (0 red, 1 green, None: a draw) wins at step 100.
@@ -133,7 +132,7 @@ fn each_individual_is_scored_from_its_own_games() {
         let mut cfg = small();
         cfg.coevolution.sharing = sharing;
         let be = CpuBackend::new(None).unwrap();
-        let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+        let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
         e.step(&be).unwrap();
         let (specs, who) = e.pairing();
         // individual 3 wins every game it plays, as red or green; every other game is a draw
@@ -171,7 +170,7 @@ fn the_approach_bonus_credits_each_individual_for_its_own_teams_approach() {
         let mut cfg = small();
         cfg.coevolution.approach_bonus = bonus;
         let be = CpuBackend::new(None).unwrap();
-        let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+        let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
         e.step(&be).unwrap();
         let (specs, who) = e.pairing();
         // every game a draw; individual 5's team came within 1 unit of the opponent goal, every other
@@ -207,14 +206,14 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
     let interrupt: &'static std::sync::atomic::AtomicBool =
         Box::leak(Box::new(std::sync::atomic::AtomicBool::new(false)));
     let opts = ctf_evo::rundir::RunOptions { out: d.clone(), resume: false, progress: false, interrupt };
-    let s = ctf_evo::rundir::run(&cfg, &opts, &spy).unwrap();
+    let s = ctf_evo::rundir::run(&cfg.validated().unwrap(), &opts, &spy).unwrap();
     assert!(spy.games.load(Ordering::SeqCst) > 0);
     assert_eq!(spy.kb_games.load(Ordering::SeqCst), 0, "kb played in training or selection");
     let (c, g) = s.champion.expect("a champion");
     assert!(c.against.starts_with("panel of 3 champions"), "{}", c.against);
     // the panel's pick, replayed by hand: every candidate's first-round record against the panel
     let text = std::fs::read_to_string(d.join("checkpoint.json")).unwrap();
-    let e = ctf_evo::evolve::checkpoint::from_json(&text, &cfg, world::training_worlds()).unwrap();
+    let e = ctf_evo::evolve::checkpoint::from_json(&text, &cfg.validated().unwrap(), world::training_worlds()).unwrap();
     assert_eq!(ctf_evo::evolve::panel::pick_champion(&e, &spy.cpu).unwrap().unwrap(), (c.clone(), g.clone()));
     let panel = ctf_evo::evolve::panel::panel(&e);
     assert_eq!(panel, vec![1, 3, 4]);
@@ -226,7 +225,12 @@ fn kb_never_plays_in_training_or_selection_and_the_champion_is_the_panels_pick()
     cfg.evolve.champion_games = 6;
     let spy2 = Spy { cpu: CpuBackend::new(None).unwrap(), kb_games: AtomicUsize::new(0), games: AtomicUsize::new(0) };
     let d2 = tmp("kb-rule");
-    let s2 = ctf_evo::rundir::run(&cfg, &ctf_evo::rundir::RunOptions { out: d2.clone(), ..opts }, &spy2).unwrap();
+    let s2 = ctf_evo::rundir::run(
+        &cfg.validated().unwrap(),
+        &ctf_evo::rundir::RunOptions { out: d2.clone(), ..opts },
+        &spy2,
+    )
+    .unwrap();
     assert_eq!(spy2.kb_games.load(Ordering::SeqCst), 6 * 11, "the final population and best, 6 games each");
     assert_eq!(s2.champion.unwrap().0.against, "kb");
     std::fs::remove_dir_all(d).ok();
@@ -511,7 +515,7 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
     cfg.coevolution.generated_mazes = 3;
     let names = |e: &Evolution| e.stage_worlds().iter().map(|w| w.name.clone()).collect::<Vec<_>>();
-    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     let first = names(&e);
     assert_eq!(first.len(), 3);
     assert!(first.iter().all(|n| n.starts_with("gen-")), "{first:?}");
@@ -521,7 +525,11 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     let (specs, _) = e.pairing();
     let used: HashSet<usize> = specs.iter().map(|s| s.world).collect();
     assert!(used.len() > 1 && used.iter().all(|&w| w < 3), "{used:?}");
-    assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), first, "a function of the seed");
+    assert_eq!(
+        names(&Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap()),
+        first,
+        "a function of the seed"
+    );
     e.step(&be).unwrap();
     let second = names(&e);
     assert!(second.iter().all(|n| !first.contains(n)), "new mazes each generation: {first:?} {second:?}");
@@ -533,7 +541,8 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     assert_eq!(e.panel_worlds().iter().map(|w| w.name.clone()).collect::<Vec<_>>(), panel);
     // resumed from a checkpoint, a run goes on in the same mazes as one never stopped
     let text = ctf_evo::evolve::checkpoint::to_json(&e).unwrap();
-    let mut r = ctf_evo::evolve::checkpoint::from_json(&text, &cfg, world::training_worlds()).unwrap();
+    let mut r =
+        ctf_evo::evolve::checkpoint::from_json(&text, &cfg.validated().unwrap(), world::training_worlds()).unwrap();
     assert_eq!(names(&r), names(&e));
     e.step(&be).unwrap();
     r.step(&be).unwrap();
@@ -541,16 +550,16 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     assert_eq!(e.hall.last().map(|h| h.fitness), r.hall.last().map(|h| h.fitness));
     // the option is the last stage's: an incremental run starts in 01-arena; the paper method ignores it
     cfg.evolve.mode = ctf_evo::config::Mode::Incremental;
-    assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), ["01-arena"]);
+    assert_eq!(names(&Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap()), ["01-arena"]);
     cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
     cfg.evolve.method = Method::Paper;
-    assert_eq!(names(&Evolution::new(&cfg, world::training_worlds()).unwrap()), ["07-maze"]);
+    assert_eq!(names(&Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap()), ["07-maze"]);
     // and generated mazes change a run: a different hall than the hand-drawn 07-maze gives
     cfg.evolve.method = Method::Coevolution;
     let mut hand = small();
     hand.evolve.mode = ctf_evo::config::Mode::AllInOne;
-    let mut h = Evolution::new(&hand, world::training_worlds()).unwrap();
-    let mut g = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let mut h = Evolution::new(&hand.validated().unwrap(), world::training_worlds()).unwrap();
+    let mut g = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     for _ in 0..2 {
         h.step(&be).unwrap();
         g.step(&be).unwrap();

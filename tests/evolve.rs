@@ -59,7 +59,7 @@ fn small_cfg() -> Config {
 
 #[test]
 fn pairs_are_reciprocal_and_cover_everyone_once() {
-    let e = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    let e = Evolution::new(&small_cfg().validated().unwrap(), world::training_worlds()).unwrap();
     let (specs, who) = e.pairing();
     assert_eq!(specs.len(), 10);
     let mut seen = [0; 10];
@@ -82,7 +82,7 @@ fn pairs_are_reciprocal_and_cover_everyone_once() {
 #[test]
 fn the_paper_method_scores_each_individual_from_its_own_team() {
     use ctf_evo::game::{Outcome, DRAW, GREEN_WINS, RED_WINS};
-    let e = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    let e = Evolution::new(&small_cfg().validated().unwrap(), world::training_worlds()).unwrap();
     let (specs, who) = e.pairing();
     // individual 3 wins both its games, as red and as green, its team driving 6 units from the start;
     // every other game is a draw in which both teams stayed within 1 unit
@@ -119,7 +119,7 @@ fn the_paper_method_scores_each_individual_from_its_own_team() {
 #[test]
 fn the_fittest_half_survives_and_breeds() {
     let be = CpuBackend::new(None).unwrap();
-    let mut e = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    let mut e = Evolution::new(&small_cfg().validated().unwrap(), world::training_worlds()).unwrap();
     for _ in 0..3 {
         let before = e.population.clone();
         let ev = e.evaluate(&be).unwrap();
@@ -152,17 +152,17 @@ fn graduation_moves_the_incremental_schedule_only() {
     let be = CpuBackend::new(None).unwrap();
     let mut cfg = small_cfg();
     cfg.evolve.graduation_fraction = 0.0; // every generation graduates
-    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     let worlds: Vec<String> = (0..9).map(|_| e.step(&be).unwrap().world).collect();
     assert_eq!(worlds[..7], ["01-arena", "02-wall", "03-walls", "04-rooms", "05-corridors", "06-halls", "07-maze"]);
     assert_eq!(worlds[7], "01-arena", "cycles back to world 01");
     cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
-    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     assert!((0..4).all(|_| e.step(&be).unwrap().world == "07-maze"));
     assert_eq!(e.graduations, 0);
     cfg.evolve.mode = ctf_evo::config::Mode::Incremental;
     cfg.evolve.graduation_fraction = 1.0; // only a generation in which every game has a winner graduates
-    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     for _ in 0..3 {
         let s = e.step(&be).unwrap();
         assert_eq!(s.graduated, s.wins == s.games);
@@ -400,7 +400,7 @@ fn several_pairs_per_generation_and_several_maze_layouts() {
     cfg.evolve.pairs_per_generation = 3;
     cfg.evolve.maze_layouts = 5;
     cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
-    let e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     assert_eq!(e.stage_worlds().len(), 5, "the last stage draws from five layouts");
     let (specs, who) = e.pairing();
     assert_eq!(specs.len(), 10 * 3, "each pair plays three reciprocal pairs");
@@ -421,7 +421,7 @@ fn several_pairs_per_generation_and_several_maze_layouts() {
     // in an early stage there is one world, and one layout per game
     let mut cfg = small_cfg();
     cfg.evolve.maze_layouts = 5;
-    let e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     assert_eq!(e.stage_worlds().len(), 1);
     assert!(e.pairing().0.iter().all(|s| s.world == 0));
 }
@@ -431,7 +431,7 @@ fn the_champion_is_the_best_validation_record_among_the_final_population_and_bes
     use ctf_evo::evolve::champion::{pick_champion, CHAMPION_SEED, CHAMPION_WORLD};
     let mut cfg = small_cfg();
     cfg.evolve.champion_games = 10;
-    let mut e = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     let backend = CpuBackend::new(None).unwrap();
     for _ in 0..3 {
         e.step(&backend).unwrap();
@@ -446,7 +446,7 @@ fn the_champion_is_the_best_validation_record_among_the_final_population_and_bes
         .collect();
     cands.push(("best".into(), Controller::Net(e.best.as_ref().unwrap().genome.clone())));
     let recs = ctf_evo::eval::tournament(
-        &cfg,
+        &cfg.validated().unwrap(),
         &e.worlds[CHAMPION_WORLD],
         &cands,
         &Controller::Kb,
@@ -468,7 +468,7 @@ fn the_champion_is_the_best_validation_record_among_the_final_population_and_bes
     assert_eq!((c1, &*g1), (c.clone(), &*g));
     // none when switched off
     cfg.evolve.champion_games = 0;
-    e.cfg = cfg;
+    e.cfg = cfg.validated().unwrap();
     assert!(pick_champion(&e, &backend).unwrap().is_none());
 }
 
@@ -520,10 +520,10 @@ fn evolve_writes_the_champion_and_a_continued_run_picks_it_again() {
 fn initial_wiring_connects_every_sector_of_the_classes_named_to_both_motors() {
     use ctf_evo::config::SensorClass;
     use ctf_evo::net::N_INPUTS;
-    let plain = Evolution::new(&small_cfg(), world::training_worlds()).unwrap();
+    let plain = Evolution::new(&small_cfg().validated().unwrap(), world::training_worlds()).unwrap();
     let mut cfg = small_cfg();
     cfg.evolve.initial_wiring = vec![SensorClass::OpponentGoal, SensorClass::Wall];
-    let wired = Evolution::new(&cfg, world::training_worlds()).unwrap();
+    let wired = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     for (p, w) in plain.population.iter().zip(&wired.population) {
         let outputs = [(N_INPUTS + w.hidden) as u32, (N_INPUTS + w.hidden + 1) as u32];
         for from in (0..30).chain(120..150) {
@@ -539,10 +539,10 @@ fn initial_wiring_connects_every_sector_of_the_classes_named_to_both_motors() {
     }
     // a class named twice, or more connections than the cap, is refused
     cfg.evolve.initial_wiring = vec![SensorClass::Wall, SensorClass::Wall];
-    assert!(format!("{:#}", cfg.validate().unwrap_err()).contains("names \"wall\" twice"));
+    assert!(format!("{:#}", cfg.validated().unwrap_err()).contains("names \"wall\" twice"));
     cfg.evolve.initial_wiring = vec![SensorClass::Wall, SensorClass::OpponentGoal];
     cfg.net.max_connections = 100;
-    assert!(format!("{:#}", cfg.validate().unwrap_err()).contains("above net.max_connections = 100"));
+    assert!(format!("{:#}", cfg.validated().unwrap_err()).contains("above net.max_connections = 100"));
 }
 
 #[test]

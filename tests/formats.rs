@@ -190,7 +190,7 @@ fn write(path: &Path, bytes: &[u8]) -> PathBuf {
 
 fn small_config() -> Config {
     let p = samples().run.join("config.toml");
-    Config::load(&p).unwrap()
+    Config::load(&p).unwrap().into_inner()
 }
 
 proptest! {
@@ -216,7 +216,7 @@ proptest! {
         refused_or_accepted(sweep::parse_summary(&text, &p), &p)?;
         let p = write(&scratch("sweep.json"), &bytes);
         refused_or_accepted(sweep::Manifest::load(&p), &p)?;
-        let _ = checkpoint::from_json(&text, &small_config(), world::training_worlds());
+        let _ = checkpoint::from_json(&text, &small_config().validated().unwrap(), world::training_worlds());
     }
 
     #[test]
@@ -269,7 +269,7 @@ proptest! {
         let text = json_variant(&valid, pick, how, cut);
         let mut cfg = small_config();
         cfg.evolve.generations = 4;
-        if let Ok(mut e) = checkpoint::from_json(&text, &cfg, world::training_worlds()) {
+        if let Ok(mut e) = checkpoint::from_json(&text, &cfg.validated().unwrap(), world::training_worlds()) {
             e.step(&CpuBackend::new(Some(1)).unwrap()).unwrap();
         }
     }
@@ -373,7 +373,9 @@ fn each_class_of_mutation_gets_its_message() {
         (ck[..ck.len() / 2].to_string(), "EOF"),
     ];
     for (text, want) in cases {
-        let Err(e) = checkpoint::from_json(&text, &cfg, world::training_worlds()) else { panic!("accepted: {want}") };
+        let Err(e) = checkpoint::from_json(&text, &cfg.validated().unwrap(), world::training_worlds()) else {
+            panic!("accepted: {want}")
+        };
         let err = format!("{e:#}");
         assert!(err.contains(want), "{want:?} not in {err}");
     }

@@ -74,7 +74,7 @@ fn the_per_sector_sensing_layout_conforms_too() {
         cfg.sense.rays_per_sector = rps;
         same_every_step(
             &g,
-            Batch::new(&cfg, &worlds, &specs).unwrap(),
+            Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap(),
             30,
             &format!("per-sector layout, {rps} rays per sector"),
         );
@@ -107,7 +107,7 @@ fn every_sensor_setting_conforms() {
             let (mut cfg, specs) = mixed_specs(3, 24, 400, 40 + rps as u64, worlds.len());
             cfg.sense.rays_per_sector = rps;
             cfg.sense.range = range;
-            let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+            let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
             let mut a = same_every_step(&g, batch.clone(), 40, &format!("{m:?}, {rps} rays per sector, range {range}"));
             cpu.play(&mut a).unwrap();
             let want = a.outcomes();
@@ -127,7 +127,7 @@ fn cells_beyond_the_uniform_buffer_fall_back_to_storage() {
     let g = g.with_uniform_blocks(2000);
     let worlds = all_worlds();
     let (cfg, specs) = mixed_specs(2, 48, 300, 6, 1);
-    let one = Batch::new(&cfg, &worlds[6..7], &specs).unwrap();
+    let one = Batch::new(&cfg.validated().unwrap(), &worlds[6..7], &specs).unwrap();
     let all = mixed(2, 48, 300, 6);
     assert!(
         block_words(&one) <= 2000 && block_words(&all) > 2000,
@@ -353,7 +353,7 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
                 GameSpec { world: i % worlds.len(), start_seed: rng.next_u64(), red, green }
             })
             .collect();
-        let mut a = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let mut a = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
         let mut b = a.clone();
         let parts = small.split(&b).unwrap().len();
         assert!(parts > 3, "only {parts} parts: the test does not split");

@@ -53,13 +53,13 @@ fn running_out_of_device_memory_is_a_clear_error_and_the_batch_is_untouched() {
     }
     let cfg = Config::default();
     // compiled before the limit (the compiler's memory is not what is tested), on a batch of the same shape
-    g.play_steps(&mut ctf_evo::bench::workload(&cfg, 2, 50, 1).unwrap(), 1).unwrap();
+    g.play_steps(&mut ctf_evo::bench::workload(&cfg.validated().unwrap(), 2, 50, 1).unwrap(), 1).unwrap();
     // 14,000 games of networks with 550 connections: about 70 MB on the device, more than the 32 MiB left
     // to the process, so that the device refuses the buffers themselves (a batch whose buffers still fit
     // the memory the driver holds from the warm-up would fail at the upload's staging memory instead,
     // which wgpu 30 treats as a lost device); and within one binding (a split batch is copied in host
     // memory, which the limit would refuse by aborting)
-    let mut big = ctf_evo::bench::workload(&cfg, 14_000, 550, 2).unwrap();
+    let mut big = ctf_evo::bench::workload(&cfg.validated().unwrap(), 14_000, 550, 2).unwrap();
     let conn_bytes = std::mem::size_of_val(big.nets.conns.as_slice()) as u64;
     assert!(conn_bytes > 64 << 20, "the batch is too small to run out of memory: {conn_bytes} bytes of connections");
     let hash = big.state_hash();

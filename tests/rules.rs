@@ -100,7 +100,7 @@ fn robots_never_overlap_walls_goals_or_each_other() {
                 GameSpec { world: i % worlds.len(), start_seed: i as u64, red: c(0), green: c(1) }
             })
             .collect();
-        let mut batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let mut batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
         let p = batch.params;
         let max_move = pos_to_f64(p.wheel_speed) + 1e-3;
         let (sh, mut parts) = split_games(&mut batch);
@@ -137,7 +137,8 @@ fn robots_never_overlap_walls_goals_or_each_other() {
 }
 
 fn one_game(cfg: &Config, w: &World, red: Controller, green: Controller) -> Batch {
-    Batch::new(cfg, std::slice::from_ref(w), &[GameSpec { world: 0, start_seed: 3, red, green }]).unwrap()
+    Batch::new(&cfg.validated().unwrap(), std::slice::from_ref(w), &[GameSpec { world: 0, start_seed: 3, red, green }])
+        .unwrap()
 }
 
 fn arena() -> World {
@@ -272,7 +273,7 @@ fn approach_records_the_closest_a_team_came_to_the_opponent_goal() {
     let w = arena();
     let specs: Vec<GameSpec> =
         (0..40).map(|i| GameSpec { world: 0, start_seed: i, red: Controller::Kb, green: Controller::Idle }).collect();
-    let mut b = Batch::new(&cfg, std::slice::from_ref(&w), &specs).unwrap();
+    let mut b = Batch::new(&cfg.validated().unwrap(), std::slice::from_ref(&w), &specs).unwrap();
     let k = cfg.game.team_size as usize;
     // the start distance of each team: its robots' nearest to the opponent goal
     let start: Vec<[f64; 2]> = b

@@ -79,7 +79,7 @@ fn integer_sensing_matches_exact_f64_caster() {
                 green: Controller::Kb,
             })
             .collect();
-        let mut batch = Batch::new(&cfg, std::slice::from_ref(w), &specs).unwrap();
+        let mut batch = Batch::new(&cfg.validated().unwrap(), std::slice::from_ref(w), &specs).unwrap();
         let backend = CpuBackend::new(Some(1)).unwrap();
         for round in 0..3 {
             if round > 0 {
@@ -218,7 +218,7 @@ fn culling_circle_tests_changes_no_reading() {
                 green: Controller::Kb,
             })
             .collect();
-        let mut batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let mut batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
         let be = CpuBackend::new(None).unwrap();
         for _ in 0..6 {
             let per = batch.robots_per_game();

@@ -70,7 +70,7 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<()> {
     }
     let (mut axes, mut base) = match &a.file {
         Some(f) => sweep::load(f)?,
-        None => (sweep::Axes::default(), a.common.config()?),
+        None => (sweep::Axes::default(), a.common.config()?.into_inner()),
     };
     if a.file.is_some() && a.common.config.is_some() {
         bail!("give either a sweep file or --config, not both (the sweep file holds the base config)");

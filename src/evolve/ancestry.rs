@@ -6,7 +6,7 @@
 use super::hall::HallEntry;
 use super::matches::{self, Match, Wld};
 use crate::backend::Backend;
-use crate::config::Config;
+use crate::config::ValidConfig;
 use crate::game::Controller;
 use crate::rng::derive;
 use crate::world::World;
@@ -44,7 +44,7 @@ pub struct Cells {
 /// Every entry of `rows` against every entry of `cols`, `cells.pairs` reciprocal pairs each; `m[i][j]`
 /// is row i's record against column j. `progress` is called with the share done after each batch.
 pub fn matrix(
-    cfg: &Config,
+    cfg: &ValidConfig,
     world: &World,
     rows: &[&HallEntry],
     cols: &[&HallEntry],

@@ -10,7 +10,7 @@
 
 use super::hall::{self, EntryFile};
 use super::{Best, Evolution};
-use crate::config::Config;
+use crate::config::{Config, ValidConfig};
 use crate::config::{Method, Variation};
 use crate::net::Genome;
 use anyhow::{bail, Result};
@@ -49,7 +49,7 @@ pub fn to_json(e: &Evolution) -> Result<String> {
     let f = CheckpointFile {
         format: FORMAT.into(),
         version: 3,
-        config: e.cfg.clone(),
+        config: (*e.cfg).clone(),
         generation: e.generation,
         world: e.world,
         graduations: e.graduations,
@@ -107,7 +107,7 @@ fn differences(a: &Config, b: &Config, label: &str) -> Vec<String> {
 
 /// A run from checkpoint text, checked against the config of the run that resumes it and against the
 /// worlds: every index, length and count. Errors name what is wrong; the caller names the file.
-pub fn from_json(text: &str, cfg: &Config, worlds: Vec<crate::world::World>) -> Result<Evolution> {
+pub fn from_json(text: &str, cfg: &ValidConfig, worlds: Vec<crate::world::World>) -> Result<Evolution> {
     let mut f: CheckpointFile = serde_json::from_str(text).map_err(|e| anyhow::anyhow!("corrupt checkpoint: {e}"))?;
     if f.format != FORMAT || !(1..=3).contains(&f.version) {
         bail!("not a ctf-evo checkpoint of version 1 to 3 (format {:?}, version {})", f.format, f.version);

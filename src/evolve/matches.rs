@@ -2,7 +2,7 @@
 //! progress columns, `ctf ciao`, `ctf master`), played in batches on the backend.
 
 use crate::backend::Backend;
-use crate::config::Config;
+use crate::config::ValidConfig;
 use crate::game::{Batch, Controller, GameSpec, GREEN_WINS, RED_WINS};
 use crate::world::World;
 use anyhow::Result;
@@ -24,7 +24,7 @@ pub struct Match {
 pub type Wld = [u32; 3];
 
 /// Play every match; per match `a`'s record.
-pub fn play(cfg: &Config, worlds: &[World], matches: &[Match], backend: &dyn Backend) -> Result<Vec<Wld>> {
+pub fn play(cfg: &ValidConfig, worlds: &[World], matches: &[Match], backend: &dyn Backend) -> Result<Vec<Wld>> {
     let mut out = Vec::with_capacity(matches.len());
     for chunk in matches.chunks(MATCH_BATCH_GAMES / 2) {
         let specs: Vec<GameSpec> = chunk

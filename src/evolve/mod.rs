@@ -22,7 +22,7 @@ pub mod pairing;
 pub mod panel;
 
 use crate::backend::Backend;
-use crate::config::{Config, Method};
+use crate::config::{Config, Method, ValidConfig};
 use crate::game::{Batch, GameSpec, Outcome};
 use crate::net::Genome;
 use crate::result::{GREEN, RED};
@@ -108,7 +108,7 @@ pub type Pairing = (Vec<GameSpec>, Vec<(usize, usize)>);
 /// The state of a run between generations: everything a checkpoint holds.
 #[derive(Debug, Clone)]
 pub struct Evolution {
-    pub cfg: Config,
+    pub cfg: ValidConfig,
     /// The seven training worlds.
     pub worlds: Vec<World>,
     /// The layouts of the last stage (world 7): `evolve.maze_layouts` of them.
@@ -128,8 +128,7 @@ pub struct Evolution {
 
 impl Evolution {
     /// A fresh run: a random initial population from `cfg.evolve.seed`.
-    pub fn new(cfg: &Config, worlds: Vec<World>) -> Result<Evolution> {
-        cfg.validate()?;
+    pub fn new(cfg: &ValidConfig, worlds: Vec<World>) -> Result<Evolution> {
         anyhow::ensure!(worlds.len() == 7, "evolution needs the seven training worlds, got {}", worlds.len());
         let mode = cfg.evolve.mode;
         let e = &cfg.evolve;

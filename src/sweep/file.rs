@@ -127,7 +127,8 @@ pub fn load(path: &Path) -> Result<(Axes, Config)> {
         evolve: f.evolve,
         coevolution: f.coevolution,
     };
-    base.validate().with_context(|| format!("{}: invalid base config", path.display()))?;
+    // checked here to name the file; each cell's config, the base with the cell's values, is checked again
+    base.validated().with_context(|| format!("{}: invalid base config", path.display()))?;
     let sweep = Sweep { axes: f.sweep.clone(), base: base.clone() };
     if let Err(e) = sweep.cells() {
         // name the line of the axis the error is about

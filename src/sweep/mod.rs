@@ -23,6 +23,7 @@
 
 use crate::config::{
     CoevolutionConfig, Config, EvolveConfig, FitnessConfig, GameConfig, Mode, MutationConfig, NetConfig, SenseConfig,
+    ValidConfig,
 };
 use crate::eval::Record;
 use anyhow::{bail, Context, Result};
@@ -47,7 +48,7 @@ pub struct Sweep {
 pub struct Cell {
     pub index: usize,
     pub name: String,
-    pub cfg: Config,
+    pub cfg: ValidConfig,
 }
 
 impl Sweep {
@@ -82,14 +83,12 @@ impl Sweep {
                         cfg.evolve.seed = s;
                         cfg.evolve.generations = a.generations;
                         let name = format!("{}-p{p}-t{k}-s{s}", m.name());
-                        cfg.validate().with_context(|| {
-                            let axis = if cfg.game.team_size != self.base.game.team_size && !(1..=8).contains(&k) {
-                                "team_sizes"
-                            } else {
-                                "populations"
-                            };
-                            format!("sweep.{axis}: cell {name}")
-                        })?;
+                        let axis = if cfg.game.team_size != self.base.game.team_size && !(1..=8).contains(&k) {
+                            "team_sizes"
+                        } else {
+                            "populations"
+                        };
+                        let cfg = cfg.validated().with_context(|| format!("sweep.{axis}: cell {name}"))?;
                         cells.push(Cell { index: cells.len(), name, cfg });
                     }
                 }

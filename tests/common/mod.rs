@@ -100,7 +100,7 @@ pub fn mixed_specs(k: u32, n: usize, max_steps: u32, seed: u64, n_worlds: usize)
 pub fn mixed(k: u32, n: usize, max_steps: u32, seed: u64) -> Batch {
     let worlds = all_worlds();
     let (cfg, specs) = mixed_specs(k, n, max_steps, seed, worlds.len());
-    Batch::new(&cfg, &worlds, &specs).unwrap()
+    Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap()
 }
 
 /// One mixed batch per team size 1 to 8.

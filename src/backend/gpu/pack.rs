@@ -195,7 +195,7 @@ mod tests {
             red: crate::game::Controller::Kb,
             green: crate::game::Controller::Idle,
         }];
-        let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
         let (headers, words) = cell_blocks(&batch);
         assert_eq!(words.len(), block_words(&batch));
         // the eight worlds of a run fit the uniform layout

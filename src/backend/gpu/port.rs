@@ -140,7 +140,7 @@ mod tests {
         let specs: Vec<GameSpec> = (0..worlds.len())
             .map(|i| GameSpec { world: i, start_seed: i as u64, red: Controller::Kb, green: Controller::Kb })
             .collect();
-        let batch = Batch::new(&cfg, &worlds, &specs).unwrap();
+        let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
         let (headers, words) = super::super::cell_blocks(&batch);
         let t = tables();
         let mut rng = Rng::new(7, 0x4d415243);
