@@ -105,8 +105,7 @@ fn every_individual_meets_distinct_peers_and_the_same_hall_opponents() {
     // a peer count the population cannot give is refused
     let mut cfg = small();
     cfg.coevolution.peers = 10;
-    assert!(format!("{:#}", Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap_err())
-        .contains("coevolution.peers = 10"));
+    assert!(format!("{:#}", cfg.validated().unwrap_err()).contains("coevolution.peers = 10"));
 }
 
 /// An outcome where `winner` (0 red, 1 green, None: a draw) wins at step 100.

@@ -327,6 +327,25 @@ fn no_adapter_is_a_clear_error() {
 }
 
 #[test]
+fn an_opengl_adapter_is_used_only_when_asked_for() {
+    // OpenGL on llvmpipe does not conform (docs/USAGE.md): with WGPU_BACKEND unset it is never chosen,
+    // and where it is the only adapter the GPU backend finds none
+    if std::env::var_os("WGPU_BACKEND").is_none() {
+        if let Some(g) = gpu() {
+            assert!(!g.adapter().contains("(Gl,"), "{}", g.adapter());
+        }
+    }
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"))
+        .args(["play", "--games", "1", "--backend", "gpu"])
+        .env("WGPU_BACKEND", "gl")
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    // asked for, it is used where the machine has it (and otherwise none is found)
+    assert!(err.contains("(Gl,") || err.contains("no GPU adapter found"), "{err}");
+}
+
+#[test]
 fn batches_larger_than_a_binding_are_split_with_the_same_results() {
     let Some(g) = gpu() else { return };
     // 60 KiB per binding forces many parts (the eight worlds' cell blocks alone take 59.4 KiB, in the

@@ -101,10 +101,15 @@ fn rank(t: wgpu::DeviceType) -> u32 {
 
 impl GpuBackend {
     /// Open the best adapter: a hardware GPU if there is one; a software one (lavapipe, llvmpipe)
-    /// only when `allow_software`. `WGPU_BACKEND` (vulkan, gl, …) narrows the search.
+    /// only when `allow_software`. `WGPU_BACKEND` (vulkan, gl, …) narrows the search. OpenGL adapters
+    /// are used only when `WGPU_BACKEND` names them: on Mesa's llvmpipe through GL the step differs from
+    /// the CPU's after one step (tests/gpu.rs fails there), so a machine whose only adapter is GL plays
+    /// on the CPU rather than give other results.
     pub fn new(allow_software: bool) -> Result<GpuBackend> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
+        let gl_asked = std::env::var("WGPU_BACKEND").is_ok_and(|b| b.to_ascii_lowercase().contains("gl"));
+        adapters.retain(|a| gl_asked || a.get_info().backend != wgpu::Backend::Gl);
         adapters.retain(|a| allow_software || a.get_info().device_type != wgpu::DeviceType::Cpu);
         adapters.sort_by_key(|a| rank(a.get_info().device_type));
         let adapter = adapters.into_iter().next().with_context(|| {
