@@ -384,10 +384,10 @@ fn check(key: &str, v: f64, lo: f64, hi: f64) -> Result<()> {
     Ok(())
 }
 
-/// A config whose every value was checked (`Config::validated`). The batch, evolution and the run directory take only
-/// this, so a config is checked once, where it is made (a file read, the command line's values applied),
-/// and nothing downstream checks it again. It derefs to the [`Config`]; a changed value needs a new one
-/// ([`ValidConfig::into_inner`], then [`Config::validated`]).
+/// A config whose every value was checked (`Config::validated`). The batch, evolution and the run
+/// directory take only this, so a config is checked once, where it is made (a file read, the command
+/// line's values applied), and nothing downstream checks it again. It derefs to the [`Config`]; a
+/// changed value needs a new one ([`ValidConfig::into_inner`], then [`Config::validated`]).
 #[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(transparent)]
 pub struct ValidConfig(Config);
