@@ -300,6 +300,17 @@ fn the_hall_of_fame_progress_and_diversity_are_in_the_run_directory() {
     std::fs::remove_dir_all(e).ok();
 }
 
+/// `ctf evolve` with `args` in run directory `d` is refused, saying each of `needles`, and its checkpoint
+/// is unchanged.
+fn refused_resume(d: &Path, args: &[&str], needles: &[&str]) {
+    let path = d.join("checkpoint.json");
+    let before = std::fs::read(&path).unwrap();
+    let o = evolve(d, args);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && needles.iter().all(|n| err.contains(n)), "{err}");
+    assert_eq!(std::fs::read(&path).unwrap(), before, "a refused resume changes nothing");
+}
+
 #[test]
 fn an_older_run_directory_resumes_as_the_paper_method_only() {
     let d = tmp("old");
@@ -312,16 +323,11 @@ fn an_older_run_directory_resumes_as_the_paper_method_only() {
     ck["config"].as_object_mut().unwrap().remove("coevolution");
     ck["config"]["evolve"].as_object_mut().unwrap().remove("method");
     std::fs::write(&path, serde_json::to_string(&ck).unwrap()).unwrap();
-    let before = std::fs::read(&path).unwrap();
-    let o = evolve(&d, &["--generations", "4", "--resume", "--champion-games", "4"]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !o.status.success()
-            && err.contains("evolve.method = \"paper\" in the checkpoint")
-            && err.contains("--method paper"),
-        "{err}"
+    refused_resume(
+        &d,
+        &["--generations", "4", "--resume", "--champion-games", "4"],
+        &["evolve.method = \"paper\" in the checkpoint", "--method paper"],
     );
-    assert_eq!(std::fs::read(&path).unwrap(), before, "a refused resume changes nothing");
     ok(&evolve(&d, &["--generations", "4", "--resume", "--method", "paper", "--champion-games", "4"]));
     let hall = std::fs::read_to_string(d.join("hall.jsonl")).unwrap();
     assert_eq!(
@@ -390,16 +396,14 @@ fn a_version_2_coevolution_run_resumes_with_the_mutation_variation_only() {
         ck["config"]["coevolution"].as_object_mut().unwrap().remove(k);
     }
     std::fs::write(&path, serde_json::to_string(&ck).unwrap()).unwrap();
-    let before = std::fs::read(&path).unwrap();
-    let o = evolve(&d, &["--generations", "3", "--resume"]);
-    let err = String::from_utf8_lossy(&o.stderr);
-    assert!(
-        !o.status.success()
-            && err.contains("coevolution.variation = \"mutation\" in the checkpoint")
-            && err.contains("older version resumes only with coevolution.variation"),
-        "{err}"
+    refused_resume(
+        &d,
+        &["--generations", "3", "--resume"],
+        &[
+            "coevolution.variation = \"mutation\" in the checkpoint",
+            "older version resumes only with coevolution.variation",
+        ],
     );
-    assert_eq!(std::fs::read(&path).unwrap(), before, "a refused resume changes nothing");
     let cfgfile = d.with_extension("toml");
     std::fs::write(&cfgfile, "[coevolution]\nvariation = \"mutation\"\n").unwrap();
     ok(&evolve(&d, &["--generations", "3", "--resume", "--config", cfgfile.to_str().unwrap()]));
