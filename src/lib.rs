@@ -13,6 +13,7 @@ pub mod eval;
 pub mod evolve;
 pub mod fixed;
 pub mod game;
+pub mod lanes;
 pub mod layout;
 pub mod maze;
 pub mod net;

@@ -7,6 +7,8 @@ use super::Backend;
 use crate::fixed::{tables, VAL_ONE};
 use crate::game::{self, Batch, Game, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, RUNNING};
 use crate::net::{self, PackedNets, N_INPUTS, N_READINGS};
+use crate::lanes::vector::{I32s, Portable};
+use crate::lanes::{self, LaneWork, SimdPath};
 use crate::sense;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -41,13 +43,26 @@ pub fn step_game(
     game: &mut Game,
     robots: &mut [Robot],
     acts: &mut [i32],
+    trace: Option<&mut Vec<RobotTrace>>,
+) {
+    step_game_lanes::<Portable<1>>(sh, game, robots, acts, trace)
+}
+
+/// [`step_game`] with the sensing in lanes of `V` (one lane: the reference kernels); the same result
+/// for every lane type ([`crate::lanes`]).
+#[inline(always)]
+pub fn step_game_lanes<V: I32s>(
+    sh: &Shared,
+    game: &mut Game,
+    robots: &mut [Robot],
+    acts: &mut [i32],
     mut trace: Option<&mut Vec<RobotTrace>>,
 ) {
     let mut proposals = [(0i32, 0i32, 0i32); 16];
     let mut saturated = [false; 16];
     let mut vals = [0i32; VALS];
     for i in 0..robots.len() {
-        let (p, sat) = think(sh, game, robots, i, acts, &mut vals, trace.as_deref_mut());
+        let (p, sat) = think::<V>(sh, game, robots, i, acts, &mut vals, trace.as_deref_mut());
         proposals[i] = p;
         saturated[i] = sat;
     }
@@ -63,7 +78,7 @@ pub const VALS: usize = N_INPUTS + net::MAX_HIDDEN + net::N_OUTPUTS;
 /// so that a step does not clear 1.6 KB per robot.
 // inlined into `step_game`: as a call it cost 3.5 % of the CPU backend's speed (docs/bench-pinned.sh)
 #[inline(always)]
-pub fn think(
+pub fn think<V: I32s>(
     sh: &Shared,
     game: &Game,
     robots: &[Robot],
@@ -84,7 +99,11 @@ pub fn think(
         (0, 0)
     } else {
         let world = &sh.worlds[game.world as usize];
-        sense::sense(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
+        if V::N == 1 {
+            sense::sense(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
+        } else {
+            lanes::sense::sense::<V>(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
+        }
         vals[net::BIAS] = VAL_ONE;
         let m = if ctrl == CTRL_KB {
             crate::control::kb(&vals[..N_READINGS])
@@ -145,19 +164,53 @@ pub fn split_games(b: &mut Batch) -> (Shared<'_>, Vec<GamePart<'_>>) {
     (sh, parts)
 }
 
+/// One game played for at most `steps` steps, as lane work.
+struct PlayGame<'s, 'a, 'g> {
+    sh: &'s Shared<'a>,
+    part: GamePart<'g>,
+    steps: u32,
+}
+
+impl LaneWork for PlayGame<'_, '_, '_> {
+    type Output = ();
+    #[inline(always)]
+    fn run<V: I32s>(self) {
+        let (g, r, a) = self.part;
+        let mut left = self.steps;
+        while g.outcome == RUNNING && left > 0 {
+            step_game_lanes::<V>(self.sh, g, r, a, None);
+            left -= 1;
+        }
+    }
+}
+
 /// The reference backend. `threads: None` uses rayon's global pool (all cores).
 pub struct CpuBackend {
     pool: Option<rayon::ThreadPool>,
+    path: SimdPath,
 }
 
 impl CpuBackend {
+    /// A backend on the SIMD path `CTF_SIMD` names, else the widest this machine has.
     pub fn new(threads: Option<usize>) -> Result<CpuBackend> {
+        CpuBackend::with_path(threads, SimdPath::from_env()?)
+    }
+
+    /// A backend on a given SIMD path (an error if this machine lacks it).
+    pub fn with_path(threads: Option<usize>, path: SimdPath) -> Result<CpuBackend> {
+        if !path.available() {
+            anyhow::bail!("SIMD path {path} is not available on this machine");
+        }
         let pool = match threads {
             Some(0) => anyhow::bail!("--threads must be at least 1"),
             Some(n) => Some(rayon::ThreadPoolBuilder::new().num_threads(n).build()?),
             None => None,
         };
-        Ok(CpuBackend { pool })
+        Ok(CpuBackend { pool, path })
+    }
+
+    pub fn path(&self) -> SimdPath {
+        self.path
     }
 
     fn threads(&self) -> usize {
@@ -167,18 +220,14 @@ impl CpuBackend {
 
 impl Backend for CpuBackend {
     fn name(&self) -> String {
-        format!("cpu (rayon, {} threads)", self.threads())
+        format!("cpu (rayon, {} threads, {})", self.threads(), self.path)
     }
 
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
         let (sh, parts) = split_games(batch);
         let run = || {
-            parts.into_par_iter().with_min_len(4).for_each(|(g, r, a)| {
-                let mut left = steps;
-                while g.outcome == RUNNING && left > 0 {
-                    step_game(&sh, g, r, a, None);
-                    left -= 1;
-                }
+            parts.into_par_iter().with_min_len(4).for_each(|part| {
+                lanes::dispatch(self.path, PlayGame { sh: &sh, part, steps });
             })
         };
         match &self.pool {

@@ -121,11 +121,11 @@ pub fn assert_same(want: &Batch, got: &Batch, what: &str) {
     assert_eq!(want.state_hash(), got.state_hash(), "{what}: state_hash differs");
 }
 
-/// The conformance suite: every mixed batch played to the end by `backend` and by the CPU reference on
-/// one thread must agree bit for bit, and so must playing it in chunks of 37 steps. Returns the number of
+/// The conformance suite: every mixed batch played to the end by `backend` and by the CPU reference
+/// (scalar path) on one thread must agree bit for bit, and so must playing it in chunks of 37 steps. Returns the number of
 /// games compared.
 pub fn conformance(backend: &dyn Backend, games_per_size: usize, max_steps: u32) -> usize {
-    let reference = CpuBackend::new(Some(1)).unwrap();
+    let reference = CpuBackend::with_path(Some(1), ctf_evo::lanes::SimdPath::Scalar).unwrap();
     let mut games = 0;
     for (k, batch) in mixed_batches(games_per_size, max_steps).into_iter().enumerate() {
         let mut want = batch.clone();

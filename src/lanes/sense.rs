@@ -1,0 +1,233 @@
+//! [`crate::sense::sense`] across `L` lanes, one ray per lane: the same readings, bit for bit
+//! (tests/lanes.rs), written once for any lane width. Compiled inside a function with AVX2 or AVX-512
+//! enabled ([`super::SimdPath`]), the loops over lanes become vector instructions; every lane runs
+//! the same instructions, so a ray's walk has no branch to mispredict, only the chunk's loop, which
+//! runs as long as the chunk's longest walk.
+//!
+//! Two operations differ in form from the scalar reference, not in value: the hit distance `n / d`
+//! (n < 2^30, 0 < d <= 2^14) is `trunc(n as f64 / d as f64)`, exact because a quotient that is not an
+//! integer lies at least 1/d >= 2^-14 from one while the f64 quotient (< 2^16) is off by at most
+//! 2^-37; and `isqrt(v)` (v < 2^31) is `floor(sqrt(v as f64))`, exact because sqrt(v) for a non-square
+//! v lies at least 1/(2·2^16) from the next integer while the f64 root is off by at most 2^-36.
+//! Both hold for every input the reference accepts; tests/lanes.rs also checks them exhaustively over
+//! the range of isqrt's inputs and over every distance of the default range.
+
+use super::vector::I32s;
+use crate::fixed::{tables, trig_index, ANGLE_BITS, DIR_SHIFT, GEO_ONE, GEO_SHIFT, TRIG_BITS, TRIG_SIZE};
+use crate::layout::{Game, Robot, StepParams, WorldHeader};
+use crate::sense::{ray_window, CLASSES, MAX_RAYS, OPPONENT, OPPONENT_GOAL, OWN_GOAL, SECTORS, TEAMMATE, WALL};
+
+/// Ray slots, a multiple of every lane width (slots past the fan's end repeat its last ray).
+const SLOTS: usize = MAX_RAYS.div_ceil(32) * 32;
+
+/// Distance from the ray origin `(px, py)` (Q10) along each lane's direction (Q14) to the first
+/// wall, or `range`: [`crate::sense::march`] for a lane of rays at once. A lane stops where the
+/// reference returns and keeps its state while the others walk on.
+#[inline(always)]
+pub fn march<V: I32s>(cells: &[i32], w: &WorldHeader, px: i32, py: i32, dx: V, dy: V, range: i32) -> V {
+    let (cx, cy) = (px >> GEO_SHIFT, py >> GEO_SHIFT);
+    let (zero, one) = (V::splat(0), V::splat(GEO_ONE));
+    let all = zero.eq(zero);
+    let (ax, ay) = (dx.abs(), dy.abs());
+    let (right, left, down, up) = (dx.gt(zero), zero.gt(dx), dy.gt(zero), zero.gt(dy));
+    let stride = w.stride as i32;
+    let step_x = V::select(right, V::splat(1), V::select(left, V::splat(-1), zero));
+    let step_y = V::select(down, V::splat(stride), V::select(up, V::splat(-stride), zero));
+    let mut sx = V::select(right, V::splat(((cx + 1) << GEO_SHIFT) - px), V::splat(px - (cx << GEO_SHIFT)));
+    let mut sy = V::select(down, V::splat(((cy + 1) << GEO_SHIFT) - py), V::splat(py - (cy << GEO_SHIFT)));
+    let (lim_x, lim_y) = (ax.mul(V::splat(range)), ay.mul(V::splat(range)));
+    // A lane that never moves in x gets sx = 2^16, so that sx·|dy| (<= 2^30) exceeds sy·|dx| = 0 and
+    // the walk always takes y; one that never moves in y has sx·0 <= sy·|dx| and always takes x:
+    // the reference's explicit tests of |dx| and |dy| against 0, without their masks.
+    sx = V::select(ax.eq(zero), V::splat(1 << 16), sx);
+    let mut at = V::splat(w.index(cx, cy) as i32);
+    let mut walking = all;
+    // the crossing where a lane met a wall, num / den; num < 0 while it has met none
+    let (mut num, mut den) = (V::splat(-1), V::splat(1));
+    loop {
+        // the x crossing comes first (ties to x): sx / |dx| <= sy / |dy|
+        let tx = V::and_not(all, sx.mul(ay).gt(sy.mul(ax)));
+        let s = V::select(tx, sx, sy).shl(DIR_SHIFT);
+        let beyond = V::and_not(all, V::select(tx, lim_x, lim_y).gt(s));
+        let next = at.add(V::select(tx, step_x, step_y));
+        let wall = V::and_not(all, V::gather(cells, next).eq(zero));
+        let go = V::and_not(walking, beyond);
+        let stop = V::and(go, wall);
+        num = V::select(stop, s, num);
+        den = V::select(stop, V::select(tx, ax, ay), den);
+        walking = V::and_not(go, wall);
+        if !V::any(walking) {
+            break;
+        }
+        at = V::select(walking, next, at);
+        sx = sx.add(V::select(V::and(walking, tx), one, zero));
+        sy = sy.add(V::select(V::and_not(walking, tx), one, zero));
+    }
+    V::select(zero.gt(num), V::splat(range), V::div_f64(num.max(zero), den))
+}
+
+/// A circle that may be seen: position relative to the robot (Q10), radius, class.
+#[derive(Clone, Copy, Default)]
+struct Seen {
+    wx: i32,
+    wy: i32,
+    r: i32,
+    class: usize,
+}
+
+/// [`crate::sense::sense`] with the rays in lanes of `V`: the same culling of circles, every ray's
+/// wall walk in lanes, and each seen circle tested against the chunks of rays that hold a ray of its
+/// [`ray_window`] (the window the GPU uses, proved to hold every ray that meets the circle).
+#[allow(clippy::too_many_arguments)]
+#[inline(always)]
+pub fn sense<V: I32s>(
+    p: &StepParams,
+    w: &WorldHeader,
+    cells: &[u32],
+    game: &Game,
+    robots: &[Robot],
+    me: usize,
+    ray_offsets: &[i32],
+    out: &mut [i32],
+) {
+    let t = tables();
+    let cells: &[i32] = bytemuck::cast_slice(cells);
+    let k = p.team_size as usize;
+    let team = me / k;
+    let rb = robots[me];
+    let (px, py) = (rb.x >> 6, rb.y >> 6);
+    let hk = trig_index(rb.heading);
+    let (hc, hs) = (t.cos[hk], t.sin[hk]);
+
+    let mut seen = [Seen::default(); 18];
+    let mut n_seen = 0;
+    let mut consider = |cx: i32, cy: i32, r: i32, class: usize| {
+        let (wx, wy) = (cx - px, cy - py);
+        let reach = p.range + r;
+        if wx.abs() >= reach || wy.abs() >= reach || wx * wx + wy * wy >= reach * reach {
+            return;
+        }
+        if (wx * hc + wy * hs) >> DIR_SHIFT <= -r {
+            return;
+        }
+        seen[n_seen] = Seen { wx, wy, r, class };
+        n_seen += 1;
+    };
+    for (j, o) in robots.iter().enumerate() {
+        if j != me {
+            consider(o.x >> 6, o.y >> 6, p.robot_radius, if j / k == team { TEAMMATE } else { OPPONENT });
+        }
+    }
+    consider(game.goal_x[team] >> 6, game.goal_y[team] >> 6, p.goal_radius, OWN_GOAL);
+    consider(game.goal_x[1 - team] >> 6, game.goal_y[1 - team] >> 6, p.goal_radius, OPPONENT_GOAL);
+
+    let n = ray_offsets.len();
+    let lanes = V::N;
+    let chunks = n.div_ceil(lanes);
+    let mut offsets = [0i32; SLOTS];
+    offsets[..n].copy_from_slice(ray_offsets);
+    offsets[n..].fill(ray_offsets[n - 1]);
+    // per class and ray slot, the nearest hit so far (the range if none)
+    let mut near = [[p.range; SLOTS]; CLASSES];
+    let (mut dirs_x, mut dirs_y) = ([0i32; SLOTS], [0i32; SLOTS]);
+    // trig_index per lane: the heading plus the offset, rounded to the table's 4096 directions
+    let half = 1 << (ANGLE_BITS - TRIG_BITS - 1);
+    let mask = V::splat(TRIG_SIZE as i32 - 1);
+    for c in 0..chunks {
+        let slots = c * lanes..c * lanes + lanes;
+        let angle = V::load(&offsets[slots.clone()]).add(V::splat(rb.heading + half));
+        let dk = V::and_bits(angle.shr(ANGLE_BITS - TRIG_BITS), mask);
+        let (dx, dy) = (V::gather(&t.cos, dk), V::gather(&t.sin, dk));
+        march::<V>(cells, w, px, py, dx, dy, p.range).store(&mut near[WALL][slots.clone()]);
+        dx.store(&mut dirs_x[slots.clone()]);
+        dy.store(&mut dirs_y[slots]);
+    }
+    let (zero, none) = (V::splat(0), V::splat(i32::MAX));
+    for s in &seen[..n_seen] {
+        let (first, end) = match ray_window(s.wx, s.wy, s.r, hc, hs, n as u32) {
+            None => (0, chunks),
+            Some((lo, hi)) => {
+                let last = (n - 1) as f32;
+                let (lo, hi) = (lo.floor().clamp(0.0, last) as usize, hi.ceil().clamp(0.0, last) as usize);
+                (lo / lanes, hi / lanes + 1)
+            }
+        };
+        let (wx, wy, r, rr) = (V::splat(s.wx), V::splat(s.wy), V::splat(s.r), V::splat(s.r * s.r));
+        for c in first..end {
+            let slots = c * lanes..c * lanes + lanes;
+            let (dx, dy) = (V::load(&dirs_x[slots.clone()]), V::load(&dirs_y[slots.clone()]));
+            let wall = V::load(&near[WALL][slots.clone()]);
+            // crate::sense::circle_hit per lane
+            let b = wx.mul(dx).add(wy.mul(dy)).shr(DIR_SHIFT);
+            let cr = wx.mul(dy).sub(wy.mul(dx)).shr(DIR_SHIFT);
+            let meets = V::and(b.gt(zero), r.gt(cr.abs()));
+            let d = b.sub(V::sqrt_f64(rr.sub(cr.mul(cr)).max(zero))).max(zero);
+            let seen_first = V::and(meets, wall.gt(d));
+            let slot = &mut near[s.class][slots];
+            V::load(slot).min(V::select(seen_first, d, none)).store(slot);
+        }
+    }
+    // sector minimum over its rays, then (R - t)/R in Q12 as in the reference
+    let mut best = [p.range; CLASSES * SECTORS];
+    match p.rays_per_sector {
+        1 => sector_minima::<1>(&near, &mut best),
+        2 => sector_minima::<2>(&near, &mut best),
+        3 => sector_minima::<3>(&near, &mut best),
+        _ => sector_minima::<4>(&near, &mut best),
+    }
+    for (o, &b) in out.iter_mut().zip(best.iter()) {
+        *o = if b < p.range { ((p.range - b) * p.inv_range) >> 16 } else { 0 };
+    }
+}
+
+/// Each class's sector minima over its `R` consecutive rays.
+#[inline(always)]
+fn sector_minima<const R: usize>(near: &[[i32; SLOTS]; CLASSES], best: &mut [i32; CLASSES * SECTORS]) {
+    for (class, rays) in near.iter().enumerate() {
+        for (sector, b) in best[class * SECTORS..class * SECTORS + SECTORS].iter_mut().enumerate() {
+            let r: &[i32; R] = rays[sector * R..sector * R + R].try_into().expect("R rays");
+            *b = r.iter().fold(*b, |m, &t| m.min(t));
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::fixed::isqrt;
+    use crate::lanes::vector::{I32s, Portable};
+
+    fn isqrt_f64(v: i32) -> i32 {
+        Portable::<1>::sqrt_f64(Portable([v])).0[0]
+    }
+
+    #[test]
+    fn the_f64_square_root_equals_the_bit_loop() {
+        // every input a circle test can give (r < 0.5 units = 512 in Q10, so r² < 2^18) and far beyond
+        for v in 0..1 << 22 {
+            assert_eq!(isqrt_f64(v), isqrt(v), "{v}");
+        }
+        for n in [1i64 << 11, 1 << 15, 46340] {
+            for v in [n * n - 1, n * n, n * n + 1] {
+                let v = v.min(i32::MAX as i64) as i32;
+                assert_eq!(isqrt_f64(v), isqrt(v), "{v}");
+            }
+        }
+        assert_eq!(isqrt_f64(i32::MAX), isqrt(i32::MAX));
+    }
+
+    #[test]
+    fn the_f64_quotient_equals_the_integer_one() {
+        // a wall hit is (s << 14) / a with s <= 31·1024 and 0 < a <= 2^14: every divisor, with
+        // numerators at, just below and just above its multiples near zero, mid-range and the top
+        for d in 1..=1 << 14 {
+            for q in [0i64, 1, 2, 777, 12 * 1024, 30 * 1024, (1 << 30) / d as i64 - 1] {
+                for n in [q * d - 1, q * d, q * d + 1, q * d + d - 1] {
+                    if (0..1 << 30).contains(&n) {
+                        let (n, d) = (n as i32, d as i32);
+                        assert_eq!(Portable::<1>::div_f64(Portable([n]), Portable([d])).0[0], n / d, "{n} / {d}");
+                    }
+                }
+            }
+        }
+    }
+}
