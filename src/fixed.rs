@@ -30,6 +30,53 @@ pub const VAL_ONE: i32 = 1 << VAL_SHIFT;
 pub const SQUASH_SIZE: usize = 4096;
 pub const SQUASH_STEP_SHIFT: u32 = 4;
 
+/// The step's fixed-point arithmetic (SPEC §5): the products, sums and shifts whose bounds
+/// docs/NUMERICS.md proves go through these. With the `overflow-checks` feature, which every `cargo
+/// test` and `cargo bench` build has (the crate's dev-dependency on itself turns it on), one that
+/// leaves i32 panics, naming the operands; without it (what `cargo build --release` gives users) they
+/// wrap, as the shaders do, and cost nothing over the plain operators.
+pub mod ck {
+    /// Whether this build checks (true in every test build).
+    pub const CHECKED: bool = cfg!(feature = "overflow-checks");
+
+    #[inline(always)]
+    pub fn mul(a: i32, b: i32) -> i32 {
+        if cfg!(feature = "overflow-checks") {
+            a.checked_mul(b).unwrap_or_else(|| panic!("i32 overflow in the step: {a} * {b}"))
+        } else {
+            a.wrapping_mul(b)
+        }
+    }
+
+    #[inline(always)]
+    pub fn add(a: i32, b: i32) -> i32 {
+        if cfg!(feature = "overflow-checks") {
+            a.checked_add(b).unwrap_or_else(|| panic!("i32 overflow in the step: {a} + {b}"))
+        } else {
+            a.wrapping_add(b)
+        }
+    }
+
+    #[inline(always)]
+    pub fn sub(a: i32, b: i32) -> i32 {
+        if cfg!(feature = "overflow-checks") {
+            a.checked_sub(b).unwrap_or_else(|| panic!("i32 overflow in the step: {a} - {b}"))
+        } else {
+            a.wrapping_sub(b)
+        }
+    }
+
+    /// `a << k`, checked for the value leaving i32 (the plain operator checks only `k`).
+    #[inline(always)]
+    pub fn shl(a: i32, k: u32) -> i32 {
+        if cfg!(feature = "overflow-checks") {
+            a.checked_mul(1 << k).unwrap_or_else(|| panic!("i32 overflow in the step: {a} << {k}"))
+        } else {
+            a.wrapping_shl(k)
+        }
+    }
+}
+
 /// π in Q60 (rounded), from a 60-digit decimal expansion.
 const PI_Q60: i128 = 3_622_009_729_038_561_421;
 const Q60: i128 = 1 << 60;
@@ -148,7 +195,7 @@ pub fn squash(sum: i32, table: &[i32]) -> i32 {
     let frac = s & ((1 << SQUASH_STEP_SHIFT) - 1);
     let lo = table[i];
     let hi = table[i + 1];
-    lo + (((hi - lo) * frac) >> SQUASH_STEP_SHIFT)
+    lo + (ck::mul(hi - lo, frac) >> SQUASH_STEP_SHIFT)
 }
 
 /// Floor of the square root of a non-negative integer, bit by bit (the shader uses the same loop).

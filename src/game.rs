@@ -4,7 +4,7 @@
 //! Data flow: [`GameSpec`]s (world, start seed, two controllers) → [`Batch`] (flat arrays) → a backend
 //! plays it → [`Outcome`]s → [`crate::result`].
 
-use crate::fixed::{self, tables, to_geo, GEO_SHIFT, POS_SHIFT};
+use crate::fixed::{self, ck, tables, to_geo, GEO_SHIFT, POS_SHIFT};
 use crate::net::{Genome, PackedNets};
 use crate::rng::Rng;
 use crate::world::World;
@@ -71,7 +71,7 @@ pub fn circle_hits_wall(cells: &[u32], w: &WorldHeader, cx: i32, cy: i32, r: i32
                 // distance from the centre to the cell square; each component < r <= 512
                 let dx = cx - cx.clamp(gx << GEO_SHIFT, (gx + 1) << GEO_SHIFT);
                 let dy = cy - cy.clamp(gy << GEO_SHIFT, (gy + 1) << GEO_SHIFT);
-                if dx * dx + dy * dy < r * r {
+                if ck::add(ck::mul(dx, dx), ck::mul(dy, dy)) < ck::mul(r, r) {
                     return true;
                 }
             }
@@ -84,7 +84,7 @@ pub fn circle_hits_wall(cells: &[u32], w: &WorldHeader, cx: i32, cy: i32, r: i32
 #[inline]
 pub fn closer_than(ax: i32, ay: i32, bx: i32, by: i32, dist: i32) -> bool {
     let (dx, dy) = (ax - bx, ay - by);
-    dx.abs() < dist && dy.abs() < dist && dx * dx + dy * dy < dist * dist
+    dx.abs() < dist && dy.abs() < dist && ck::add(ck::mul(dx, dx), ck::mul(dy, dy)) < ck::mul(dist, dist)
 }
 
 /// Seeded start (SPEC §1): goals at least D apart, robots clear of walls, goals and each other, and not
@@ -353,13 +353,13 @@ pub fn ray_offsets(n: u32) -> Vec<i32> {
 #[inline]
 pub fn propose(p: &StepParams, r: &Robot, left: i32, right: i32) -> (i32, i32, i32) {
     let t = tables();
-    let vl = (left * p.wheel_speed) >> fixed::VAL_SHIFT;
-    let vr = (right * p.wheel_speed) >> fixed::VAL_SHIFT;
+    let vl = ck::mul(left, p.wheel_speed) >> fixed::VAL_SHIFT;
+    let vr = ck::mul(right, p.wheel_speed) >> fixed::VAL_SHIFT;
     let v = (vl + vr) >> 1;
     let k = fixed::trig_index(r.heading);
-    let nx = r.x + ((v * t.cos[k]) >> fixed::DIR_SHIFT);
-    let ny = r.y + ((v * t.sin[k]) >> fixed::DIR_SHIFT);
-    let nh = (r.heading + (((vr - vl) * p.rot_mul) >> POS_SHIFT)) & fixed::ANGLE_MASK;
+    let nx = ck::add(r.x, ck::mul(v, t.cos[k]) >> fixed::DIR_SHIFT);
+    let ny = ck::add(r.y, ck::mul(v, t.sin[k]) >> fixed::DIR_SHIFT);
+    let nh = (r.heading + (ck::mul(vr - vl, p.rot_mul) >> POS_SHIFT)) & fixed::ANGLE_MASK;
     (nx, ny, nh)
 }
 
@@ -368,7 +368,7 @@ pub fn propose(p: &StepParams, r: &Robot, left: i32, right: i32) -> (i32, i32, i
 #[inline]
 fn d2_q6(ax: i32, ay: i32, bx: i32, by: i32) -> i32 {
     let (dx, dy) = ((ax >> 10) - (bx >> 10), (ay >> 10) - (by >> 10));
-    dx * dx + dy * dy
+    ck::add(ck::mul(dx, dx), ck::mul(dy, dy))
 }
 
 /// Apply the proposed moves of one game's robots in parallel (SPEC §1): a move is refused if the robot

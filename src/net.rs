@@ -5,7 +5,7 @@
 //! then `151..151+H` hidden neurons, then the left and right motor outputs. Connections go from any node
 //! to a hidden or output neuron; recurrent and self loops are allowed.
 
-use crate::fixed::{squash, VAL_ONE, VAL_SHIFT};
+use crate::fixed::{ck, squash, VAL_ONE, VAL_SHIFT};
 pub use crate::layout::NetHeader;
 use crate::rng::Rng;
 use bytemuck::{Pod, Zeroable};
@@ -300,7 +300,7 @@ pub fn eval(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table: &[i32])
         let [a, b] = nets.neurons[h.neuron_offset as usize + n];
         let mut sum = 0i32;
         for c in &nets.conns[a as usize..b as usize] {
-            sum += (c.weight * vals[c.src as usize]) >> VAL_SHIFT;
+            sum = ck::add(sum, ck::mul(c.weight, vals[c.src as usize]) >> VAL_SHIFT);
         }
         vals[N_INPUTS + n] = if n < hidden {
             squash(sum, squash_table)

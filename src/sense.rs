@@ -3,6 +3,7 @@
 //!
 //! Formats: ray origins and distances Q10, directions Q14 (from the shared table), readings Q12.
 
+use crate::fixed::ck::{add, mul, shl, sub};
 use crate::fixed::{isqrt, tables, trig_index, DIR_SHIFT, GEO_ONE, GEO_SHIFT};
 use crate::layout::{self, Game, Robot, StepParams, WorldHeader};
 
@@ -30,25 +31,25 @@ pub fn march(cells: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, dy: i32,
     let mut sx = if dx > 0 { ((cx + 1) << GEO_SHIFT) - px } else { px - (cx << GEO_SHIFT) };
     let mut sy = if dy > 0 { ((cy + 1) << GEO_SHIFT) - py } else { py - (cy << GEO_SHIFT) };
     // a crossing at s along an axis lies beyond the range when s / |d| >= range, i.e. s·2^14 >= range·|d|
-    let (lim_x, lim_y) = (range * ax, range * ay);
+    let (lim_x, lim_y) = (mul(range, ax), mul(range, ay));
     loop {
-        let take_x = ax != 0 && (ay == 0 || sx * ay <= sy * ax);
+        let take_x = ax != 0 && (ay == 0 || mul(sx, ay) <= mul(sy, ax));
         if take_x {
-            if (sx << DIR_SHIFT) >= lim_x {
+            if shl(sx, DIR_SHIFT) >= lim_x {
                 return range;
             }
             at += step_x;
             if cells[at as usize] != 0 {
-                return (sx << DIR_SHIFT) / ax;
+                return shl(sx, DIR_SHIFT) / ax;
             }
             sx += GEO_ONE;
         } else {
-            if (sy << DIR_SHIFT) >= lim_y {
+            if shl(sy, DIR_SHIFT) >= lim_y {
                 return range;
             }
             at += step_y;
             if cells[at as usize] != 0 {
-                return (sy << DIR_SHIFT) / ay;
+                return shl(sy, DIR_SHIFT) / ay;
             }
             sy += GEO_ONE;
         }
@@ -60,15 +61,15 @@ pub fn march(cells: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, dy: i32,
 /// product is below |w|·|d| < 2^29.
 #[inline]
 pub fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> Option<i32> {
-    let b = (wx * dx + wy * dy) >> DIR_SHIFT;
+    let b = add(mul(wx, dx), mul(wy, dy)) >> DIR_SHIFT;
     if b <= 0 {
         return None;
     }
-    let cr = (wx * dy - wy * dx) >> DIR_SHIFT;
+    let cr = sub(mul(wx, dy), mul(wy, dx)) >> DIR_SHIFT;
     if cr.abs() >= r {
         return None;
     }
-    Some((b - isqrt(r * r - cr * cr)).max(0))
+    Some((b - isqrt(sub(mul(r, r), mul(cr, cr)))).max(0))
 }
 
 /// A circle that may be seen: position relative to the robot (Q10), radius, class.
@@ -225,11 +226,11 @@ pub fn sense_with(
     let mut consider = |cx: i32, cy: i32, r: i32, class: usize| {
         let (wx, wy) = (cx - px, cy - py);
         let reach = p.range + r;
-        if wx.abs() >= reach || wy.abs() >= reach || wx * wx + wy * wy >= reach * reach {
+        if wx.abs() >= reach || wy.abs() >= reach || add(mul(wx, wx), mul(wy, wy)) >= mul(reach, reach) {
             return;
         }
         // behind the robot's lateral line by more than r: outside the 180° field of view
-        if (wx * hc + wy * hs) >> DIR_SHIFT <= -r {
+        if add(mul(wx, hc), mul(wy, hs)) >> DIR_SHIFT <= -r {
             return;
         }
         seen[n] = Seen { wx, wy, r, class: class as u32 };
@@ -303,6 +304,6 @@ pub fn sense_with(
     // (R - t)/R in Q12 as a multiply by the reciprocal: (R - t) <= 30·1024 and inv_range <= 2^18, so the
     // product stays below 2^29
     for (o, &b) in out.iter_mut().zip(best.iter()) {
-        *o = if b < p.range { ((p.range - b) * p.inv_range) >> 16 } else { 0 };
+        *o = if b < p.range { mul(p.range - b, p.inv_range) >> 16 } else { 0 };
     }
 }

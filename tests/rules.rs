@@ -103,7 +103,7 @@ fn robots_never_overlap_walls_goals_or_each_other() {
         let mut batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
         let p = batch.params;
         let max_move = pos_to_f64(p.wheel_speed) + 1e-3;
-        let (sh, mut parts) = split_games(&mut batch);
+        let (sh, mut parts) = split_games(&mut batch, (&[], &[]));
         for (g, robots, acts) in parts.iter_mut() {
             let wh = sh.worlds[g.world as usize];
             while g.outcome == RUNNING {
@@ -304,4 +304,23 @@ fn approach_records_the_closest_a_team_came_to_the_opponent_goal() {
         }
     }
     assert!(wins >= 30, "kb captures in the arena: {wins} of 40");
+}
+
+/// SPEC §5: the tests run with the step's arithmetic checked (the `overflow-checks` feature, which the
+/// crate's dev-dependency on itself turns on), so an intermediate that leaves i32 fails a test
+/// instead of wrapping silently; the release build users run has no checks.
+#[test]
+fn the_step_arithmetic_is_checked_in_tests() {
+    use ctf_evo::fixed::ck;
+    assert!(ck::CHECKED, "test builds must have the overflow-checks feature");
+    assert_eq!(ck::mul(-46340, 46340), -2_147_395_600);
+    for overflow in [
+        std::panic::catch_unwind(|| ck::mul(1 << 16, 1 << 15)),
+        std::panic::catch_unwind(|| ck::add(i32::MAX, 1)),
+        std::panic::catch_unwind(|| ck::sub(i32::MIN, 1)),
+        std::panic::catch_unwind(|| ck::shl(1 << 17, 14)),
+    ] {
+        assert!(overflow.is_err());
+    }
+    assert_eq!(ck::shl(-(1 << 16), 14), -(1 << 30));
 }

@@ -20,12 +20,10 @@ pub struct Shared<'a> {
     pub cells: &'a [u32],
     pub nets: &'a PackedNets,
     pub ray_offsets: &'a [i32],
-}
-
-impl<'a> Shared<'a> {
-    pub fn of(b: &'a Batch) -> Shared<'a> {
-        Shared { params: &b.params, worlds: &b.worlds, cells: &b.cells, nets: &b.nets, ray_offsets: &b.ray_offsets }
-    }
+    /// The worlds' cells by 5 × 5 blocks, what the lane kernels walk
+    /// ([`crate::backend::gpu::cell_blocks`]): a header per world and the words. Empty where only
+    /// the reference kernels run.
+    pub blocks: (&'a [WorldHeader], &'a [u32]),
 }
 
 /// What one step computed for one robot (for per-step parity tests and debugging).
@@ -102,7 +100,8 @@ pub fn think<V: I32s>(
         if V::N == 1 {
             sense::sense(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
         } else {
-            lanes::sense::sense::<V>(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
+            let blocks = (&sh.blocks.0[game.world as usize], sh.blocks.1);
+            lanes::sense::sense::<V>(p, blocks, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
         }
         vals[net::BIAS] = VAL_ONE;
         let m = if ctrl == CTRL_KB {
@@ -144,8 +143,9 @@ pub fn resolve(sh: &Shared, game: &mut Game, robots: &mut [Robot], proposals: &[
 /// One game's mutable part of a batch: its header, robots and activations.
 pub type GamePart<'a> = (&'a mut Game, &'a mut [Robot], &'a mut [i32]);
 
-/// Split a batch into per-game mutable parts: (header, robots, activations).
-pub fn split_games(b: &mut Batch) -> (Shared<'_>, Vec<GamePart<'_>>) {
+/// Split a batch into per-game mutable parts: (header, robots, activations); `blocks` as in
+/// [`Shared::of`].
+pub fn split_games<'a>(b: &'a mut Batch, blocks: (&'a [WorldHeader], &'a [u32])) -> (Shared<'a>, Vec<GamePart<'a>>) {
     let per = b.robots_per_game();
     let n = b.games.len();
     let mut ends: Vec<usize> = b.games.iter().skip(1).map(|g| g.act_offset as usize).collect();
@@ -159,8 +159,14 @@ pub fn split_games(b: &mut Batch) -> (Shared<'_>, Vec<GamePart<'_>>) {
         acts = tail;
         parts.push((g, r, head));
     }
-    let sh =
-        Shared { params: &b.params, worlds: &b.worlds, cells: &b.cells, nets: &b.nets, ray_offsets: &b.ray_offsets };
+    let sh = Shared {
+        params: &b.params,
+        worlds: &b.worlds,
+        cells: &b.cells,
+        nets: &b.nets,
+        ray_offsets: &b.ray_offsets,
+        blocks,
+    };
     (sh, parts)
 }
 
@@ -224,7 +230,10 @@ impl Backend for CpuBackend {
     }
 
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
-        let (sh, parts) = split_games(batch);
+        // the lane kernels walk the worlds by blocks; built per call (microseconds a world)
+        let (headers, words) =
+            if self.path == SimdPath::Scalar { (Vec::new(), Vec::new()) } else { crate::backend::gpu::cell_blocks(batch) };
+        let (sh, parts) = split_games(batch, (&headers, &words));
         let run = || {
             parts.into_par_iter().with_min_len(4).for_each(|part| {
                 lanes::dispatch(self.path, PlayGame { sh: &sh, part, steps });

@@ -1,7 +1,8 @@
 //! The CPU backend's SIMD paths: the step's kernels written once over a lane type
 //! ([`vector::I32s`], used by [`sense`]), compiled three ways and chosen at run time. `scalar` is the reference, the mirror of
-//! the shaders; `avx2` runs the lane kernels 8 wide inside functions compiled with AVX2, `avx512` 16
-//! wide with AVX-512. Every path gives the same state, readings and outcomes bit for bit
+//! the shaders; `avx2` runs the lane kernels 16 wide, as two 8-lane registers side by side
+//! ([`vector::Pair`]: one half's gathers overlap the other's; 8 wide alone was 7 % slower), inside a
+//! function compiled with AVX2; `avx512` 16 wide in one register with AVX-512. Every path gives the same state, readings and outcomes bit for bit
 //! (tests/lanes.rs runs each path this machine has against the reference).
 //!
 //! `CTF_SIMD=scalar|avx2|avx512` forces a path (an error if the machine lacks it); without it the
@@ -20,7 +21,7 @@ use std::fmt;
 pub enum SimdPath {
     /// The reference kernels, one ray at a time.
     Scalar,
-    /// The lane kernels, 8 lanes, AVX2.
+    /// The lane kernels, 16 lanes in two AVX2 registers.
     Avx2,
     /// The lane kernels, 16 lanes, AVX-512 (F, BW, VL, DQ).
     Avx512,
@@ -41,8 +42,7 @@ impl SimdPath {
     pub fn lanes(self) -> usize {
         match self {
             SimdPath::Scalar => 1,
-            SimdPath::Avx2 => 8,
-            SimdPath::Avx512 => 16,
+            SimdPath::Avx2 | SimdPath::Avx512 => 16,
         }
     }
 

@@ -66,6 +66,67 @@ pub fn march<V: I32s>(cells: &[i32], w: &WorldHeader, px: i32, py: i32, dx: V, d
     V::select(zero.gt(num), V::splat(range), V::div_f64(num.max(zero), den))
 }
 
+/// [`march`] by blocks, shaders/sense.wgsl `march4` for a lane of rays: the walk reads a 5 × 5 block
+/// of cells at a time from its quadrant's table (`blocks` and `w` from
+/// [`crate::backend::gpu::cell_blocks`]) and takes up to four steps in it, so that it loads once per
+/// four steps instead of once a step; it counts crossings down instead of comparing distances with
+/// the range, and keeps `e = sx·|dy| - sy·|dx|` as a running difference (docs/NUMERICS.md, and
+/// src/backend/gpu/port.rs `march_blocks`, its one-ray port, tested against the reference).
+#[inline(always)]
+pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, dx: V, dy: V, range: i32) -> V {
+    let (cx, cy) = (px >> GEO_SHIFT, py >> GEO_SHIFT);
+    let (zero, one) = (V::splat(0), V::splat(1));
+    let (ax, ay) = (dx.abs(), dy.abs());
+    let (right, down) = (dx.gt(zero), dy.gt(zero));
+    let sx0 = V::select(right, V::splat(((cx + 1) << GEO_SHIFT) - px), V::splat(px - (cx << GEO_SHIFT)));
+    let sy0 = V::select(down, V::splat(((cy + 1) << GEO_SHIFT) - py), V::splat(py - (cy << GEO_SHIFT)));
+    let r = V::splat(range);
+    let (mx, my) = (r.mul(ax).add(V::splat(16383)).shr(14), r.mul(ay).add(V::splat(16383)).shr(14));
+    let k1023 = V::splat(1023);
+    let within = mx.sub(sx0).add(k1023).shr(10).max(zero).add(my.sub(sy0).add(k1023).shr(10).max(zero));
+    let mut e = V::select(ax.eq(zero), one, sx0.mul(ay).sub(sy0.mul(ax)));
+    let (de_x, nde_y) = (ay.shl(10), zero.sub(ax.shl(10)));
+    let stride = w.stride as i32;
+    // sense.wgsl `block_at`, per lane: the quadrant's table, the column and row mirrored where the
+    // ray goes back
+    let (back_x, back_y) = (zero.gt(dx), zero.gt(dy));
+    let quadrant = V::select(back_x, one, zero).add(V::select(back_y, V::splat(2), zero));
+    let col = V::select(back_x, V::splat(w.width as i32 - 1 - cx), V::splat(cx));
+    let row = V::select(back_y, V::splat(w.height as i32 - 1 - cy), V::splat(cy));
+    let mut at = V::splat(w.cell_offset as i32)
+        .add(quadrant.mul(V::splat(stride * (w.height as i32 + 1))))
+        .add(col)
+        .add(row.mul(V::splat(stride)));
+    let (mut left, mut kx) = (within, zero);
+    let (five, four) = (V::splat(5), V::splat(4));
+    let open = |blk: V, b: V| V::and_bits(blk.shr_logical(b), one).eq(zero);
+    let (mut blk, mut b);
+    loop {
+        blk = V::gather(blocks, at);
+        b = zero;
+        for step in 0..4 {
+            let go = V::and(open(blk, b), left.gt(V::splat(step)));
+            let take_x = V::and_not(zero.eq(zero), e.gt(zero));
+            b = V::select(go, b.add(V::select(take_x, one, five)), b);
+            e = e.add(V::select(take_x, de_x, nde_y));
+        }
+        let j = b.mul(V::splat(13)).shr(6);
+        kx = kx.add(b.sub(five.mul(j)));
+        left = left.sub(b.sub(four.mul(j)));
+        at = at.add(b).add(j.mul(V::splat(stride - 5)));
+        if !V::any(V::and(open(blk, b), left.gt(zero))) {
+            break;
+        }
+    }
+    let ky = within.sub(left).sub(kx);
+    let xl = sx0.add(kx.sub(one).shl(10));
+    let yl = sy0.add(ky.sub(one).shl(10));
+    let last_x = V::and(kx.gt(zero), V::or(ky.eq(zero), xl.mul(ay).gt(yl.mul(ax))));
+    let s = V::select(last_x, xl, yl).max(zero);
+    let a = V::select(last_x, ax, ay).max(one);
+    V::select(open(blk, b), r, V::div_f64(s.shl(DIR_SHIFT), a))
+}
+
 /// A circle that may be seen: position relative to the robot (Q10), radius, class.
 #[derive(Clone, Copy, Default)]
 struct Seen {
@@ -76,14 +137,14 @@ struct Seen {
 }
 
 /// [`crate::sense::sense`] with the rays in lanes of `V`: the same culling of circles, every ray's
-/// wall walk in lanes, and each seen circle tested against the chunks of rays that hold a ray of its
+/// wall walk in lanes ([`march_blocks`]; `blocks` is the robot's world's header and the batch's
+/// words from [`crate::backend::gpu::cell_blocks`]), and each seen circle tested against the chunks of rays that hold a ray of its
 /// [`ray_window`] (the window the GPU uses, proved to hold every ray that meets the circle).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub fn sense<V: I32s>(
     p: &StepParams,
-    w: &WorldHeader,
-    cells: &[u32],
+    blocks: (&WorldHeader, &[u32]),
     game: &Game,
     robots: &[Robot],
     me: usize,
@@ -91,7 +152,7 @@ pub fn sense<V: I32s>(
     out: &mut [i32],
 ) {
     let t = tables();
-    let cells: &[i32] = bytemuck::cast_slice(cells);
+    let (bw, words): (&WorldHeader, &[i32]) = (blocks.0, bytemuck::cast_slice(blocks.1));
     let k = p.team_size as usize;
     let team = me / k;
     let rb = robots[me];
@@ -138,7 +199,7 @@ pub fn sense<V: I32s>(
         let angle = V::load(&offsets[slots.clone()]).add(V::splat(rb.heading + half));
         let dk = V::and_bits(angle.shr(ANGLE_BITS - TRIG_BITS), mask);
         let (dx, dy) = (V::gather(&t.cos, dk), V::gather(&t.sin, dk));
-        march::<V>(cells, w, px, py, dx, dy, p.range).store(&mut near[WALL][slots.clone()]);
+        march_blocks::<V>(words, bw, px, py, dx, dy, p.range).store(&mut near[WALL][slots.clone()]);
         dx.store(&mut dirs_x[slots.clone()]);
         dy.store(&mut dirs_y[slots]);
     }

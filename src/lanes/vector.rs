@@ -21,6 +21,8 @@ pub trait I32s: Copy {
     fn shl(self, k: u32) -> Self;
     /// Arithmetic shift right.
     fn shr(self, k: u32) -> Self;
+    /// Logical shift right of each lane by its lane of `by` (0 <= by < 32).
+    fn shr_logical(self, by: Self) -> Self;
     fn min(self, o: Self) -> Self;
     fn max(self, o: Self) -> Self;
     fn abs(self) -> Self;
@@ -80,6 +82,9 @@ impl<const W: usize> I32s for Portable<W> {
     }
     fn shr(self, k: u32) -> Self {
         Portable(self.0.map(|v| v >> k))
+    }
+    fn shr_logical(self, by: Self) -> Self {
+        self.map(by, |v, b| ((v as u32) >> b) as i32)
     }
     fn min(self, o: Self) -> Self {
         self.map(o, i32::min)
@@ -165,6 +170,10 @@ impl<V: I32s> I32s for Pair<V> {
     #[inline(always)]
     fn shr(self, k: u32) -> Self {
         Pair(self.0.shr(k), self.1.shr(k))
+    }
+    #[inline(always)]
+    fn shr_logical(self, by: Self) -> Self {
+        Pair(self.0.shr_logical(by.0), self.1.shr_logical(by.1))
     }
     #[inline(always)]
     fn min(self, o: Self) -> Self {
@@ -275,6 +284,10 @@ pub mod x86 {
         #[inline(always)]
         fn shr(self, k: u32) -> Self {
             Avx2(unsafe { _mm256_srav_epi32(self.0, _mm256_set1_epi32(k as i32)) })
+        }
+        #[inline(always)]
+        fn shr_logical(self, by: Self) -> Self {
+            Avx2(unsafe { _mm256_srlv_epi32(self.0, by.0) })
         }
         #[inline(always)]
         fn min(self, o: Self) -> Self {
@@ -393,6 +406,10 @@ pub mod x86 {
         #[inline(always)]
         fn shr(self, k: u32) -> Self {
             Avx512(unsafe { _mm512_srav_epi32(self.0, _mm512_set1_epi32(k as i32)) })
+        }
+        #[inline(always)]
+        fn shr_logical(self, by: Self) -> Self {
+            Avx512(unsafe { _mm512_srlv_epi32(self.0, by.0) })
         }
         #[inline(always)]
         fn min(self, o: Self) -> Self {
