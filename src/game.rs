@@ -417,7 +417,7 @@ pub fn resolve_step(
             closer_than(rb.x >> 6, rb.y >> 6, game.goal_x[opp] >> 6, game.goal_y[opp] >> 6, p.capture_radius);
         rb.max_d2 = rb.max_d2.max(d2_q6(rb.x, rb.y, rb.start_x, rb.start_y));
         rb.goal_d2 = rb.goal_d2.min(d2_q6(rb.x, rb.y, game.goal_x[opp], game.goal_y[opp]));
-        if step % p.stuck_window == 0 {
+        if step.is_multiple_of(p.stuck_window) {
             if d2_q6(rb.x, rb.y, rb.anchor_x, rb.anchor_y) < p.stuck_d2 {
                 rb.stuck = 1;
             }

@@ -303,7 +303,7 @@ impl RunDir {
             .and_then(|_| self.csv.flush())
             .with_context(|| format!("{}: cannot append", self.p.csv.display()))?;
         self.rows.push(s);
-        if self.evolution.generation % self.evolution.cfg.evolve.checkpoint_every == 0 {
+        if self.evolution.generation.is_multiple_of(self.evolution.cfg.evolve.checkpoint_every) {
             self.write_outputs(backend)?;
         }
         Ok(())
@@ -442,7 +442,7 @@ pub fn run_together(
             robot_steps[i] += s.robot_steps;
             let e = &dirs[i].evolution;
             let every = e.cfg.coevolution.progress_every;
-            if e.cfg.evolve.method == Method::Coevolution && every > 0 && e.generation % every == 0 {
+            if e.cfg.evolve.method == Method::Coevolution && every > 0 && e.generation.is_multiple_of(every) {
                 s.progress = crate::evolve::panel::progress(e, backend)?;
             }
             dirs[i].record(s, &name)?;

@@ -312,7 +312,7 @@ fn approach_records_the_closest_a_team_came_to_the_opponent_goal() {
 #[test]
 fn the_step_arithmetic_is_checked_in_tests() {
     use ctf_evo::fixed::ck;
-    assert!(ck::CHECKED, "test builds must have the overflow-checks feature");
+    const { assert!(ck::CHECKED, "test builds must have the overflow-checks feature") };
     assert_eq!(ck::mul(-46340, 46340), -2_147_395_600);
     for overflow in [
         std::panic::catch_unwind(|| ck::mul(1 << 16, 1 << 15)),

@@ -6,9 +6,9 @@
 use super::Backend;
 use crate::fixed::{tables, VAL_ONE};
 use crate::game::{self, Batch, Game, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, RUNNING};
-use crate::net::{self, PackedNets, N_INPUTS, N_READINGS};
 use crate::lanes::vector::{I32s, Portable};
 use crate::lanes::{self, LaneWork, SimdPath};
+use crate::net::{self, PackedNets, N_INPUTS, N_READINGS};
 use crate::sense;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -144,7 +144,7 @@ pub fn resolve(sh: &Shared, game: &mut Game, robots: &mut [Robot], proposals: &[
 pub type GamePart<'a> = (&'a mut Game, &'a mut [Robot], &'a mut [i32]);
 
 /// Split a batch into per-game mutable parts: (header, robots, activations); `blocks` as in
-/// [`Shared::of`].
+/// [`Shared::blocks`] (empty slices where only the reference kernels run).
 pub fn split_games<'a>(b: &'a mut Batch, blocks: (&'a [WorldHeader], &'a [u32])) -> (Shared<'a>, Vec<GamePart<'a>>) {
     let per = b.robots_per_game();
     let n = b.games.len();
@@ -231,8 +231,11 @@ impl Backend for CpuBackend {
 
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
         // the lane kernels walk the worlds by blocks; built per call (microseconds a world)
-        let (headers, words) =
-            if self.path == SimdPath::Scalar { (Vec::new(), Vec::new()) } else { crate::backend::gpu::cell_blocks(batch) };
+        let (headers, words) = if self.path == SimdPath::Scalar {
+            (Vec::new(), Vec::new())
+        } else {
+            crate::backend::gpu::cell_blocks(batch)
+        };
         let (sh, parts) = split_games(batch, (&headers, &words));
         let run = || {
             parts.into_par_iter().with_min_len(4).for_each(|part| {

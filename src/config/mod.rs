@@ -249,7 +249,7 @@ impl Config {
             check(k, v, 0.0, 1000.0)?;
         }
         let e = &self.evolve;
-        if e.population < 4 || e.population % 2 != 0 {
+        if e.population < 4 || !e.population.is_multiple_of(2) {
             bail!(
                 "evolve.population = {} must be even and at least 4 (individuals play in pairs, half survive)",
                 e.population
@@ -299,7 +299,7 @@ impl Config {
         check("coevolution.progress_every", c.progress_every as f64, 0.0, 1_000_000.0)?;
         check("coevolution.progress_games", c.progress_games as f64, 2.0, 100_000.0)?;
         check("coevolution.initial_sector_mutations", c.initial_sector_mutations as f64, 0.0, 10_000.0)?;
-        if c.progress_games % 2 != 0 {
+        if !c.progress_games.is_multiple_of(2) {
             bail!("coevolution.progress_games = {} must be even (colours alternate)", c.progress_games);
         }
         Ok(())

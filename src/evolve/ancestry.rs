@@ -78,7 +78,7 @@ pub fn matrix(
 
 /// The entries of generations `every`, `2·every`, …, and the last.
 pub fn every(hall: &[HallEntry], every: usize) -> Vec<&HallEntry> {
-    let mut v: Vec<&HallEntry> = hall.iter().filter(|h| h.generation as usize % every.max(1) == 0).collect();
+    let mut v: Vec<&HallEntry> = hall.iter().filter(|h| (h.generation as usize).is_multiple_of(every.max(1))).collect();
     if let Some(last) = hall.last() {
         if v.last().is_none_or(|h| h.generation != last.generation) {
             v.push(last);

@@ -281,7 +281,7 @@ mod tests {
         // a wall hit is (s << 14) / a with s <= 31·1024 and 0 < a <= 2^14: every divisor, with
         // numerators at, just below and just above its multiples near zero, mid-range and the top
         for d in 1..=1 << 14 {
-            for q in [0i64, 1, 2, 777, 12 * 1024, 30 * 1024, (1 << 30) / d as i64 - 1] {
+            for q in [0i64, 1, 2, 777, 12 * 1024, 30 * 1024, (1 << 30) / d - 1] {
                 for n in [q * d - 1, q * d, q * d + 1, q * d + d - 1] {
                     if (0..1 << 30).contains(&n) {
                         let (n, d) = (n as i32, d as i32);

@@ -468,11 +468,7 @@ pub mod x86 {
         fn div_f64(n: Self, d: Self) -> Self {
             unsafe {
                 let half = |v: __m512i, hi: bool| {
-                    _mm512_cvtepi32_pd(if hi {
-                        _mm512_extracti64x4_epi64::<1>(v)
-                    } else {
-                        _mm512_castsi512_si256(v)
-                    })
+                    _mm512_cvtepi32_pd(if hi { _mm512_extracti64x4_epi64::<1>(v) } else { _mm512_castsi512_si256(v) })
                 };
                 let lo = _mm512_cvttpd_epi32(_mm512_div_pd(half(n.0, false), half(d.0, false)));
                 let hi = _mm512_cvttpd_epi32(_mm512_div_pd(half(n.0, true), half(d.0, true)));
