@@ -74,11 +74,43 @@ pub fn circle_hit(wx: i32, wy: i32, r: i32, dx: i32, dy: i32) -> Option<i32> {
 
 /// A circle that may be seen: position relative to the robot (Q10), radius, class.
 #[derive(Clone, Copy, Default)]
-struct Seen {
-    wx: i32,
-    wy: i32,
-    r: i32,
-    class: u32,
+pub struct Seen {
+    pub wx: i32,
+    pub wy: i32,
+    pub r: i32,
+    pub class: u32,
+}
+
+/// The circles robot `me` (at `(px, py)`, Q10, heading direction `(hc, hs)`, Q14) may see: the other
+/// robots, then its own goal and the opponents', less those out of range or behind it (outside the
+/// 180° field of view by more than their radius). Returns them and their count.
+#[inline(always)]
+pub fn seen_circles(p: &StepParams, game: &Game, robots: &[Robot], me: usize, hc: i32, hs: i32) -> ([Seen; 18], usize) {
+    let k = p.team_size as usize;
+    let team = me / k;
+    let (px, py) = (robots[me].x >> 6, robots[me].y >> 6);
+    let mut seen = [Seen::default(); 18];
+    let mut n = 0;
+    let mut consider = |cx: i32, cy: i32, r: i32, class: usize| {
+        let (wx, wy) = (cx - px, cy - py);
+        let reach = p.range + r;
+        if wx.abs() >= reach || wy.abs() >= reach || add(mul(wx, wx), mul(wy, wy)) >= mul(reach, reach) {
+            return;
+        }
+        if add(mul(wx, hc), mul(wy, hs)) >> DIR_SHIFT <= -r {
+            return;
+        }
+        seen[n] = Seen { wx, wy, r, class: class as u32 };
+        n += 1;
+    };
+    for (j, o) in robots.iter().enumerate() {
+        if j != me {
+            consider(o.x >> 6, o.y >> 6, p.robot_radius, if j / k == team { TEAMMATE } else { OPPONENT });
+        }
+    }
+    consider(game.goal_x[team] >> 6, game.goal_y[team] >> 6, p.goal_radius, OWN_GOAL);
+    consider(game.goal_x[1 - team] >> 6, game.goal_y[1 - team] >> 6, p.goal_radius, OPPONENT_GOAL);
+    (seen, n)
 }
 
 /// Approximate `atan2(y, x)` in binary-angle units (65536 per turn), error below 0.3°. Used only to
@@ -214,35 +246,12 @@ pub fn sense_with(
     rays: CircleRays,
 ) {
     let t = tables();
-    let k = p.team_size as usize;
-    let team = me / k;
     let rb = robots[me];
     let (px, py) = (rb.x >> 6, rb.y >> 6);
     let hk = trig_index(rb.heading);
     let (hc, hs) = (t.cos[hk], t.sin[hk]);
 
-    let mut seen = [Seen::default(); 18];
-    let mut n = 0;
-    let mut consider = |cx: i32, cy: i32, r: i32, class: usize| {
-        let (wx, wy) = (cx - px, cy - py);
-        let reach = p.range + r;
-        if wx.abs() >= reach || wy.abs() >= reach || add(mul(wx, wx), mul(wy, wy)) >= mul(reach, reach) {
-            return;
-        }
-        // behind the robot's lateral line by more than r: outside the 180° field of view
-        if add(mul(wx, hc), mul(wy, hs)) >> DIR_SHIFT <= -r {
-            return;
-        }
-        seen[n] = Seen { wx, wy, r, class: class as u32 };
-        n += 1;
-    };
-    for (j, o) in robots.iter().enumerate() {
-        if j != me {
-            consider(o.x >> 6, o.y >> 6, p.robot_radius, if j / k == team { TEAMMATE } else { OPPONENT });
-        }
-    }
-    consider(game.goal_x[team] >> 6, game.goal_y[team] >> 6, p.goal_radius, OWN_GOAL);
-    consider(game.goal_x[1 - team] >> 6, game.goal_y[1 - team] >> 6, p.goal_radius, OPPONENT_GOAL);
+    let (seen, n) = seen_circles(p, game, robots, me, hc, hs);
 
     let mut best = [p.range; CLASSES * SECTORS];
     let rps = p.rays_per_sector as usize;

@@ -15,7 +15,7 @@
 use super::vector::I32s;
 use crate::fixed::{tables, trig_index, ANGLE_BITS, DIR_SHIFT, GEO_ONE, GEO_SHIFT, TRIG_BITS, TRIG_SIZE};
 use crate::layout::{Game, Robot, StepParams, WorldHeader};
-use crate::sense::{ray_window, CLASSES, MAX_RAYS, OPPONENT, OPPONENT_GOAL, OWN_GOAL, SECTORS, TEAMMATE, WALL};
+use crate::sense::{ray_window, seen_circles, CLASSES, MAX_RAYS, SECTORS, WALL};
 
 /// Ray slots, a multiple of every lane width (slots past the fan's end repeat its last ray).
 const SLOTS: usize = MAX_RAYS.div_ceil(32) * 32;
@@ -127,15 +127,6 @@ pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, 
     V::select(open(blk, b), r, V::div_f64(s.shl(DIR_SHIFT), a))
 }
 
-/// A circle that may be seen: position relative to the robot (Q10), radius, class.
-#[derive(Clone, Copy, Default)]
-struct Seen {
-    wx: i32,
-    wy: i32,
-    r: i32,
-    class: usize,
-}
-
 /// [`crate::sense::sense`] with the rays in lanes of `V`: the same culling of circles, every ray's
 /// wall walk in lanes ([`march_blocks`]; `blocks` is the robot's world's header and the batch's
 /// words from [`crate::backend::gpu::cell_blocks`]), and each seen circle tested against the chunks of rays that hold a ray of its
@@ -153,34 +144,12 @@ pub fn sense<V: I32s>(
 ) {
     let t = tables();
     let (bw, words): (&WorldHeader, &[i32]) = (blocks.0, bytemuck::cast_slice(blocks.1));
-    let k = p.team_size as usize;
-    let team = me / k;
     let rb = robots[me];
     let (px, py) = (rb.x >> 6, rb.y >> 6);
     let hk = trig_index(rb.heading);
     let (hc, hs) = (t.cos[hk], t.sin[hk]);
 
-    let mut seen = [Seen::default(); 18];
-    let mut n_seen = 0;
-    let mut consider = |cx: i32, cy: i32, r: i32, class: usize| {
-        let (wx, wy) = (cx - px, cy - py);
-        let reach = p.range + r;
-        if wx.abs() >= reach || wy.abs() >= reach || wx * wx + wy * wy >= reach * reach {
-            return;
-        }
-        if (wx * hc + wy * hs) >> DIR_SHIFT <= -r {
-            return;
-        }
-        seen[n_seen] = Seen { wx, wy, r, class };
-        n_seen += 1;
-    };
-    for (j, o) in robots.iter().enumerate() {
-        if j != me {
-            consider(o.x >> 6, o.y >> 6, p.robot_radius, if j / k == team { TEAMMATE } else { OPPONENT });
-        }
-    }
-    consider(game.goal_x[team] >> 6, game.goal_y[team] >> 6, p.goal_radius, OWN_GOAL);
-    consider(game.goal_x[1 - team] >> 6, game.goal_y[1 - team] >> 6, p.goal_radius, OPPONENT_GOAL);
+    let (seen, n_seen) = seen_circles(p, game, robots, me, hc, hs);
 
     let n = ray_offsets.len();
     let lanes = V::N;
@@ -224,7 +193,7 @@ pub fn sense<V: I32s>(
             let meets = V::and(b.gt(zero), r.gt(cr.abs()));
             let d = b.sub(V::sqrt_f64(rr.sub(cr.mul(cr)).max(zero))).max(zero);
             let seen_first = V::and(meets, wall.gt(d));
-            let slot = &mut near[s.class][slots];
+            let slot = &mut near[s.class as usize][slots];
             V::load(slot).min(V::select(seen_first, d, none)).store(slot);
         }
     }
