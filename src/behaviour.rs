@@ -66,7 +66,7 @@ pub fn measure(
     let k = cfg.game.team_size as usize;
     let unit = POS_ONE as f64;
     let touch = (2.0 * cfg.game.robot_radius + CONTACT_GAP) * unit;
-    let (sh, mut parts) = cpu::split_games(&mut batch, (&[], &[]));
+    let (sh, mut parts) = cpu::split_games(&mut batch, None);
     let per_game: Vec<[Acc; 2]> = parts
         .par_iter_mut()
         .map(|(g, r, a)| {

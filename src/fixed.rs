@@ -39,41 +39,36 @@ pub mod ck {
     /// Whether this build checks (true in every test build).
     pub const CHECKED: bool = cfg!(feature = "overflow-checks");
 
+    /// The checked result where this build checks (panicking, naming the operation, on overflow),
+    /// else the wrapped one; the unused one compiles away.
+    #[inline(always)]
+    fn pick(checked: Option<i32>, wrapped: i32, a: i32, op: &str, b: i64) -> i32 {
+        if CHECKED {
+            checked.unwrap_or_else(|| panic!("i32 overflow in the step: {a} {op} {b}"))
+        } else {
+            wrapped
+        }
+    }
+
     #[inline(always)]
     pub fn mul(a: i32, b: i32) -> i32 {
-        if cfg!(feature = "overflow-checks") {
-            a.checked_mul(b).unwrap_or_else(|| panic!("i32 overflow in the step: {a} * {b}"))
-        } else {
-            a.wrapping_mul(b)
-        }
+        pick(a.checked_mul(b), a.wrapping_mul(b), a, "*", b as i64)
     }
 
     #[inline(always)]
     pub fn add(a: i32, b: i32) -> i32 {
-        if cfg!(feature = "overflow-checks") {
-            a.checked_add(b).unwrap_or_else(|| panic!("i32 overflow in the step: {a} + {b}"))
-        } else {
-            a.wrapping_add(b)
-        }
+        pick(a.checked_add(b), a.wrapping_add(b), a, "+", b as i64)
     }
 
     #[inline(always)]
     pub fn sub(a: i32, b: i32) -> i32 {
-        if cfg!(feature = "overflow-checks") {
-            a.checked_sub(b).unwrap_or_else(|| panic!("i32 overflow in the step: {a} - {b}"))
-        } else {
-            a.wrapping_sub(b)
-        }
+        pick(a.checked_sub(b), a.wrapping_sub(b), a, "-", b as i64)
     }
 
     /// `a << k`, checked for the value leaving i32 (the plain operator checks only `k`).
     #[inline(always)]
     pub fn shl(a: i32, k: u32) -> i32 {
-        if cfg!(feature = "overflow-checks") {
-            a.checked_mul(1 << k).unwrap_or_else(|| panic!("i32 overflow in the step: {a} << {k}"))
-        } else {
-            a.wrapping_shl(k)
-        }
+        pick(a.checked_mul(1 << k), a.wrapping_shl(k), a, "<<", k as i64)
     }
 }
 

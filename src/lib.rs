@@ -7,6 +7,7 @@
 pub mod backend;
 pub mod behaviour;
 pub mod bench;
+pub mod blocks;
 pub mod config;
 pub mod control;
 pub mod eval;

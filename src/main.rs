@@ -249,7 +249,7 @@ fn play_with_progress(b: &dyn Backend, batch: &mut Batch, show: bool) -> Result<
 fn record_replay(cfg: &ValidConfig, w: &World, spec: &GameSpec, labels: (&str, &str), path: &Path) -> Result<()> {
     let mut batch = Batch::new(cfg, std::slice::from_ref(w), std::slice::from_ref(spec))?;
     let mut replay = Replay::begin(&batch, 0, w, cfg, labels.0, labels.1);
-    let (sh, mut parts) = cpu::split_games(&mut batch, (&[], &[]));
+    let (sh, mut parts) = cpu::split_games(&mut batch, None);
     let (g, r, a) = &mut parts[0];
     while g.outcome == RUNNING {
         cpu::step_game(&sh, g, r, a, None);

@@ -7,9 +7,10 @@ mod common;
 use common::{all_worlds, assert_same, conformance, mixed, mixed_specs};
 use ctf_evo::backend::{
     cpu::CpuBackend,
-    gpu::{block_words, GpuBackend, LookupMemory, SenseLayout},
+    gpu::{GpuBackend, LookupMemory, SenseLayout},
     Backend,
 };
+use ctf_evo::blocks::block_words;
 use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;

@@ -7,11 +7,10 @@ mod common;
 
 use common::{all_worlds, conformance, mixed_specs};
 use ctf_evo::backend::cpu::{split_games, CpuBackend};
-use ctf_evo::backend::gpu::cell_blocks;
 use ctf_evo::backend::Backend;
 use ctf_evo::game::{Batch, RUNNING};
 use ctf_evo::lanes::vector::{I32s, Portable};
-use ctf_evo::lanes::{dispatch, LaneWork, SimdPath};
+use ctf_evo::lanes::{dispatch, LaneTables, LaneWork, SimdPath};
 use ctf_evo::net::N_READINGS;
 use ctf_evo::sense;
 use std::process::Command;
@@ -73,8 +72,8 @@ impl LaneWork for Readings<'_> {
     type Output = Vec<[i32; N_READINGS]>;
     #[inline(always)]
     fn run<V: I32s>(self) -> Self::Output {
-        let (headers, words) = cell_blocks(self.batch);
-        let (sh, parts) = split_games(self.batch, (&headers, &words));
+        let tables = LaneTables::of(self.batch);
+        let (sh, parts) = split_games(self.batch, Some(&tables));
         let mut all = Vec::new();
         for (g, r, _) in parts {
             if g.outcome != RUNNING {
@@ -86,8 +85,7 @@ impl LaneWork for Readings<'_> {
                 if self.reference {
                     sense::sense(sh.params, w, sh.cells, g, r, me, sh.ray_offsets, &mut out);
                 } else {
-                    let blocks = (&headers[g.world as usize], &words[..]);
-                    ctf_evo::lanes::sense::sense::<V>(sh.params, blocks, g, r, me, sh.ray_offsets, &mut out);
+                    ctf_evo::lanes::sense::sense::<V>(sh.params, &tables, g, r, me, &mut out);
                 }
                 all.push(out);
             }

@@ -103,7 +103,7 @@ fn robots_never_overlap_walls_goals_or_each_other() {
         let mut batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
         let p = batch.params;
         let max_move = pos_to_f64(p.wheel_speed) + 1e-3;
-        let (sh, mut parts) = split_games(&mut batch, (&[], &[]));
+        let (sh, mut parts) = split_games(&mut batch, None);
         for (g, robots, acts) in parts.iter_mut() {
             let wh = sh.worlds[g.world as usize];
             while g.outcome == RUNNING {

@@ -7,7 +7,7 @@ use super::Backend;
 use crate::fixed::{tables, VAL_ONE};
 use crate::game::{self, Batch, Game, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, RUNNING};
 use crate::lanes::vector::{I32s, Portable};
-use crate::lanes::{self, LaneWork, SimdPath};
+use crate::lanes::{self, LaneTables, LaneWork, SimdPath};
 use crate::net::{self, PackedNets, N_INPUTS, N_READINGS};
 use crate::sense;
 use anyhow::Result;
@@ -20,10 +20,8 @@ pub struct Shared<'a> {
     pub cells: &'a [u32],
     pub nets: &'a PackedNets,
     pub ray_offsets: &'a [i32],
-    /// The worlds' cells by 5 × 5 blocks, what the lane kernels walk
-    /// ([`crate::backend::gpu::cell_blocks`]): a header per world and the words. Empty where only
-    /// the reference kernels run.
-    pub blocks: (&'a [WorldHeader], &'a [u32]),
+    /// What the lane kernels read besides the batch; `None` where only the reference kernels run.
+    pub lanes: Option<&'a LaneTables>,
 }
 
 /// What one step computed for one robot (for per-step parity tests and debugging).
@@ -97,11 +95,9 @@ pub fn think<V: I32s>(
         (0, 0)
     } else {
         let world = &sh.worlds[game.world as usize];
-        if V::N == 1 {
-            sense::sense(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
-        } else {
-            let blocks = (&sh.blocks.0[game.world as usize], sh.blocks.1);
-            lanes::sense::sense::<V>(p, blocks, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]);
+        match sh.lanes {
+            Some(t) if V::N > 1 => lanes::sense::sense::<V>(p, t, game, robots, i, &mut vals[..N_READINGS]),
+            _ => sense::sense(p, world, sh.cells, game, robots, i, sh.ray_offsets, &mut vals[..N_READINGS]),
         }
         vals[net::BIAS] = VAL_ONE;
         let m = if ctrl == CTRL_KB {
@@ -143,9 +139,9 @@ pub fn resolve(sh: &Shared, game: &mut Game, robots: &mut [Robot], proposals: &[
 /// One game's mutable part of a batch: its header, robots and activations.
 pub type GamePart<'a> = (&'a mut Game, &'a mut [Robot], &'a mut [i32]);
 
-/// Split a batch into per-game mutable parts: (header, robots, activations); `blocks` as in
-/// [`Shared::blocks`] (empty slices where only the reference kernels run).
-pub fn split_games<'a>(b: &'a mut Batch, blocks: (&'a [WorldHeader], &'a [u32])) -> (Shared<'a>, Vec<GamePart<'a>>) {
+/// Split a batch into per-game mutable parts: (header, robots, activations); `lanes` as in
+/// [`Shared::lanes`].
+pub fn split_games<'a>(b: &'a mut Batch, lanes: Option<&'a LaneTables>) -> (Shared<'a>, Vec<GamePart<'a>>) {
     let per = b.robots_per_game();
     let n = b.games.len();
     let mut ends: Vec<usize> = b.games.iter().skip(1).map(|g| g.act_offset as usize).collect();
@@ -165,7 +161,7 @@ pub fn split_games<'a>(b: &'a mut Batch, blocks: (&'a [WorldHeader], &'a [u32]))
         cells: &b.cells,
         nets: &b.nets,
         ray_offsets: &b.ray_offsets,
-        blocks,
+        lanes,
     };
     (sh, parts)
 }
@@ -215,10 +211,6 @@ impl CpuBackend {
         Ok(CpuBackend { pool, path })
     }
 
-    pub fn path(&self) -> SimdPath {
-        self.path
-    }
-
     fn threads(&self) -> usize {
         self.pool.as_ref().map_or_else(rayon::current_num_threads, |p| p.current_num_threads())
     }
@@ -230,13 +222,9 @@ impl Backend for CpuBackend {
     }
 
     fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
-        // the lane kernels walk the worlds by blocks; built per call (microseconds a world)
-        let (headers, words) = if self.path == SimdPath::Scalar {
-            (Vec::new(), Vec::new())
-        } else {
-            crate::backend::gpu::cell_blocks(batch)
-        };
-        let (sh, parts) = split_games(batch, (&headers, &words));
+        // built per call: microseconds a world
+        let tables = (self.path != SimdPath::Scalar).then(|| LaneTables::of(batch));
+        let (sh, parts) = split_games(batch, tables.as_ref());
         let run = || {
             parts.into_par_iter().with_min_len(4).for_each(|part| {
                 lanes::dispatch(self.path, PlayGame { sh: &sh, part, steps });

@@ -1,20 +1,40 @@
-//! The CPU backend's SIMD paths: the step's kernels written once over a lane type
-//! ([`vector::I32s`], used by [`sense`]), compiled three ways and chosen at run time. `scalar` is the reference, the mirror of
+//! The CPU backend's SIMD paths: the sensing written once over a lane type ([`vector::I32s`],
+//! [`sense`]), compiled three ways and chosen at run time. `scalar` is the reference, the mirror of
 //! the shaders; `avx2` runs the lane kernels 16 wide, as two 8-lane registers side by side
 //! ([`vector::Pair`]: one half's gathers overlap the other's; 8 wide alone was 7 % slower), inside a
-//! function compiled with AVX2; `avx512` 16 wide in one register with AVX-512. Every path gives the same state, readings and outcomes bit for bit
-//! (tests/lanes.rs runs each path this machine has against the reference).
+//! function compiled with AVX2; `avx512` 16 wide in one register with AVX-512. Every path gives the
+//! same state, readings and outcomes bit for bit (tests/lanes.rs runs each path this machine has
+//! against the reference).
 //!
-//! `CTF_SIMD=scalar|avx2|avx512` forces a path (an error if the machine lacks it); without it the
-//! widest the machine has is used.
+//! `CTF_SIMD=scalar|avx2|avx512` forces a path (an error if the machine lacks it); unset, empty or
+//! `auto`, the widest the machine has is used.
 
 pub mod sense;
 pub mod vector;
 
-use vector::{I32s, Portable};
-
+use crate::game::{Batch, WorldHeader};
 use anyhow::{bail, Result};
 use std::fmt;
+use vector::{I32s, Portable};
+
+/// What the lane kernels read besides the batch, made once for a batch: the worlds' cells by blocks
+/// ([`crate::blocks::cell_blocks`]: a header per world and the words) and the ray offsets padded
+/// to whole lanes (the slots past the fan's end repeat its last ray).
+pub struct LaneTables {
+    pub worlds: Vec<WorldHeader>,
+    pub words: Vec<u32>,
+    pub ray_slots: [i32; sense::SLOTS],
+}
+
+impl LaneTables {
+    pub fn of(batch: &Batch) -> LaneTables {
+        let (worlds, words) = crate::blocks::cell_blocks(batch);
+        let n = batch.ray_offsets.len();
+        let mut ray_slots = [batch.ray_offsets[n - 1]; sense::SLOTS];
+        ray_slots[..n].copy_from_slice(&batch.ray_offsets);
+        LaneTables { worlds, words, ray_slots }
+    }
+}
 
 /// Which instructions the CPU backend's kernels run on.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -35,14 +55,6 @@ impl SimdPath {
             SimdPath::Scalar => "scalar",
             SimdPath::Avx2 => "avx2",
             SimdPath::Avx512 => "avx512",
-        }
-    }
-
-    /// Lanes of the path's kernels (1 for the reference).
-    pub fn lanes(self) -> usize {
-        match self {
-            SimdPath::Scalar => 1,
-            SimdPath::Avx2 | SimdPath::Avx512 => 16,
         }
     }
 

@@ -13,63 +13,19 @@
 //! the range of isqrt's inputs and over every distance of the default range.
 
 use super::vector::I32s;
-use crate::fixed::{tables, trig_index, ANGLE_BITS, DIR_SHIFT, GEO_ONE, GEO_SHIFT, TRIG_BITS, TRIG_SIZE};
+use super::LaneTables;
+use crate::fixed::{tables, trig_index, ANGLE_BITS, DIR_SHIFT, GEO_SHIFT, TRIG_BITS, TRIG_SIZE};
 use crate::layout::{Game, Robot, StepParams, WorldHeader};
 use crate::sense::{ray_window, seen_circles, CLASSES, MAX_RAYS, SECTORS, WALL};
 
-/// Ray slots, a multiple of every lane width (slots past the fan's end repeat its last ray).
-const SLOTS: usize = MAX_RAYS.div_ceil(32) * 32;
+/// Ray slots, a multiple of every lane width.
+pub const SLOTS: usize = MAX_RAYS.div_ceil(32) * 32;
 
-/// Distance from the ray origin `(px, py)` (Q10) along each lane's direction (Q14) to the first
-/// wall, or `range`: [`crate::sense::march`] for a lane of rays at once. A lane stops where the
-/// reference returns and keeps its state while the others walk on.
-#[inline(always)]
-pub fn march<V: I32s>(cells: &[i32], w: &WorldHeader, px: i32, py: i32, dx: V, dy: V, range: i32) -> V {
-    let (cx, cy) = (px >> GEO_SHIFT, py >> GEO_SHIFT);
-    let (zero, one) = (V::splat(0), V::splat(GEO_ONE));
-    let all = zero.eq(zero);
-    let (ax, ay) = (dx.abs(), dy.abs());
-    let (right, left, down, up) = (dx.gt(zero), zero.gt(dx), dy.gt(zero), zero.gt(dy));
-    let stride = w.stride as i32;
-    let step_x = V::select(right, V::splat(1), V::select(left, V::splat(-1), zero));
-    let step_y = V::select(down, V::splat(stride), V::select(up, V::splat(-stride), zero));
-    let mut sx = V::select(right, V::splat(((cx + 1) << GEO_SHIFT) - px), V::splat(px - (cx << GEO_SHIFT)));
-    let mut sy = V::select(down, V::splat(((cy + 1) << GEO_SHIFT) - py), V::splat(py - (cy << GEO_SHIFT)));
-    let (lim_x, lim_y) = (ax.mul(V::splat(range)), ay.mul(V::splat(range)));
-    // A lane that never moves in x gets sx = 2^16, so that sx·|dy| (<= 2^30) exceeds sy·|dx| = 0 and
-    // the walk always takes y; one that never moves in y has sx·0 <= sy·|dx| and always takes x:
-    // the reference's explicit tests of |dx| and |dy| against 0, without their masks.
-    sx = V::select(ax.eq(zero), V::splat(1 << 16), sx);
-    let mut at = V::splat(w.index(cx, cy) as i32);
-    let mut walking = all;
-    // the crossing where a lane met a wall, num / den; num < 0 while it has met none
-    let (mut num, mut den) = (V::splat(-1), V::splat(1));
-    loop {
-        // the x crossing comes first (ties to x): sx / |dx| <= sy / |dy|
-        let tx = V::and_not(all, sx.mul(ay).gt(sy.mul(ax)));
-        let s = V::select(tx, sx, sy).shl(DIR_SHIFT);
-        let beyond = V::and_not(all, V::select(tx, lim_x, lim_y).gt(s));
-        let next = at.add(V::select(tx, step_x, step_y));
-        let wall = V::and_not(all, V::gather(cells, next).eq(zero));
-        let go = V::and_not(walking, beyond);
-        let stop = V::and(go, wall);
-        num = V::select(stop, s, num);
-        den = V::select(stop, V::select(tx, ax, ay), den);
-        walking = V::and_not(go, wall);
-        if !V::any(walking) {
-            break;
-        }
-        at = V::select(walking, next, at);
-        sx = sx.add(V::select(V::and(walking, tx), one, zero));
-        sy = sy.add(V::select(V::and_not(walking, tx), one, zero));
-    }
-    V::select(zero.gt(num), V::splat(range), V::div_f64(num.max(zero), den))
-}
-
-/// [`march`] by blocks, shaders/sense.wgsl `march4` for a lane of rays: the walk reads a 5 × 5 block
-/// of cells at a time from its quadrant's table (`blocks` and `w` from
-/// [`crate::backend::gpu::cell_blocks`]) and takes up to four steps in it, so that it loads once per
-/// four steps instead of once a step; it counts crossings down instead of comparing distances with
+/// [`crate::sense::march`] for a lane of rays, by blocks: shaders/sense.wgsl `march4`. The walk reads
+/// a 5 × 5 block of cells at a time from its quadrant's table (`blocks` and `w` from
+/// [`crate::blocks::cell_blocks`]) and takes up to four steps in it, so that it loads once per
+/// four steps instead of once a step (and the lanes that stopped wait for the chunk's longest walk);
+/// it counts crossings down instead of comparing distances with
 /// the range, and keeps `e = sx·|dy| - sy·|dx|` as a running difference (docs/NUMERICS.md, and
 /// src/backend/gpu/port.rs `march_blocks`, its one-ray port, tested against the reference).
 #[inline(always)]
@@ -128,22 +84,13 @@ pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, 
 }
 
 /// [`crate::sense::sense`] with the rays in lanes of `V`: the same culling of circles, every ray's
-/// wall walk in lanes ([`march_blocks`]; `blocks` is the robot's world's header and the batch's
-/// words from [`crate::backend::gpu::cell_blocks`]), and each seen circle tested against the chunks of rays that hold a ray of its
+/// wall walk in lanes ([`march_blocks`], over the tables `lt` made for the batch), and each seen circle tested against the chunks of rays that hold a ray of its
 /// [`ray_window`] (the window the GPU uses, proved to hold every ray that meets the circle).
 #[allow(clippy::too_many_arguments)]
 #[inline(always)]
-pub fn sense<V: I32s>(
-    p: &StepParams,
-    blocks: (&WorldHeader, &[u32]),
-    game: &Game,
-    robots: &[Robot],
-    me: usize,
-    ray_offsets: &[i32],
-    out: &mut [i32],
-) {
+pub fn sense<V: I32s>(p: &StepParams, lt: &LaneTables, game: &Game, robots: &[Robot], me: usize, out: &mut [i32]) {
     let t = tables();
-    let (bw, words): (&WorldHeader, &[i32]) = (blocks.0, bytemuck::cast_slice(blocks.1));
+    let (bw, words): (&WorldHeader, &[i32]) = (&lt.worlds[game.world as usize], bytemuck::cast_slice(&lt.words));
     let rb = robots[me];
     let (px, py) = (rb.x >> 6, rb.y >> 6);
     let hk = trig_index(rb.heading);
@@ -151,12 +98,9 @@ pub fn sense<V: I32s>(
 
     let (seen, n_seen) = seen_circles(p, game, robots, me, hc, hs);
 
-    let n = ray_offsets.len();
+    let n = p.n_rays as usize;
     let lanes = V::N;
     let chunks = n.div_ceil(lanes);
-    let mut offsets = [0i32; SLOTS];
-    offsets[..n].copy_from_slice(ray_offsets);
-    offsets[n..].fill(ray_offsets[n - 1]);
     // per class and ray slot, the nearest hit so far (the range if none)
     let mut near = [[p.range; SLOTS]; CLASSES];
     let (mut dirs_x, mut dirs_y) = ([0i32; SLOTS], [0i32; SLOTS]);
@@ -165,7 +109,7 @@ pub fn sense<V: I32s>(
     let mask = V::splat(TRIG_SIZE as i32 - 1);
     for c in 0..chunks {
         let slots = c * lanes..c * lanes + lanes;
-        let angle = V::load(&offsets[slots.clone()]).add(V::splat(rb.heading + half));
+        let angle = V::load(&lt.ray_slots[slots.clone()]).add(V::splat(rb.heading + half));
         let dk = V::and_bits(angle.shr(ANGLE_BITS - TRIG_BITS), mask);
         let (dx, dy) = (V::gather(&t.cos, dk), V::gather(&t.sin, dk));
         march_blocks::<V>(words, bw, px, py, dx, dy, p.range).store(&mut near[WALL][slots.clone()]);

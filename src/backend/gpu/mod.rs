@@ -21,8 +21,8 @@ mod play;
 pub mod port;
 mod shader;
 
+use crate::blocks::{block_words, cell_blocks};
 use pack::*;
-pub use pack::{block_words, cell_blocks};
 use play::*;
 use shader::*;
 pub use shader::{LOOKUP_STORAGE, LOOKUP_UNIFORM, SHADER_FILES, UNIFORM_BLOCKS};

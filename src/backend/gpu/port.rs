@@ -3,7 +3,7 @@
 //! here equal to the reference it replaces.
 //!
 //! - [`march_blocks`]: shaders/sense.wgsl `march4` (one of its four rays), the grid walk by 5 × 5 blocks
-//!   of cells from the quadrant tables of [`super::cell_blocks`], with the range as a count of crossings and
+//!   of cells from the quadrant tables of [`crate::blocks::cell_blocks`], with the range as a count of crossings and
 //!   the running difference `e`, against src/sense.rs `march`.
 //! - [`eval_packed`]: shaders/net.wgsl `eval_net` with layout.wgsl `val_at` and fixed.wgsl `squash`: the
 //!   connections four to an element as `weight << 9 | source` (src/backend/gpu/pack.rs `PackedConns`), the
@@ -16,7 +16,7 @@ use crate::layout::{NetHeader, WorldHeader, N_READINGS, PACKED_READINGS};
 pub const VALS: usize = 334;
 
 /// shaders/sense.wgsl `march4` for one ray, operation for operation (`words` and `w` from
-/// [`super::cell_blocks`]): the distance (Q10) to the first wall along (dx, dy) from (px, py), or `range`.
+/// [`crate::blocks::cell_blocks`]): the distance (Q10) to the first wall along (dx, dy) from (px, py), or `range`.
 pub fn march_blocks(words: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, dy: i32, range: i32) -> i32 {
     let (cx, cy) = (px >> 10, py >> 10);
     let (ax, ay) = (dx.abs(), dy.abs());
@@ -141,7 +141,7 @@ mod tests {
             .map(|i| GameSpec { world: i, start_seed: i as u64, red: Controller::Kb, green: Controller::Kb })
             .collect();
         let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
-        let (headers, words) = super::super::cell_blocks(&batch);
+        let (headers, words) = crate::blocks::cell_blocks(&batch);
         let t = tables();
         let mut rng = Rng::new(7, 0x4d415243);
         let mut rays = 0;
