@@ -298,10 +298,21 @@ pub fn eval(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table: &[i32])
     let mut saturated = false;
     for n in 0..hidden + N_OUTPUTS {
         let [a, b] = nets.neurons[h.neuron_offset as usize + n];
-        let mut sum = 0i32;
-        for c in &nets.conns[a as usize..b as usize] {
-            sum = ck::add(sum, ck::mul(c.weight, vals[c.src as usize]) >> VAL_SHIFT);
+        // four running sums, so that the adds do not wait on each other: the same total, as every
+        // partial sum stays far inside i32 (below 2^26, see MAX_CONNECTIONS)
+        let term = |c: &PackedConn| ck::mul(c.weight, vals[c.src as usize]) >> VAL_SHIFT;
+        let conns = &nets.conns[a as usize..b as usize];
+        let mut quads = conns.chunks_exact(4);
+        let mut acc = [0i32; 4];
+        for q in &mut quads {
+            for (s, c) in acc.iter_mut().zip(q) {
+                *s = ck::add(*s, term(c));
+            }
         }
+        for c in quads.remainder() {
+            acc[0] = ck::add(acc[0], term(c));
+        }
+        let sum = ck::add(ck::add(acc[0], acc[1]), ck::add(acc[2], acc[3]));
         vals[N_INPUTS + n] = if n < hidden {
             squash(sum, squash_table)
         } else {

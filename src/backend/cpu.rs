@@ -226,7 +226,7 @@ impl Backend for CpuBackend {
         let tables = (self.path != SimdPath::Scalar).then(|| LaneTables::of(batch));
         let (sh, parts) = split_games(batch, tables.as_ref());
         let run = || {
-            parts.into_par_iter().with_min_len(4).for_each(|part| {
+            parts.into_par_iter().for_each(|part| {
                 lanes::dispatch(self.path, PlayGame { sh: &sh, part, steps });
             })
         };

@@ -29,6 +29,10 @@ pub struct BenchArgs {
     /// Draw robot-steps/s against batch size, one line per backend (.svg or .png).
     #[arg(long)]
     plot: Option<PathBuf>,
+    /// Instead, the peers' workloads from this folder (`../shared/peers`): neat-python's networks and
+    /// parry2d's ray casts, one thread, each SIMD path (`ctf_evo::bench::peers`).
+    #[arg(long)]
+    peers: Option<PathBuf>,
     /// `--backend` may name several backends here, comma-separated (cpu,gpu), to compare them.
     #[command(flatten)]
     common: Common,
@@ -46,6 +50,17 @@ struct BenchRun {
 }
 
 pub fn cmd_bench(a: BenchArgs) -> Result<()> {
+    if let Some(dir) = &a.peers {
+        let figures = ctf_evo::bench::peers::read_and_run(dir)?;
+        if a.json {
+            println!("{}", serde_json::to_string_pretty(&figures)?);
+        } else {
+            for f in figures {
+                println!("{}: {:.3} {}", f.name, f.value, f.unit);
+            }
+        }
+        return Ok(());
+    }
     let cfg = a.common.config()?;
     if a.games.contains(&0) || a.repeats == 0 {
         bail!("--games and --repeats must be at least 1");

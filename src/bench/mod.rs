@@ -1,6 +1,8 @@
 //! The throughput workload shared by `ctf bench` and the criterion bench: a batch of games in world 07,
 //! both teams played by random networks of a fixed size (default about 50 connections).
 
+pub mod peers;
+
 use crate::config::ValidConfig;
 use crate::game::{Batch, Controller, GameSpec};
 use crate::net::Genome;
