@@ -235,14 +235,36 @@ pub struct PackedConn {
     pub weight: i32,
 }
 
+/// Inputs a dense row of weights covers: the 150 readings and the bias, padded to whole lanes (10 × 16).
+pub const DENSE: usize = 160;
+/// A neuron with at least this many connections from the inputs gets a dense row.
+pub const DENSE_MIN: usize = 16;
+/// [`LaneRow::dense`] of a neuron without a dense row.
+pub const NO_DENSE: u32 = u32::MAX;
+
+/// A neuron as the lane kernels evaluate it (src/lanes/net.rs): its connections from the inputs as a
+/// dense row of [`DENSE`] weights (zero where it has none, which adds nothing to the sum), read with
+/// whole-lane loads instead of one gather per connection, and the rest of its connections sparse.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct LaneRow {
+    /// Offset of the row in [`PackedNets::dense`], or [`NO_DENSE`] (then `rest` holds every connection).
+    pub dense: u32,
+    /// `[first, end)` into [`PackedNets::rest`].
+    pub rest: [u32; 2],
+}
+
 /// Many genomes in CSR form: per genome its neurons (hidden then outputs, in evaluation order), per
-/// neuron the range of its incoming connections.
+/// neuron the range of its incoming connections; and the same neurons as [`LaneRow`]s.
 #[derive(Debug, Clone, Default)]
 pub struct PackedNets {
     pub headers: Vec<NetHeader>,
     /// `[first, end)` into `conns`, one per neuron.
     pub neurons: Vec<[u32; 2]>,
     pub conns: Vec<PackedConn>,
+    /// One per neuron, as `neurons`.
+    pub lane_rows: Vec<LaneRow>,
+    pub dense: Vec<i32>,
+    pub rest: Vec<PackedConn>,
 }
 
 impl PackedNets {
@@ -262,7 +284,7 @@ impl PackedNets {
             while let Some(c) = it.next_if(|c| c.to == N_INPUTS as u32 + n) {
                 self.conns.push(PackedConn { src: c.from, weight: c.weight });
             }
-            self.neurons.push([first, self.conns.len() as u32]);
+            self.push_neuron(first);
         }
         idx
     }
@@ -276,9 +298,31 @@ impl PackedNets {
         for &[a, b] in &other.neurons[h.neuron_offset as usize..h.neuron_offset as usize + n] {
             let first = self.conns.len() as u32;
             self.conns.extend_from_slice(&other.conns[a as usize..b as usize]);
-            self.neurons.push([first, self.conns.len() as u32]);
+            self.push_neuron(first);
         }
         new
+    }
+
+    /// Close the neuron whose connections are `conns[first..]`: its range and its [`LaneRow`].
+    fn push_neuron(&mut self, first: u32) {
+        let end = self.conns.len() as u32;
+        self.neurons.push([first, end]);
+        let conns = &self.conns[first as usize..end as usize];
+        let from_inputs = |c: &&PackedConn| (c.src as usize) < N_INPUTS;
+        let start = self.rest.len() as u32;
+        let dense = if conns.iter().filter(from_inputs).count() >= DENSE_MIN {
+            let at = self.dense.len();
+            self.dense.resize(at + DENSE, 0);
+            for c in conns.iter().filter(from_inputs) {
+                self.dense[at + c.src as usize] = c.weight;
+            }
+            self.rest.extend(conns.iter().filter(|c| !from_inputs(c)));
+            at as u32
+        } else {
+            self.rest.extend_from_slice(conns);
+            NO_DENSE
+        };
+        self.lane_rows.push(LaneRow { dense, rest: [start, self.rest.len() as u32] });
     }
 
     /// Persistent values per robot for genome `idx`: hidden neurons and outputs.

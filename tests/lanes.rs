@@ -1,17 +1,19 @@
 //! The CPU backend's SIMD paths (src/lanes) against the scalar reference, bit for bit: every path this
 //! machine has plays the conformance suite, the sensing configurations and the pinned run exactly as
 //! the reference does, and the lane kernels, at every width, give the reference's readings for every
-//! robot at every step of many games.
+//! robot at every step of many games and the reference's network outputs and states.
 
 mod common;
 
 use common::{all_worlds, conformance, mixed_specs};
+use ctf_evo::backend::cpu::VALS;
 use ctf_evo::backend::cpu::{split_games, CpuBackend};
 use ctf_evo::backend::Backend;
 use ctf_evo::game::{Batch, RUNNING};
 use ctf_evo::lanes::vector::{I32s, Portable};
 use ctf_evo::lanes::{dispatch, LaneTables, LaneWork, SimdPath};
-use ctf_evo::net::N_READINGS;
+use ctf_evo::net::{Genome, PackedNets, NO_DENSE, N_READINGS};
+use ctf_evo::rng::Rng;
 use ctf_evo::sense;
 use std::process::Command;
 
@@ -155,4 +157,62 @@ fn an_unavailable_or_unknown_path_is_refused() {
         assert!(CpuBackend::with_path(None, missing).is_err());
         assert!(SimdPath::parse(missing.name()).unwrap_err().to_string().contains("not available"));
     }
+}
+
+/// One network evaluation by the lane kernel of type `V` (by the reference where `V` has one lane).
+struct Eval<'a> {
+    nets: &'a PackedNets,
+    vals: [i32; VALS],
+}
+
+impl LaneWork for Eval<'_> {
+    type Output = ((i32, i32, bool), [i32; VALS]);
+    #[inline(always)]
+    fn run<V: I32s>(mut self) -> Self::Output {
+        let squash = &ctf_evo::fixed::tables().squash;
+        let out = if V::N == 1 {
+            ctf_evo::net::eval(self.nets, 0, &mut self.vals, squash)
+        } else {
+            ctf_evo::lanes::net::eval::<V>(self.nets, 0, &mut self.vals, squash)
+        };
+        (out, self.vals)
+    }
+}
+
+#[test]
+fn lane_networks_equal_the_reference() {
+    let mut rng = Rng::new(3, 9);
+    let (mut dense, mut sparse) = (0, 0);
+    for (hidden, conns) in [(0, 2), (0, 40), (2, 300), (8, 1000), (30, 500), (256, 2048)] {
+        let g = Genome::random(&mut rng, hidden, conns);
+        let mut nets = PackedNets::default();
+        nets.push(&g);
+        dense += nets.lane_rows.iter().filter(|r| r.dense != NO_DENSE).count();
+        sparse += nets.lane_rows.iter().filter(|r| r.dense == NO_DENSE).count();
+        let mut vals = [0i32; VALS];
+        for step in 0..30 {
+            for v in &mut vals[..N_READINGS] {
+                *v = rng.below(4097) as i32;
+            }
+            vals[ctf_evo::net::BIAS] = 4096;
+            let want = Eval { nets: &nets, vals }.run::<Portable<1>>();
+            for got in [
+                Eval { nets: &nets, vals }.run::<Portable<4>>(),
+                Eval { nets: &nets, vals }.run::<Portable<8>>(),
+                Eval { nets: &nets, vals }.run::<Portable<16>>(),
+            ] {
+                assert_eq!(want, got, "{conns} connections, step {step}");
+            }
+            for path in paths() {
+                assert_eq!(
+                    want,
+                    dispatch(path, Eval { nets: &nets, vals }),
+                    "{conns} connections, step {step}, {path}"
+                );
+            }
+            vals = want.1;
+        }
+    }
+    // both kinds of neuron were compared: with a dense row (16 or more input connections) and without
+    assert!(dense >= 10 && sparse >= 100, "{dense} dense, {sparse} sparse neurons");
 }

@@ -112,7 +112,11 @@ pub fn think<V: I32s>(
             }
             let state = &mut acts[at..at + s];
             vals[N_INPUTS..N_INPUTS + s].copy_from_slice(state);
-            let (l, r, s_) = net::eval(sh.nets, idx, vals, &tables().squash);
+            let (l, r, s_) = if V::N > 1 && sh.lanes.is_some() {
+                lanes::net::eval::<V>(sh.nets, idx, vals, &tables().squash)
+            } else {
+                net::eval(sh.nets, idx, vals, &tables().squash)
+            };
             state.copy_from_slice(&vals[N_INPUTS..N_INPUTS + s]);
             sat = s_;
             (l, r)

@@ -16,7 +16,7 @@ use crate::fixed::{tables, trig_index, VAL_ONE};
 use crate::game::{Batch, Controller, GameSpec};
 use crate::lanes::vector::I32s;
 use crate::lanes::{dispatch, LaneTables, LaneWork, SimdPath};
-use crate::net::{self, Connection, Genome, PackedNets, N_INPUTS, N_OUTPUTS};
+use crate::net::{self, Connection, Genome, PackedNets, N_INPUTS};
 use crate::world::World;
 use std::hint::black_box;
 use std::time::Instant;
@@ -36,7 +36,13 @@ pub fn run(nets: &[(u32, String)], mazes: &[(String, String, Vec<u8>)], poses: u
     for (n, text) in nets {
         let g = genome(text).map_err(|e| anyhow::anyhow!("network of {n} connections: {e}"))?;
         let name = format!("network {n} connections ({} with biases, {} hidden)", g.connections.len(), g.hidden);
-        out.push(Figure { name, value: networks(&g, 400_000) / 1e6, unit: "M activations/s" });
+        let (rate, want) = networks(&g, 400_000, SimdPath::Scalar);
+        out.push(Figure { name: format!("{name}, scalar"), value: rate / 1e6, unit: "M activations/s" });
+        for path in SimdPath::available_paths().into_iter().filter(|&p| p != SimdPath::Scalar) {
+            let (rate, sum) = networks(&g, 400_000, path);
+            anyhow::ensure!(sum == want, "{name}: the {path} network's outputs differ from the reference");
+            out.push(Figure { name: format!("{name}, {path}"), value: rate / 1e6, unit: "M activations/s" });
+        }
     }
     for (name, file, text) in mazes {
         let (b, poses) = maze(text, file, poses)?;
@@ -111,24 +117,48 @@ pub fn genome(text: &str) -> Result<Genome, String> {
 }
 
 /// Network evaluations per second of `g`, inputs changing every call (so nothing is hoisted).
-pub fn networks(g: &Genome, n: u32) -> f64 {
+/// `n` evaluations of one network, compiled for the path `dispatch` gives (the reference on the
+/// scalar path); returns a checksum of every output.
+struct NetRuns<'a> {
+    nets: &'a PackedNets,
+    n: u32,
+}
+
+impl LaneWork for NetRuns<'_> {
+    type Output = i64;
+    #[inline(always)]
+    fn run<V: I32s>(self) -> i64 {
+        let squash = &tables().squash;
+        let mut vals = [0i32; crate::backend::cpu::VALS];
+        for (i, v) in vals[..N_INPUTS].iter_mut().enumerate() {
+            *v = ((i * 2654435761) % 4097) as i32;
+        }
+        let mut sum = 0i64;
+        for i in 0..self.n {
+            vals[(i % 150) as usize] = (i % 4097) as i32;
+            let (l, r, _) = if V::N == 1 {
+                net::eval(self.nets, 0, black_box(&mut vals), squash)
+            } else {
+                crate::lanes::net::eval::<V>(self.nets, 0, black_box(&mut vals), squash)
+            };
+            sum += (l as i64) << 16 ^ r as i64;
+        }
+        sum
+    }
+}
+
+/// Evaluations of `g` per second on `path` (inputs changing every call, so nothing is hoisted), and
+/// the outputs' checksum.
+pub fn networks(g: &Genome, n: u32, path: SimdPath) -> (f64, i64) {
     let mut nets = PackedNets::default();
     nets.push(g);
-    let squash = &tables().squash;
-    let mut vals = vec![0i32; N_INPUTS + g.hidden + N_OUTPUTS];
-    for (i, v) in vals[..N_INPUTS].iter_mut().enumerate() {
-        *v = ((i * 2654435761) % 4097) as i32;
-    }
-    let mut best = f64::MAX;
+    let (mut best, mut sum) = (f64::MAX, 0);
     for _ in 0..5 {
         let t = Instant::now();
-        for i in 0..n {
-            vals[(i % 150) as usize] = (i % 4097) as i32;
-            black_box(net::eval(&nets, 0, black_box(&mut vals), squash));
-        }
+        sum = dispatch(path, NetRuns { nets: &nets, n });
         best = best.min(t.elapsed().as_secs_f64());
     }
-    n as f64 / best
+    (n as f64 / best, sum)
 }
 
 /// A robot's pose for the ray benchmark: (x, y) Q10, heading in binary angle units.
@@ -245,7 +275,7 @@ mod tests {
     fn the_peer_figures_come_with_every_path_equal_to_the_reference() {
         let maze = b"..#.....\n..#..#..\n.....#..\n........\n.##..##.\n........\n".to_vec();
         let figures = run(&[(5, NET.into())], &[("tiny".into(), "tiny.txt".into(), maze)], 50).unwrap();
-        assert_eq!(figures.len(), 1 + SimdPath::available_paths().len());
+        assert_eq!(figures.len(), 2 * SimdPath::available_paths().len());
         assert!(figures.iter().all(|f| f.value > 0.0 && f.value.is_finite()), "{figures:?}");
         assert!(run(&[], &[("bad".into(), "bad.txt".into(), b"..x\n".to_vec())], 5)
             .unwrap_err()

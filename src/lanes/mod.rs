@@ -1,5 +1,5 @@
-//! The CPU backend's SIMD paths: the sensing written once over a lane type ([`vector::I32s`],
-//! [`sense`]), compiled three ways and chosen at run time. `scalar` is the reference, the mirror of
+//! The CPU backend's SIMD paths: the sensing and the networks written once over a lane type
+//! ([`vector::I32s`]; [`sense`], [`net`]), compiled three ways and chosen at run time. `scalar` is the reference, the mirror of
 //! the shaders; `avx2` runs the lane kernels 16 wide, as two 8-lane registers side by side
 //! ([`vector::Pair`]: one half's gathers overlap the other's; 8 wide alone was 7 % slower), inside a
 //! function compiled with AVX2; `avx512` 16 wide in one register with AVX-512. Every path gives the
@@ -9,6 +9,7 @@
 //! `CTF_SIMD=scalar|avx2|avx512` forces a path (an error if the machine lacks it); unset, empty or
 //! `auto`, the widest the machine has is used.
 
+pub mod net;
 pub mod sense;
 pub mod vector;
 

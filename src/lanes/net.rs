@@ -1,0 +1,41 @@
+//! [`crate::net::eval`] with lanes: a neuron's connections from the inputs are read from its dense
+//! row ([`crate::net::LaneRow`]) a lane of weights and values at a time, the rest one by one as in
+//! the reference. The same result bit for bit: each term is `(weight · value) >> 12` as there (a zero
+//! weight gives 0), and the terms' order does not change an integer sum whose partial sums all stay
+//! inside i32 (below 2^26, see [`crate::net::MAX_CONNECTIONS`]).
+
+use super::vector::I32s;
+use crate::fixed::{squash, VAL_ONE, VAL_SHIFT};
+use crate::net::{PackedNets, DENSE, NO_DENSE, N_INPUTS, N_OUTPUTS};
+
+/// [`crate::net::eval`] for lane type `V` (`vals` as there, at least [`DENSE`] long).
+#[inline(always)]
+pub fn eval<V: I32s>(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table: &[i32]) -> (i32, i32, bool) {
+    let h = nets.headers[idx as usize];
+    let hidden = h.hidden as usize;
+    let mut saturated = false;
+    for n in 0..hidden + N_OUTPUTS {
+        let row = nets.lane_rows[h.neuron_offset as usize + n];
+        let mut sum = 0i32;
+        if row.dense != NO_DENSE {
+            let w = &nets.dense[row.dense as usize..row.dense as usize + DENSE];
+            let mut acc = V::splat(0);
+            for c in (0..DENSE).step_by(V::N) {
+                acc = acc.add(V::load(&w[c..]).mul(V::load(&vals[c..])).shr(VAL_SHIFT));
+            }
+            let mut lanes = [0i32; DENSE];
+            acc.store(&mut lanes);
+            sum = lanes[..V::N].iter().fold(0i32, |s, &t| s.wrapping_add(t));
+        }
+        for c in &nets.rest[row.rest[0] as usize..row.rest[1] as usize] {
+            sum = sum.wrapping_add(c.weight.wrapping_mul(vals[c.src as usize]) >> VAL_SHIFT);
+        }
+        vals[N_INPUTS + n] = if n < hidden {
+            squash(sum, squash_table)
+        } else {
+            saturated |= sum.abs() > VAL_ONE;
+            sum.clamp(-VAL_ONE, VAL_ONE)
+        };
+    }
+    (vals[N_INPUTS + hidden], vals[N_INPUTS + hidden + 1], saturated)
+}
