@@ -1,16 +1,15 @@
-//! [`crate::sense::sense`] across `L` lanes, one ray per lane: the same readings, bit for bit
-//! (tests/lanes.rs), written once for any lane width. Compiled inside a function with AVX2 or AVX-512
-//! enabled ([`super::SimdPath`]), the loops over lanes become vector instructions; every lane runs
-//! the same instructions, so a ray's walk has no branch to mispredict, only the chunk's loop, which
-//! runs as long as the chunk's longest walk.
+//! [`crate::sense::sense`] with one ray per lane of a lane type `V` ([`super::vector::I32s`]): the
+//! same readings, bit for bit (tests/lanes.rs), written once for every width. Every lane runs the
+//! same instructions, so a ray's walk has no branch to mispredict, only its chunk's loop, which runs
+//! as long as the chunk's longest walk.
 //!
 //! Two operations differ in form from the scalar reference, not in value: the hit distance `n / d`
 //! (n < 2^30, 0 < d <= 2^14) is `trunc(n as f64 / d as f64)`, exact because a quotient that is not an
 //! integer lies at least 1/d >= 2^-14 from one while the f64 quotient (< 2^16) is off by at most
 //! 2^-37; and `isqrt(v)` (v < 2^31) is `floor(sqrt(v as f64))`, exact because sqrt(v) for a non-square
 //! v lies at least 1/(2·2^16) from the next integer while the f64 root is off by at most 2^-36.
-//! Both hold for every input the reference accepts; tests/lanes.rs also checks them exhaustively over
-//! the range of isqrt's inputs and over every distance of the default range.
+//! The tests below also check them: the root for every input below 2^22 (a circle test's are below
+//! 2^18), the quotient for every divisor with numerators at and around its multiples.
 
 use super::vector::I32s;
 use super::LaneTables;
@@ -84,9 +83,9 @@ pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, 
 }
 
 /// [`crate::sense::sense`] with the rays in lanes of `V`: the same culling of circles, every ray's
-/// wall walk in lanes ([`march_blocks`], over the tables `lt` made for the batch), and each seen circle tested against the chunks of rays that hold a ray of its
-/// [`ray_window`] (the window the GPU uses, proved to hold every ray that meets the circle).
-#[allow(clippy::too_many_arguments)]
+/// wall walk in lanes ([`march_blocks`], over the tables `lt` made for the batch), and each seen
+/// circle tested against the chunks of rays that hold a ray of its [`ray_window`] (the window the
+/// GPU uses, proved to hold every ray that meets the circle).
 #[inline(always)]
 pub fn sense<V: I32s>(p: &StepParams, lt: &LaneTables, game: &Game, robots: &[Robot], me: usize, out: &mut [i32]) {
     let t = tables();
