@@ -49,22 +49,28 @@ pub fn block_words(batch: &Batch) -> usize {
     batch.worlds.iter().map(|w| 4 * (w.width as usize + 1) * (w.height as usize + 1)).sum()
 }
 
+/// A batch of one game over the eight worlds of a run (the training worlds and the evaluation
+/// world), for the tests of the block tables.
+#[cfg(test)]
+pub(crate) fn eight_worlds_batch() -> Batch {
+    let mut worlds = crate::world::training_worlds();
+    worlds.push(crate::world::evaluation_world());
+    let specs = [crate::game::GameSpec {
+        world: 2,
+        start_seed: 1,
+        red: crate::game::Controller::Kb,
+        green: crate::game::Controller::Idle,
+    }];
+    Batch::new(&crate::config::Config::default().validated().unwrap(), &worlds, &specs).unwrap()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn each_cell_block_holds_the_walls_of_the_five_by_five_cells_from_it() {
-        let cfg = crate::config::Config::default();
-        let mut worlds = crate::world::training_worlds();
-        worlds.push(crate::world::evaluation_world());
-        let specs = [crate::game::GameSpec {
-            world: 2,
-            start_seed: 1,
-            red: crate::game::Controller::Kb,
-            green: crate::game::Controller::Idle,
-        }];
-        let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
+        let batch = eight_worlds_batch();
         let (headers, words) = cell_blocks(&batch);
         assert_eq!(words.len(), block_words(&batch));
         let mut seen = vec![false; words.len()];

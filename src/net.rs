@@ -331,6 +331,18 @@ impl PackedNets {
     }
 }
 
+/// A neuron's new value from its sum: squashed for a hidden neuron; for a motor output clamped to
+/// [-1, 1], marking `saturated` where the raw sum left it.
+#[inline(always)]
+pub fn neuron_value(sum: i32, hidden: bool, squash_table: &[i32], saturated: &mut bool) -> i32 {
+    if hidden {
+        squash(sum, squash_table)
+    } else {
+        *saturated |= sum.abs() > VAL_ONE;
+        sum.clamp(-VAL_ONE, VAL_ONE)
+    }
+}
+
 /// Evaluate one network step (SPEC §3). `vals[..151]` holds this step's inputs, `vals[151..]` the
 /// previous values of the neurons; neurons are updated in place in index order, so a source computed
 /// earlier in this step gives its new value and any other its previous one. Each product is shifted to
@@ -357,12 +369,7 @@ pub fn eval(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table: &[i32])
             acc[0] = ck::add(acc[0], term(c));
         }
         let sum = ck::add(ck::add(acc[0], acc[1]), ck::add(acc[2], acc[3]));
-        vals[N_INPUTS + n] = if n < hidden {
-            squash(sum, squash_table)
-        } else {
-            saturated |= sum.abs() > VAL_ONE;
-            sum.clamp(-VAL_ONE, VAL_ONE)
-        };
+        vals[N_INPUTS + n] = neuron_value(sum, n < hidden, squash_table, &mut saturated);
     }
     (vals[N_INPUTS + hidden], vals[N_INPUTS + hidden + 1], saturated)
 }

@@ -5,8 +5,8 @@
 //! inside i32 (below 2^26, see [`crate::net::MAX_CONNECTIONS`]).
 
 use super::vector::I32s;
-use crate::fixed::{squash, VAL_ONE, VAL_SHIFT};
-use crate::net::{PackedNets, DENSE, NO_DENSE, N_INPUTS, N_OUTPUTS};
+use crate::fixed::VAL_SHIFT;
+use crate::net::{neuron_value, PackedNets, DENSE, NO_DENSE, N_INPUTS, N_OUTPUTS};
 
 /// [`crate::net::eval`] for lane type `V` (`vals` as there, at least [`DENSE`] long).
 #[inline(always)]
@@ -30,12 +30,7 @@ pub fn eval<V: I32s>(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table
         for c in &nets.rest[row.rest[0] as usize..row.rest[1] as usize] {
             sum = sum.wrapping_add(c.weight.wrapping_mul(vals[c.src as usize]) >> VAL_SHIFT);
         }
-        vals[N_INPUTS + n] = if n < hidden {
-            squash(sum, squash_table)
-        } else {
-            saturated |= sum.abs() > VAL_ONE;
-            sum.clamp(-VAL_ONE, VAL_ONE)
-        };
+        vals[N_INPUTS + n] = neuron_value(sum, n < hidden, squash_table, &mut saturated);
     }
     (vals[N_INPUTS + hidden], vals[N_INPUTS + hidden + 1], saturated)
 }

@@ -136,16 +136,7 @@ mod tests {
 
     #[test]
     fn the_eight_worlds_of_a_run_fit_the_uniform_layout() {
-        let cfg = crate::config::Config::default();
-        let mut worlds = crate::world::training_worlds();
-        worlds.push(crate::world::evaluation_world());
-        let specs = [crate::game::GameSpec {
-            world: 2,
-            start_seed: 1,
-            red: crate::game::Controller::Kb,
-            green: crate::game::Controller::Idle,
-        }];
-        let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
+        let batch = crate::blocks::eight_worlds_batch();
         assert!(block_words(&batch) <= UNIFORM_BLOCKS, "{} blocks", block_words(&batch));
     }
 }
