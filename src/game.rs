@@ -115,7 +115,11 @@ pub fn make_start(world: &World, cfg: &crate::config::GameConfig, seed: u64) -> 
     let g1 = place(
         &mut rng,
         cfg.goal_radius,
-        &|x, y| !closer_than(x >> 6, y >> 6, g0.0 >> 6, g0.1 >> 6, d),
+        // in i64: D is half the world's side, up to 128 units, whose square overflows i32 in Q10
+        &|x, y| {
+            let (dx, dy) = (((x >> 6) - (g0.0 >> 6)) as i64, ((y >> 6) - (g0.1 >> 6)) as i64);
+            dx * dx + dy * dy >= d as i64 * d as i64
+        },
         "the green goal at distance D from the red one",
     )?;
     let goal_clear = to_geo(cfg.start_goal_clearance.max(cfg.robot_radius + cfg.goal_radius + clearance));

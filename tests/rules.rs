@@ -70,6 +70,22 @@ fn impossible_start_is_an_error_not_a_hang() {
     assert!(e.contains("cannot place"), "{e}");
 }
 
+#[test]
+fn the_widest_world_places_its_goals_d_apart_and_plays() {
+    // 256 wide (the largest side SPEC allows): D = 128, whose square in Q10 does not fit an i32
+    let w = World::parse(format!("{}\n", ".".repeat(256)).repeat(40).as_bytes(), "wide", "wide").unwrap();
+    let mut cfg = Config::default();
+    cfg.game.max_steps = 200;
+    for seed in 0..20 {
+        let s = make_start(&w, &cfg.game, seed).unwrap();
+        let g: Vec<(f64, f64)> = s.goals.iter().map(|&(x, y)| (pos_to_f64(x), pos_to_f64(y))).collect();
+        assert!(dist(g[0], g[1]) >= w.min_competence_distance() - 1e-3, "seed {seed}: goals {g:?}");
+    }
+    let mut b = one_game(&cfg, &w, Controller::Kb, Controller::Kb);
+    CpuBackend::new(None).unwrap().play(&mut b).unwrap();
+    assert!(b.results()[0].steps >= 1);
+}
+
 fn genome(left_bias: i32, right_bias: i32) -> Arc<Genome> {
     Arc::new(Genome {
         hidden: 0,
