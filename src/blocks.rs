@@ -41,41 +41,6 @@ pub fn cell_blocks(batch: &Batch) -> (Vec<WorldHeader>, Vec<u32>) {
     (headers, words)
 }
 
-/// The bit of a [`cell_blocks`] word where [`free_squares`] puts its square's side.
-pub const SQUARE_SHIFT: u32 = 25;
-
-/// The largest side [`free_squares`] records: far beyond the longest walk (a range of 30 units
-/// crosses at most 62 cells), and small enough that the word stays positive as an i32.
-pub const MAX_SQUARE: u32 = 63;
-
-/// Adds to each word of [`cell_blocks`]' tables, at bit [`SQUARE_SHIFT`], the side `k` of the largest
-/// square of open cells (x + sx·i, y + sy·j), 0 <= i, j < k, in the word's quadrant (0 if the cell is a
-/// wall; at most [`MAX_SQUARE`]). A walk from the cell into that quadrant stays in the square for its
-/// first k - 1 steps along each axis, so it may skip them without loading a cell (src/lanes/sense.rs
-/// `skip_free`). The shaders ignore these bits (they read bits below 25); only the lane kernels use
-/// them.
-pub fn free_squares(headers: &[WorldHeader], words: &mut [u32]) {
-    for h in headers {
-        let (s, rows) = (h.stride as usize, h.height as usize + 1);
-        for o in 0..4 {
-            let table = &mut words[h.cell_offset as usize + o * s * rows..][..s * rows];
-            // from the far corner back: an open cell's square is one more than the smallest of the
-            // squares of its next cells along x, along y and along both (the last column and row are
-            // the border's walls)
-            for at in (0..s * rows).rev() {
-                let (col, row) = (at % s, at / s);
-                let side = if table[at] & 1 != 0 || col + 1 == s || row + 1 == rows {
-                    0
-                } else {
-                    let next = |i: usize| table[i] >> SQUARE_SHIFT;
-                    (1 + next(at + 1).min(next(at + s)).min(next(at + s + 1))).min(MAX_SQUARE)
-                };
-                table[at] |= side << SQUARE_SHIFT;
-            }
-        }
-    }
-}
-
 /// The quadrants of [`cell_blocks`]' tables, in order.
 pub const QUADRANTS: [(i32, i32); 4] = [(1, 1), (-1, 1), (1, -1), (-1, -1)];
 
@@ -102,33 +67,6 @@ pub(crate) fn eight_worlds_batch() -> Batch {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn each_free_square_is_the_largest_square_of_open_cells_from_its_cell() {
-        let batch = eight_worlds_batch();
-        let (headers, mut words) = cell_blocks(&batch);
-        let plain = words.clone();
-        free_squares(&headers, &mut words);
-        let mut longest = 0;
-        for (w, h) in batch.worlds.iter().zip(&headers) {
-            let (width, height, s) = (w.width as i32, w.height as i32, h.stride as i32);
-            let wall = |x: i32, y: i32| batch.cells[w.index(x, y)] != 0;
-            for (o, (sx, sy)) in QUADRANTS.into_iter().enumerate() {
-                for row in 0..=height {
-                    for col in 0..=width {
-                        let at = (h.cell_offset as i32 + o as i32 * s * (height + 1) + col + row * s) as usize;
-                        let (x, y) = (if sx > 0 { col } else { width - 1 - col }, if sy > 0 { row } else { height - 1 - row });
-                        let open = |k: i32| (0..k).all(|j| (0..k).all(|i| !wall(x + sx * i, y + sy * j)));
-                        let side = (0..).find(|&k| !open(k + 1)).unwrap();
-                        assert_eq!(words[at] >> SQUARE_SHIFT, side as u32, "world {width}×{height}, table {o}, ({x}, {y})");
-                        assert_eq!(words[at] & ((1 << SQUARE_SHIFT) - 1), plain[at], "the cells' bits are kept");
-                        longest = longest.max(side);
-                    }
-                }
-            }
-        }
-        assert!(longest >= 5, "the worlds have open squares of 5 cells and more: {longest}");
-    }
 
     #[test]
     fn each_cell_block_holds_the_walls_of_the_five_by_five_cells_from_it() {

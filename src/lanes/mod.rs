@@ -21,8 +21,7 @@ use std::fmt;
 use vector::{I32s, Portable};
 
 /// What the lane kernels read besides the batch, made once for a batch: the worlds' cells by blocks
-/// ([`crate::blocks::cell_blocks`]: a header per world and the words, with each cell's open square,
-/// [`crate::blocks::free_squares`]) and the ray offsets padded
+/// ([`crate::blocks::cell_blocks`]: a header per world and the words) and the ray offsets padded
 /// to whole lanes (the slots past the fan's end repeat its last ray).
 pub struct LaneTables {
     pub worlds: Vec<WorldHeader>,
@@ -32,8 +31,7 @@ pub struct LaneTables {
 
 impl LaneTables {
     pub fn of(batch: &Batch) -> LaneTables {
-        let (worlds, mut words) = crate::blocks::cell_blocks(batch);
-        crate::blocks::free_squares(&worlds, &mut words);
+        let (worlds, words) = crate::blocks::cell_blocks(batch);
         let n = batch.ray_offsets.len();
         let mut ray_slots = [batch.ray_offsets[n - 1]; sense::SLOTS];
         ray_slots[..n].copy_from_slice(&batch.ray_offsets);

@@ -39,6 +39,7 @@ pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, 
     let (mx, my) = (r.mul(ax).add(V::splat(16383)).shr(14), r.mul(ay).add(V::splat(16383)).shr(14));
     let k1023 = V::splat(1023);
     let within = mx.sub(sx0).add(k1023).shr(10).max(zero).add(my.sub(sy0).add(k1023).shr(10).max(zero));
+    let mut e = V::select(ax.eq(zero), one, sx0.mul(ay).sub(sy0.mul(ax)));
     let (de_x, nde_y) = (ay.shl(10), zero.sub(ax.shl(10)));
     let stride = w.stride as i32;
     // sense.wgsl `block_at`, per lane: the quadrant's table, the column and row mirrored where the
@@ -51,16 +52,12 @@ pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, 
         .add(quadrant.mul(V::splat(stride * (w.height as i32 + 1))))
         .add(col)
         .add(row.mul(V::splat(stride)));
+    let (mut left, mut kx) = (within, zero);
     let (five, four) = (V::splat(5), V::splat(4));
     let open = |blk: V, b: V| V::and_bits(blk.shr_logical(b), one).eq(zero);
-    let mut blk = V::gather(blocks, at);
-    let (kx, ky) = skip_free(blocks, &mut blk, Walk { at, stride, within, ax, ay, sx0, sy0 });
-    let (mut left, mut kx) = (within.sub(kx).sub(ky), kx);
-    at = at.add(kx).add(ky.mul(V::splat(stride)));
-    let sx = sx0.add(kx.shl(10));
-    let mut e = V::select(ax.eq(zero), one, sx.mul(ay).sub(sy0.add(ky.shl(10)).mul(ax)));
-    let mut b;
+    let (mut blk, mut b);
     loop {
+        blk = V::gather(blocks, at);
         b = zero;
         for step in 0..4 {
             let go = V::and(open(blk, b), left.gt(V::splat(step)));
@@ -75,7 +72,6 @@ pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, 
         if !V::any(V::and(open(blk, b), left.gt(zero))) {
             break;
         }
-        blk = V::gather(blocks, at);
     }
     let ky = within.sub(left).sub(kx);
     let xl = sx0.add(kx.sub(one).shl(10));
@@ -84,63 +80,6 @@ pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, 
     let s = V::select(last_x, xl, yl).max(zero);
     let a = V::select(last_x, ax, ay).max(one);
     V::select(open(blk, b), r, V::div_f64(s.shl(DIR_SHIFT), a))
-}
-
-/// A lane walk's start: its first cell's word in its quadrant's table, the table's stride, the
-/// crossings within range, |dx|, |dy| (Q14) and the distances to the first crossings (Q10).
-struct Walk<V> {
-    at: V,
-    stride: i32,
-    within: V,
-    ax: V,
-    ay: V,
-    sx0: V,
-    sy0: V,
-}
-
-/// The walk's first crossings through free space, taken without loading a cell: the counts (kx, ky)
-/// of x and y crossings after which the step-by-step walk would stand at a cell it can then go on
-/// from, with `blk` that cell's word. Where the walk stands in a cell whose open square
-/// ([`crate::blocks::free_squares`]) has side k >= 3, the lane jumps along its major axis (x where
-/// |dx| >= |dy|) to just before that axis's crossing number c + k - 2 (c its crossings so far), and
-/// counts the other axis's crossings before it: for x, ky = #{j : (sy0 + 1024j)·|dx| < sx·|dy|}, sx =
-/// sx0 + 1024·(c + k - 2) (the walk takes x first at a tie), for y, kx = #{i : (sx0 + 1024i)·|dy| <=
-/// sy·|dx|}. Between the two states the walk moves at most k - 1 cells along each axis (the minor
-/// axis's crossings are at least as far apart as the major's), so it stays in the square; a lane
-/// whose count would leave it (a start on a cell's edge) stops skipping, as does one at the range's
-/// end, which then ends open, as the walk would. Repeated while some lane jumps.
-/// Bounds: c + k - 2 is capped at `within` (<= 62), so sx < 2^16 and sx·|dy| < 2^30; the
-/// quotients are [`I32s::div_f64`]'s.
-#[inline(always)]
-fn skip_free<V: I32s>(blocks: &[i32], blk: &mut V, w: Walk<V>) -> (V, V) {
-    let (zero, one, two) = (V::splat(0), V::splat(1), V::splat(2));
-    let major_x = V::and_not(zero.eq(zero), w.ay.gt(w.ax));
-    let (mut kx, mut ky) = (zero, zero);
-    let mut skipping = w.within.gt(zero);
-    loop {
-        let side = blk.shr(crate::blocks::SQUARE_SHIFT);
-        let go = V::and(skipping, side.gt(two));
-        if !V::any(go) {
-            return (kx, ky);
-        }
-        let ahead = side.sub(two);
-        // along x: just before x crossing c + k - 2, the y crossings before it
-        let kxa = kx.add(ahead).min(w.within);
-        let n = w.sx0.add(kxa.shl(10)).mul(w.ay).sub(w.sy0.mul(w.ax));
-        let kya = V::select(n.gt(zero), V::div_f64(n.sub(one).shr(10), w.ax.max(one)).add(one), zero);
-        // along y: just before y crossing c + k - 2, the x crossings at or before it (none if dx = 0)
-        let kyb = ky.add(ahead).min(w.within);
-        let m = w.sy0.add(kyb.shl(10)).mul(w.ax).sub(w.sx0.mul(w.ay));
-        let counts = V::and(w.ax.gt(zero), m.gt(V::splat(-1)));
-        let kxb = V::select(counts, V::div_f64(m.shr(10), w.ay.max(one)).add(one), zero);
-        let (kxn, kyn) = (V::select(major_x, kxa, kxb), V::select(major_x, kya, kyb));
-        let inside = V::and(side.gt(kxn.sub(kx)), side.gt(kyn.sub(ky)));
-        skipping = V::and(go, inside);
-        kx = V::select(skipping, kxn, kx);
-        ky = V::select(skipping, kyn, ky);
-        skipping = V::and(skipping, w.within.gt(kx.add(ky)));
-        *blk = V::gather(blocks, w.at.add(kx).add(ky.mul(V::splat(w.stride))));
-    }
 }
 
 /// [`crate::sense::sense`] with the rays in lanes of `V`: the same culling of circles, every ray's
@@ -228,95 +167,11 @@ fn sector_minima<const R: usize>(near: &[[i32; SLOTS]; CLASSES], best: &mut [i32
 
 #[cfg(test)]
 mod tests {
-    use super::march_blocks;
-    use crate::config::Config;
-    use crate::fixed::{isqrt, tables};
-    use crate::game::{Batch, Controller, GameSpec};
+    use crate::fixed::isqrt;
     use crate::lanes::vector::{I32s, Portable};
-    use crate::lanes::LaneTables;
-    use crate::rng::Rng;
-    use crate::world::World;
 
     fn isqrt_f64(v: i32) -> i32 {
         Portable::<1>::sqrt_f64(Portable([v])).0[0]
-    }
-
-    /// The lane walk at width `W` for the rays `(dx, dy)[..]` from one point.
-    fn lane_walk<const W: usize>(lt: &LaneTables, world: usize, p: (i32, i32), d: &[(i32, i32)], range: i32) -> Vec<i32> {
-        let words: &[i32] = bytemuck::cast_slice(&lt.words);
-        let mut out = Vec::new();
-        for c in d.chunks(W) {
-            let mut lanes = [c[c.len() - 1]; W];
-            lanes[..c.len()].copy_from_slice(c);
-            let (dx, dy) = (Portable(lanes.map(|d| d.0)), Portable(lanes.map(|d| d.1)));
-            out.extend_from_slice(&march_blocks(words, &lt.worlds[world], p.0, p.1, dx, dy, range).0[..c.len()]);
-        }
-        out
-    }
-
-    #[test]
-    fn the_lane_walk_with_its_free_space_jumps_gives_the_reference_distance() {
-        let cfg = Config::default();
-        let mut worlds = crate::world::training_worlds();
-        worlds.push(crate::world::evaluation_world());
-        worlds.extend((0..3).map(crate::maze::generate));
-        // open rooms, where the walks jump furthest: 24 × 18 and the largest side, empty, and one pillar
-        let room = |w: usize, h: usize, pillar: bool| {
-            let rows: Vec<String> = (0..h)
-                .map(|y| (0..w).map(|x| if pillar && (x, y) == (w / 2, h / 2) { '#' } else { '.' }).collect())
-                .collect();
-            World::parse(rows.join("\n").as_bytes(), "room", "room").unwrap()
-        };
-        worlds.extend([room(24, 18, false), room(256, 40, false), room(40, 40, true)]);
-        let specs: Vec<GameSpec> = (0..worlds.len())
-            .map(|i| GameSpec { world: i, start_seed: i as u64, red: Controller::Kb, green: Controller::Kb })
-            .collect();
-        let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
-        let lt = LaneTables::of(&batch);
-        let t = tables();
-        let mut rng = Rng::new(5, 0x534b4950);
-        let (mut rays, mut jumped) = (0, 0);
-        for (wi, world) in worlds.iter().enumerate() {
-            let free: Vec<(usize, usize)> = world.free_cells().collect();
-            for n in 0..300 {
-                let (x, y) = free[rng.below(free.len() as u64) as usize];
-                // anywhere in the cell; on its edges, corners and quarters every few points
-                let edge = [0, 1, 256, 512, 768, 1023];
-                let (ox, oy) = match n % 3 {
-                    0 => (edge[n / 3 % 6], edge[n / 18 % 6]),
-                    _ => (rng.below(1024) as i32, rng.below(1024) as i32),
-                };
-                let p = (((x as i32) << 10) + ox, ((y as i32) << 10) + oy);
-                // 67 directions: every axis and diagonal of the table, 16 of slopes 1/2, 1/4, 3/4 and 2/3
-                // (whose crossings tie at the points above: the walk takes x first), the rest at random
-                let slopes = [(8192, 16384), (4096, 16384), (12288, 16384), (8192, 12288)];
-                let d: Vec<(i32, i32)> = (0..8)
-                    .map(|i| (t.cos[i * 512], t.sin[i * 512]))
-                    .chain(slopes.into_iter().flat_map(|(a, b)| [(a, b), (-b, a), (b, -a), (-a, -b)]))
-                    .chain((24..67).map(|_| rng.below(4096) as usize).map(|k| (t.cos[k], t.sin[k])))
-                    .collect();
-                for range in [1 << 10, 5 << 10, cfg.step_params().range, 30 << 10] {
-                    let want: Vec<i32> = d
-                        .iter()
-                        .map(|&(dx, dy)| crate::sense::march(&batch.cells, &batch.worlds[wi], p.0, p.1, dx, dy, range))
-                        .collect();
-                    let at = |got: Vec<i32>, w: usize| {
-                        assert_eq!(got, want, "{} at width {w}: from {p:?}, range {range}", world.name);
-                    };
-                    at(lane_walk::<1>(&lt, wi, p, &d, range), 1);
-                    at(lane_walk::<8>(&lt, wi, p, &d, range), 8);
-                    at(lane_walk::<32>(&lt, wi, p, &d, range), 32);
-                    rays += d.len();
-                    let word = |x: i32, y: i32| {
-                        let h = &lt.worlds[wi];
-                        lt.words[(h.cell_offset as i32 + x + y * h.stride as i32) as usize]
-                    };
-                    jumped += (word(x as i32, y as i32) >> crate::blocks::SQUARE_SHIFT >= 3) as usize;
-                }
-            }
-        }
-        assert_eq!(rays, worlds.len() * 300 * 67 * 4);
-        assert!(jumped > 2000, "the walks jumped from only {jumped} starts");
     }
 
     #[test]
