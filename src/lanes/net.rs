@@ -1,5 +1,5 @@
-//! [`crate::net::eval`] with lanes: a neuron's connections from the inputs are read from its dense
-//! row ([`crate::net::LaneRow`]) a lane of weights and values at a time, the rest one by one as in
+//! [`crate::net::eval`] with lanes: a neuron's connections from the first inputs are read from its
+//! dense row ([`crate::net::LaneRow`]) a lane of weights and values at a time, the rest one by one as in
 //! the reference. The same result bit for bit: each term is `(weight · value) >> 12` as there (a zero
 //! weight gives 0), and the terms' order does not change an integer sum whose partial sums all stay
 //! inside i32 (below 2^26, see [`crate::net::MAX_CONNECTIONS`]).
@@ -23,9 +23,7 @@ pub fn eval<V: I32s>(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table
             for c in (0..DENSE).step_by(V::N) {
                 acc = acc.add(V::load(&w[c..]).mul(V::load(&vals[c..])).shr(VAL_SHIFT));
             }
-            let mut lanes = [0i32; DENSE];
-            acc.store(&mut lanes);
-            sum = lanes[..V::N].iter().fold(0i32, |s, &t| s.wrapping_add(t));
+            sum = acc.sum();
         }
         for c in &nets.rest[row.rest[0] as usize..row.rest[1] as usize] {
             sum = sum.wrapping_add(c.weight.wrapping_mul(vals[c.src as usize]) >> VAL_SHIFT);
