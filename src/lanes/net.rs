@@ -20,10 +20,12 @@ pub fn eval<V: I32s>(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table
         if row.dense != NO_DENSE {
             let w = &nets.dense[row.dense as usize..row.dense as usize + DENSE];
             let mut acc = V::splat(0);
-            for c in (0..DENSE).step_by(V::N) {
+            // whole lanes (8 and 16 divide DENSE), then, at the portable widths that do not, the tail
+            let whole = DENSE / V::N * V::N;
+            for c in (0..whole).step_by(V::N) {
                 acc = acc.add(V::load(&w[c..]).mul(V::load(&vals[c..])).shr(VAL_SHIFT));
             }
-            sum = acc.sum();
+            sum = (whole..DENSE).fold(acc.sum(), |s, c| s.wrapping_add(w[c].wrapping_mul(vals[c]) >> VAL_SHIFT));
         }
         for c in &nets.rest[row.rest[0] as usize..row.rest[1] as usize] {
             sum = sum.wrapping_add(c.weight.wrapping_mul(vals[c.src as usize]) >> VAL_SHIFT);
