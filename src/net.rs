@@ -347,6 +347,25 @@ pub fn neuron_value(sum: i32, hidden: bool, squash_table: &[i32], saturated: &mu
     }
 }
 
+/// The sum of a neuron's terms `(weight · value) >> 12` over `conns`, in four running sums so that the
+/// adds do not wait on each other: the same total in any order, as every partial sum stays far inside
+/// i32 (below 2^26, see [`MAX_CONNECTIONS`]).
+#[inline(always)]
+pub fn sparse_sum(conns: &[PackedConn], vals: &[i32]) -> i32 {
+    let term = |c: &PackedConn| ck::mul(c.weight, vals[c.src as usize]) >> VAL_SHIFT;
+    let mut quads = conns.chunks_exact(4);
+    let mut acc = [0i32; 4];
+    for q in &mut quads {
+        for (s, c) in acc.iter_mut().zip(q) {
+            *s = ck::add(*s, term(c));
+        }
+    }
+    for c in quads.remainder() {
+        acc[0] = ck::add(acc[0], term(c));
+    }
+    ck::add(ck::add(acc[0], acc[1]), ck::add(acc[2], acc[3]))
+}
+
 /// Evaluate one network step (SPEC §3). `vals[..151]` holds this step's inputs, `vals[151..]` the
 /// previous values of the neurons; neurons are updated in place in index order, so a source computed
 /// earlier in this step gives its new value and any other its previous one. Each product is shifted to
@@ -358,21 +377,7 @@ pub fn eval(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table: &[i32])
     let mut saturated = false;
     for n in 0..hidden + N_OUTPUTS {
         let [a, b] = nets.neurons[h.neuron_offset as usize + n];
-        // four running sums, so that the adds do not wait on each other: the same total, as every
-        // partial sum stays far inside i32 (below 2^26, see MAX_CONNECTIONS)
-        let term = |c: &PackedConn| ck::mul(c.weight, vals[c.src as usize]) >> VAL_SHIFT;
-        let conns = &nets.conns[a as usize..b as usize];
-        let mut quads = conns.chunks_exact(4);
-        let mut acc = [0i32; 4];
-        for q in &mut quads {
-            for (s, c) in acc.iter_mut().zip(q) {
-                *s = ck::add(*s, term(c));
-            }
-        }
-        for c in quads.remainder() {
-            acc[0] = ck::add(acc[0], term(c));
-        }
-        let sum = ck::add(ck::add(acc[0], acc[1]), ck::add(acc[2], acc[3]));
+        let sum = sparse_sum(&nets.conns[a as usize..b as usize], vals);
         vals[N_INPUTS + n] = neuron_value(sum, n < hidden, squash_table, &mut saturated);
     }
     (vals[N_INPUTS + hidden], vals[N_INPUTS + hidden + 1], saturated)

@@ -1,12 +1,12 @@
 //! [`crate::net::eval`] with lanes: a neuron's connections from the first inputs are read from its
-//! dense row ([`crate::net::LaneRow`]) a lane of weights and values at a time, the rest one by one as in
-//! the reference. The same result bit for bit: each term is `(weight · value) >> 12` as there (a zero
-//! weight gives 0), and the terms' order does not change an integer sum whose partial sums all stay
-//! inside i32 (below 2^26, see [`crate::net::MAX_CONNECTIONS`]).
+//! dense row ([`crate::net::LaneRow`]) a lane of weights and values at a time, the rest as in the
+//! reference ([`crate::net::sparse_sum`]). The same result bit for bit: each term is
+//! `(weight · value) >> 12` as there (a zero weight gives 0), and the terms' order does not change an
+//! integer sum whose partial sums all stay inside i32 (below 2^26, see [`crate::net::MAX_CONNECTIONS`]).
 
 use super::vector::I32s;
-use crate::fixed::VAL_SHIFT;
-use crate::net::{neuron_value, PackedNets, DENSE, NO_DENSE, N_INPUTS, N_OUTPUTS};
+use crate::fixed::{ck, VAL_SHIFT};
+use crate::net::{neuron_value, sparse_sum, PackedNets, DENSE, NO_DENSE, N_INPUTS, N_OUTPUTS};
 
 /// [`crate::net::eval`] for lane type `V` (`vals` as there, at least [`DENSE`] long).
 #[inline(always)]
@@ -27,9 +27,8 @@ pub fn eval<V: I32s>(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table
             }
             sum = (whole..DENSE).fold(acc.sum(), |s, c| s.wrapping_add(w[c].wrapping_mul(vals[c]) >> VAL_SHIFT));
         }
-        for c in &nets.rest[row.rest[0] as usize..row.rest[1] as usize] {
-            sum = sum.wrapping_add(c.weight.wrapping_mul(vals[c.src as usize]) >> VAL_SHIFT);
-        }
+        let rest = sparse_sum(&nets.rest[row.rest[0] as usize..row.rest[1] as usize], vals);
+        sum = ck::add(sum, rest);
         vals[N_INPUTS + n] = neuron_value(sum, n < hidden, squash_table, &mut saturated);
     }
     (vals[N_INPUTS + hidden], vals[N_INPUTS + hidden + 1], saturated)
