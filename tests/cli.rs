@@ -3,24 +3,13 @@
 
 mod common;
 
+use common::{ctf, tmp_file as tmp};
 use serde_json::Value;
-use std::path::PathBuf;
-use std::process::{Command, Output};
-
-fn ctf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
-}
 
 fn json(args: &[&str]) -> Value {
     let out = ctf(args);
     assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
     serde_json::from_slice(&out.stdout).unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ctf-cli-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
 }
 
 #[test]

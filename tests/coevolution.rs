@@ -2,6 +2,9 @@
 //! games, the hall of fame in the run directory, the kb-free champion panel (kb never plays in training
 //! or selection), the progress and diversity columns, and older run directories.
 
+mod common;
+
+use common::{ctf, ok, tmp_dir as tmp};
 use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::backend::Backend;
 use ctf_evo::config::{ChampionRule, Config, Method};
@@ -10,24 +13,10 @@ use ctf_evo::game::{Batch, Controller, Outcome, CTRL_KB, DRAW, GREEN_WINS, RED_W
 use ctf_evo::world;
 use serde_json::Value;
 use std::collections::HashSet;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::path::Path;
+use std::process::Output;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
-
-fn ctf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ctf-coevo-{}-{name}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
-}
 
 fn small() -> Config {
     let mut cfg = Config::default();

@@ -4,25 +4,16 @@
 
 mod common;
 
+use common::{ctf, ok, tmp_dir as tmp};
 use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::config::Config;
 use ctf_evo::evolve::Evolution;
 use ctf_evo::game::Controller;
 use ctf_evo::world;
 use serde_json::Value;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::{Command, Output};
 use std::sync::Arc;
-
-fn ctf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ctf-evolve-{}-{name}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
-}
 
 /// A small, quick evolution: population 8, games of 150 steps.
 const SMALL: &[&str] = &["--pop", "8", "--max-steps", "150", "--quiet", "--backend", "cpu"];
@@ -33,10 +24,6 @@ fn evolve(out: &Path, extra: &[&str]) -> Output {
     args.extend_from_slice(SMALL);
     args.extend_from_slice(extra);
     ctf(&args)
-}
-
-fn ok(o: &Output) {
-    assert!(o.status.success(), "{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
 }
 
 /// generations.csv without the wall-clock `seconds` column.

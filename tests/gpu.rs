@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{all_worlds, assert_same, conformance, mixed, mixed_specs};
+use common::{all_worlds, assert_same, conformance, ctf, mixed, mixed_specs};
 use ctf_evo::backend::{
     cpu::CpuBackend,
     gpu::{GpuBackend, LookupMemory, SenseLayout},
@@ -195,10 +195,6 @@ fn chunks_of_steps_equal_one_run() {
         g.play_steps(&mut b, 37).unwrap();
     }
     assert_same(&a, &b, "chunked");
-}
-
-fn ctf(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
 }
 
 #[test]

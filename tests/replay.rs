@@ -2,25 +2,12 @@
 //! render, bad ones are refused before anything is written; and the viewer opened in headless
 //! Chromium shows the replay's poses at the frame asked for.
 
+mod common;
+
+use common::{ctf, run_ok as ok, tmp_file as tmp};
 use serde_json::Value;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-
-fn ctf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = ctf(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ctf-replay-{}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d.join(name)
-}
 
 fn s(p: &Path) -> &str {
     p.to_str().unwrap()

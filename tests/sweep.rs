@@ -3,28 +3,9 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use common::{ctf, ok, tmp_dir as tmp};
+use std::path::Path;
 use std::process::{Command, Output};
-
-fn ctf(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
-}
-
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("ctf-sweep-{}-{name}", std::process::id()));
-    std::fs::remove_dir_all(&d).ok();
-    d
-}
-
-fn ok(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "failed: {}\n{}",
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
 
 /// 2 seeds × 2 modes × 2 populations, small and quick.
 const SMALL: &[&str] = &[

@@ -1,6 +1,12 @@
 //! The conformance suite shared by every backend's tests (as burn instantiates one suite per backend):
-//! mixed batches across all worlds, team sizes and controllers, and a bit-for-bit comparison.
+//! mixed batches across all worlds, team sizes and controllers, and a bit-for-bit comparison; and
+//! (run.rs) running the `ctf` binary.
 #![allow(dead_code)]
+
+mod run;
+// not every test file uses each of them
+#[allow(unused_imports)]
+pub use run::{ctf, ok, run_ok, tmp_dir, tmp_file};
 
 use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
 use ctf_evo::config::Config;

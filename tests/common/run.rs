@@ -1,0 +1,40 @@
+//! Running the `ctf` binary of this build and the scratch paths its tests write to. Compiled into each
+//! test crate, so `CARGO_CRATE_NAME` (the test file's name) keeps the suites' paths apart.
+
+use std::path::PathBuf;
+use std::process::{Command, Output};
+
+/// The `ctf` binary of this build, run with `args` to its end.
+pub fn ctf(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).output().unwrap()
+}
+
+/// Asserts that a run succeeded, showing its output if it did not, and returns its stdout.
+pub fn ok(o: &Output) -> String {
+    assert!(
+        o.status.success(),
+        "failed: {}\n{}",
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+/// `ctf` with `args`, which must succeed; its stdout.
+pub fn run_ok(args: &[&str]) -> String {
+    ok(&ctf(args))
+}
+
+/// A directory of its own for test `name` (not created; what an earlier run left there is removed).
+pub fn tmp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ctf-{}-{}-{name}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    std::fs::remove_dir_all(&d).ok();
+    d
+}
+
+/// A path for file `name` in this test crate's scratch directory (created).
+pub fn tmp_file(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("ctf-{}-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d.join(name)
+}
