@@ -235,19 +235,23 @@ pub struct PackedConn {
     pub weight: i32,
 }
 
-/// Inputs a dense row of weights covers: the first 144 (9 × 16 lanes); connections from the last
-/// readings and the bias (144..151) stay sparse. A row padded past the inputs (to 160) would load the
-/// values at 151.. that the neuron before has just stored, one lane at a time: the wide load cannot
-/// take them from the store buffer and waits for them (about 8 % of the 200-connection network's time,
-/// docs/PERFORMANCE.md).
+/// Inputs a dense row's whole lanes cover: the first 144 (9 × 16 lanes). The last readings and the bias
+/// (144..151) are read by loads that end at the last input ([`TAIL`]): a row padded past the inputs (to
+/// 160) would load the values at 151.. that the neuron before has just stored, one lane at a time, and
+/// the wide load cannot take them from the store buffer and waits for them (about 8 % of the
+/// 200-connection network's time, docs/PERFORMANCE.md).
 pub const DENSE: usize = 144;
-/// A neuron with at least this many connections from the first [`DENSE`] inputs gets a dense row.
+/// Weights after a dense row's first [`DENSE`]: those of the inputs `N_INPUTS - TAIL..N_INPUTS`, zero
+/// below [`DENSE`] (counted already), so that a lane width up to 32 reads 144..151 in loads that end
+/// at input 150.
+pub const TAIL: usize = 32;
+/// A neuron with at least this many connections from the inputs gets a dense row.
 pub const DENSE_MIN: usize = 16;
 /// [`LaneRow::dense`] of a neuron without a dense row.
 pub const NO_DENSE: u32 = u32::MAX;
 
-/// A neuron as the lane kernels evaluate it (src/lanes/net.rs): its connections from the first [`DENSE`]
-/// inputs as a dense row of weights (zero where it has none, which adds nothing to the sum), read with
+/// A neuron as the lane kernels evaluate it (src/lanes/net.rs): its connections from the inputs as a
+/// dense row of [`DENSE`] + [`TAIL`] weights (zero where it has none, which adds nothing to the sum), read with
 /// whole-lane loads instead of one gather per connection, and the rest of its connections sparse.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct LaneRow {
@@ -312,13 +316,15 @@ impl PackedNets {
         let end = self.conns.len() as u32;
         self.neurons.push([first, end]);
         let conns = &self.conns[first as usize..end as usize];
-        let in_row = |c: &&PackedConn| (c.src as usize) < DENSE;
+        let in_row = |c: &&PackedConn| (c.src as usize) < N_INPUTS;
         let start = self.rest.len() as u32;
         let dense = if conns.iter().filter(in_row).count() >= DENSE_MIN {
             let at = self.dense.len();
-            self.dense.resize(at + DENSE, 0);
+            self.dense.resize(at + DENSE + TAIL, 0);
             for c in conns.iter().filter(in_row) {
-                self.dense[at + c.src as usize] = c.weight;
+                let src = c.src as usize;
+                let i = if src < DENSE { src } else { DENSE + src + TAIL - N_INPUTS };
+                self.dense[at + i] = c.weight;
             }
             self.rest.extend(conns.iter().filter(|c| !in_row(c)));
             at as u32

@@ -1,4 +1,4 @@
-//! [`crate::net::eval`] with lanes: a neuron's connections from the first inputs are read from its
+//! [`crate::net::eval`] with lanes: a neuron's connections from the inputs are read from its
 //! dense row ([`crate::net::LaneRow`]) a lane of weights and values at a time, the rest as in the
 //! reference ([`crate::net::sparse_sum`]). The same result bit for bit: each term is
 //! `(weight · value) >> 12` as there (a zero weight gives 0), and the terms' order does not change an
@@ -6,7 +6,7 @@
 
 use super::vector::I32s;
 use crate::fixed::{ck, VAL_SHIFT};
-use crate::net::{neuron_value, sparse_sum, PackedNets, DENSE, NO_DENSE, N_INPUTS, N_OUTPUTS};
+use crate::net::{neuron_value, sparse_sum, PackedNets, DENSE, NO_DENSE, N_INPUTS, N_OUTPUTS, TAIL};
 
 /// [`crate::net::eval`] for lane type `V` (`vals` as there, at least [`DENSE`] long).
 #[inline(always)]
@@ -24,6 +24,15 @@ pub fn eval<V: I32s>(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table
             let whole = DENSE / V::N * V::N;
             for c in (0..whole).step_by(V::N) {
                 acc = acc.add(V::load(&w[c..]).mul(V::load(&vals[c..])).shr(VAL_SHIFT));
+            }
+            // the inputs DENSE..N_INPUTS in loads ending at the last input, the row's tail zero where
+            // they reach below DENSE
+            let tail = &nets.dense[row.dense as usize + DENSE..row.dense as usize + DENSE + TAIL];
+            const { assert!(V::N <= TAIL) };
+            let first = N_INPUTS - (N_INPUTS - DENSE).div_ceil(V::N) * V::N;
+            for c in (first..N_INPUTS).step_by(V::N) {
+                let t = V::load(&tail[c + TAIL - N_INPUTS..]);
+                acc = acc.add(t.mul(V::load(&vals[c..])).shr(VAL_SHIFT));
             }
             sum = (whole..DENSE).fold(acc.sum(), |s, c| s.wrapping_add(w[c].wrapping_mul(vals[c]) >> VAL_SHIFT));
         }
