@@ -316,17 +316,17 @@ impl PackedNets {
         let end = self.conns.len() as u32;
         self.neurons.push([first, end]);
         let conns = &self.conns[first as usize..end as usize];
-        let in_row = |c: &&PackedConn| (c.src as usize) < N_INPUTS;
+        let from_inputs = |c: &&PackedConn| (c.src as usize) < N_INPUTS;
         let start = self.rest.len() as u32;
-        let dense = if conns.iter().filter(in_row).count() >= DENSE_MIN {
+        let dense = if conns.iter().filter(from_inputs).count() >= DENSE_MIN {
             let at = self.dense.len();
             self.dense.resize(at + DENSE + TAIL, 0);
-            for c in conns.iter().filter(in_row) {
+            for c in conns.iter().filter(from_inputs) {
                 let src = c.src as usize;
                 let i = if src < DENSE { src } else { DENSE + src + TAIL - N_INPUTS };
                 self.dense[at + i] = c.weight;
             }
-            self.rest.extend(conns.iter().filter(|c| !in_row(c)));
+            self.rest.extend(conns.iter().filter(|c| !from_inputs(c)));
             at as u32
         } else {
             self.rest.extend_from_slice(conns);

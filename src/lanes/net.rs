@@ -34,7 +34,7 @@ pub fn eval<V: I32s>(nets: &PackedNets, idx: u32, vals: &mut [i32], squash_table
                 let t = V::load(&tail[c + TAIL - N_INPUTS..]);
                 acc = acc.add(t.mul(V::load(&vals[c..])).shr(VAL_SHIFT));
             }
-            sum = (whole..DENSE).fold(acc.sum(), |s, c| s.wrapping_add(w[c].wrapping_mul(vals[c]) >> VAL_SHIFT));
+            sum = (whole..DENSE).fold(acc.sum(), |s, c| ck::add(s, ck::mul(w[c], vals[c]) >> VAL_SHIFT));
         }
         let rest = sparse_sum(&nets.rest[row.rest[0] as usize..row.rest[1] as usize], vals);
         sum = ck::add(sum, rest);
