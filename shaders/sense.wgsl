@@ -75,9 +75,12 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     var left = within;
     var kx = zero;
     let nde_y = -de_y;
-    // the last pass's blocks and the rays' cells in them
-    var blk: vec4<u32>;
-    var b: vec4<i32>;
+    // Whether each ray has stopped in a wall. Carried from pass to pass (a ray that stops in a wall
+    // stays there: every later pass starts at that cell, bit 0 of its block) rather than read after the
+    // loop from the last pass's block and cell: Mesa's GLSL compiler (llvmpipe through OpenGL, Mesa
+    // 22.3) gives a value assigned afresh in every pass, read after the loop's `break`, the value of
+    // the loop's first pass (docs/NUMERICS.md, "OpenGL"). Values carried across passes come out right.
+    var wall = vec4<bool>(false);
     // Each pass loads the four rays' blocks and walks up to four steps in them: step s tests the cell
     // the ray is in (the robot's own cell is never a wall) and, unless it is a wall or s >= left (no
     // crossing left within the range), crosses into the next one; a ray that stops stays where it is,
@@ -86,8 +89,8 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // whether any ray goes on, so that no pass runs only to find that none does (llvmpipe would run its
     // steps masked). In the bench's games a ray takes 3.8 steps on average.
     loop {
-        blk = vec4<u32>(block(u32(at.x)), block(u32(at.y)), block(u32(at.z)), block(u32(at.w)));
-        b = zero;
+        let blk = vec4<u32>(block(u32(at.x)), block(u32(at.y)), block(u32(at.z)), block(u32(at.w)));
+        var b = zero;
         step4(&b, &e, open4(blk, b) & (left > zero), de_x, nde_y);
         step4(&b, &e, open4(blk, b) & (left > vec4<i32>(1)), de_x, nde_y);
         step4(&b, &e, open4(blk, b) & (left > vec4<i32>(2)), de_x, nde_y);
@@ -98,7 +101,9 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
         kx = kx + b - 5 * j;
         left = left - (b - 4 * j);
         at = at + b + j * (stride - 5);
-        if (!any(open4(blk, b) & (left > zero))) {
+        // the ray's cell is bit b of its block
+        wall = wall | !open4(blk, b);
+        if (!any(!wall & (left > zero))) {
             break;
         }
     }
@@ -112,8 +117,6 @@ fn march4(w: WorldHeader, px: i32, py: i32, dx: vec4<i32>, dy: vec4<i32>, range:
     // (at least 0: a ray that took no step has no last crossing, and its t is not used)
     let s = max(select(yl, xl, last_x), zero);
     let a = max(select(ay, ax, last_x), vec4<i32>(1));
-    // the ray's last cell: bit b of the block the last pass read
-    let wall = !open4(blk, b);
     let t = vec4<i32>(exact_div(s.x << 14u, a.x), exact_div(s.y << 14u, a.y), exact_div(s.z << 14u, a.z), exact_div(s.w << 14u, a.w));
     return select(vec4<i32>(range), t, wall);
 }

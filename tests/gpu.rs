@@ -324,9 +324,8 @@ fn no_adapter_is_a_clear_error() {
 }
 
 #[test]
-fn an_opengl_adapter_is_used_only_when_asked_for() {
-    // OpenGL on llvmpipe does not conform (docs/USAGE.md): with WGPU_BACKEND unset it is never chosen,
-    // and where it is the only adapter the GPU backend finds none
+fn vulkan_is_chosen_before_opengl_and_opengl_when_asked_for() {
+    // at the same rank (both software here), Vulkan before OpenGL, unless WGPU_BACKEND narrows the search
     if std::env::var_os("WGPU_BACKEND").is_none() {
         if let Some(g) = gpu() {
             assert!(!g.adapter().contains("(Gl,"), "{}", g.adapter());

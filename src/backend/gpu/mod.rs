@@ -58,6 +58,10 @@ pub struct GpuBackend {
     tables: wgpu::Buffer,
     /// Record one dispatch beyond the device's workgroup limit in every call (tests of fault handling).
     invalid_dispatch: bool,
+    /// Held for the whole of each call on an OpenGL adapter (None on the others): wgpu's OpenGL backend
+    /// has one context per device and panics when a thread waits more than 6 s for it (a shader compile
+    /// or a long submission on llvmpipe takes that), so calls from several threads take turns here.
+    turns: Option<Arc<Mutex<()>>>,
 }
 
 /// How the step senses: in `think`, one invocation per robot (the default), or in a pass of its own
@@ -100,18 +104,15 @@ fn rank(t: wgpu::DeviceType) -> u32 {
 }
 
 impl GpuBackend {
-    /// Open the best adapter: a hardware GPU if there is one; a software one (lavapipe, llvmpipe)
-    /// only when `allow_software`. `WGPU_BACKEND` (vulkan, gl, …) narrows the search. OpenGL adapters
-    /// are used only when `WGPU_BACKEND` names them: on Mesa's llvmpipe through GL the step differs from
-    /// the CPU's after one step (tests/gpu.rs fails there), so a machine whose only adapter is GL plays
-    /// on the CPU rather than give other results.
+    /// Open the best adapter: a hardware GPU if there is one (discrete before integrated), a software
+    /// one (lavapipe, llvmpipe, SwiftShader) only when `allow_software`; at the same rank Vulkan, Metal
+    /// and DirectX before OpenGL (through which wgpu offers less). `WGPU_BACKEND` (vulkan, gl, …)
+    /// narrows the search.
     pub fn new(allow_software: bool) -> Result<GpuBackend> {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
         let mut adapters = pollster::block_on(instance.enumerate_adapters(wgpu::Backends::all()));
-        let gl_asked = std::env::var("WGPU_BACKEND").is_ok_and(|b| b.to_ascii_lowercase().contains("gl"));
-        adapters.retain(|a| gl_asked || a.get_info().backend != wgpu::Backend::Gl);
         adapters.retain(|a| allow_software || a.get_info().device_type != wgpu::DeviceType::Cpu);
-        adapters.sort_by_key(|a| rank(a.get_info().device_type));
+        adapters.sort_by_key(|a| (rank(a.get_info().device_type), a.get_info().backend == wgpu::Backend::Gl));
         let adapter = adapters.into_iter().next().with_context(|| {
             if allow_software {
                 "no GPU adapter found (install a Vulkan driver; on a machine without a GPU, Mesa's lavapipe: apt-get install mesa-vulkan-drivers libvulkan1)".to_string()
@@ -163,6 +164,7 @@ impl GpuBackend {
             contents: bytemuck::cast_slice(&all),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::STORAGE,
         });
+        let turns = (info.backend == wgpu::Backend::Gl).then(Default::default);
         let backend = GpuBackend {
             device,
             queue,
@@ -175,6 +177,7 @@ impl GpuBackend {
             limits,
             tables,
             invalid_dispatch: false,
+            turns,
         };
         let backend = match std::env::var("CTF_GPU_SENSE").as_deref() {
             Ok("sector") => backend.with_sense_layout(SenseLayout::Sector),
@@ -228,8 +231,14 @@ impl GpuBackend {
     /// Compile the step for the default config's shape, so that a shader this adapter cannot build is
     /// known before any batch is played (`--backend auto` then takes the CPU instead).
     pub fn check_step_builds(&self) -> Result<()> {
+        let _turn = self.turn();
         self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params(), self.layout_of_sensing))
             .map(drop)
+    }
+
+    /// This thread's turn on the device, where calls must take turns (see `turns`).
+    fn turn(&self) -> Option<std::sync::MutexGuard<'_, ()>> {
+        self.turns.as_ref().map(|t| t.lock().unwrap_or_else(|p| p.into_inner()))
     }
 
     fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {

@@ -93,6 +93,7 @@ impl GpuBackend {
     }
 
     pub(super) fn play_part(&self, batch: &mut Batch, steps: u32, want: Readback) -> Result<Vec<Outcome>> {
+        let _turn = self.turn();
         self.check_device()?;
         let n = batch.games.len() as u32;
         let remaining = batch

@@ -39,10 +39,11 @@ pub fn march_blocks(words: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, d
     let open = |blk: u32, b: i32| (blk >> b) & 1 == 0;
     let mut at = block_at(dx < 0, dy < 0, cx, cy);
     let (mut e, mut left, mut kx) = (e0, within, 0);
-    let (mut blk, mut b);
+    // carried across passes, as the shader must (sense.wgsl `march4`)
+    let mut wall = false;
     loop {
-        blk = words[at as usize];
-        b = 0;
+        let blk = words[at as usize];
+        let mut b = 0;
         // sense.wgsl `step4`, four times
         for s in 0..4 {
             let go = open(blk, b) && left > s;
@@ -56,7 +57,8 @@ pub fn march_blocks(words: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, d
         kx += b - 5 * j;
         left -= b - 4 * j;
         at += b + j * (stride - 5);
-        if !(open(blk, b) && left > 0) {
+        wall |= !open(blk, b);
+        if wall || left <= 0 {
             break;
         }
     }
@@ -68,10 +70,10 @@ pub fn march_blocks(words: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, d
     let s = (if last_x { xl } else { yl }).max(0);
     let a = (if last_x { ax } else { ay }).max(1);
     // sense.wgsl `exact_div` is the floor, as integer division of non-negative numbers is
-    if open(blk, b) {
-        range
-    } else {
+    if wall {
         (s << 14) / a
+    } else {
+        range
     }
 }
 
