@@ -46,7 +46,7 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
     let r = params.robot_radius;
     let two_r = 2 * r;
     let goal_clear = r + params.goal_radius;
-    let w = worlds[(*g).world];
+    let w = world((*g).world);
     // this step's positions, before the moves (Q16)
     var at: array<vec2<i32>, 16>;
     for (var i = 0u; i < N; i = i + 1u) {

@@ -56,62 +56,60 @@ struct WorldHeader {
     stride: u32,
 }
 
-struct NetHeader {
-    neuron_offset: u32,
-    hidden: u32,
-    pad0: u32,
-    pad1: u32,
-}
 
-// src/layout.rs `Outcome`: what is read back of a played game.
-struct Outcome {
-    outcome: u32,
-    step: u32,
-    capture_step: u32,
-    flags: u32,
-    best_d2: array<i32, 2>,
-    goal_d2: array<i32, 2>,
-}
 
-// The size of the batch and of the dispatch grids (invocations per row of workgroups).
+// The size of the batch and of the dispatch grids, and where the networks start in `worlds_and_nets`.
 struct Dispatch {
     n_games: u32,
     n_robots: u32,
     games_per_row: u32,
     robots_per_row: u32,
     sectors_per_row: u32,
+    nets_at: u32,
     pad0: u32,
     pad1: u32,
-    pad2: u32,
 }
 
+// Seven storage buffers at most (five with the lookups in uniform buffers): WebGPU's default limit is
+// eight per shader stage, and the step asks an adapter for no more than the defaults.
+//
 // A uniform buffer: every lane reads the same parameter at the same time (on llvmpipe one scalar load,
 // where a storage load is a loop over the lanes)
 @group(0) @binding(0) var<uniform> params: Params;
-@group(0) @binding(1) var<storage, read> worlds: array<WorldHeader>;
+// The batch's worlds and networks, read-only, four words an element (src/backend/gpu/pack.rs
+// `WorldsAndNets`): the world headers, then from disp.nets_at one element per genome (first neuron,
+// hidden), one per neuron (first connection, end; element indices into this array), and the
+// connections four to an element, each `weight << 9 | source`, a neuron's run padded with zeros.
+@group(0) @binding(1) var<storage, read> worlds_and_nets: array<vec4<i32>>;
 // binding 2, the cells: lookup_storage.wgsl or lookup_uniform.wgsl
 @group(0) @binding(3) var<storage, read_write> games: array<Game>;
 @group(0) @binding(4) var<storage, read_write> robots: array<Robot>;
-@group(0) @binding(5) var<storage, read> nets: array<NetHeader>;
-@group(0) @binding(6) var<storage, read> neurons: array<vec2<u32>>;
-// four connections to an element, each `weight << 9 | source`, a neuron's run padded with zeros
-// (src/backend/gpu/pack.rs `PackedConns`); `neurons` holds each neuron's range in elements
-@group(0) @binding(7) var<storage, read> conns: array<vec4<i32>>;
-@group(0) @binding(8) var<storage, read_write> acts: array<i32>;
+@group(0) @binding(5) var<storage, read_write> acts: array<i32>;
 // The ray directions relative to the heading (at most 120 rays): a uniform buffer on every adapter, as
 // all lanes read the same ray at the same time.
-@group(0) @binding(9) var<uniform> ray_offsets_u: array<vec4<i32>, 30>;
+@group(0) @binding(6) var<uniform> ray_offsets_u: array<vec4<i32>, 30>;
 fn ray_offset(i: u32) -> i32 {
     return ray_offsets_u[i >> 2u][i & 3u];
 }
-// binding 10, src/fixed.rs's tables: lookup_storage.wgsl or lookup_uniform.wgsl
-@group(0) @binding(11) var<uniform> disp: Dispatch;
-// Per robot, this step's proposed pose (x, y, heading) and whether its network saturated.
-@group(0) @binding(12) var<storage, read_write> props: array<vec4<i32>>;
-// Per game, its outcome record (written by `summarize` after the last step).
-@group(0) @binding(13) var<storage, read_write> summary: array<Outcome>;
-// Per robot, this step's 150 readings, in the per-sector layout only (written by `sense_sectors`).
-@group(0) @binding(14) var<storage, read_write> readings: array<i32>;
+// binding 7, src/fixed.rs's tables: lookup_storage.wgsl or lookup_uniform.wgsl
+@group(0) @binding(8) var<uniform> disp: Dispatch;
+// The step's scratch space: per robot, this step's proposed pose (x, y, heading) and whether its
+// network saturated (element r); in the per-sector layout, after them, each (robot, sector)'s five
+// readings (written by `sense_sectors`, read by `think`; sense.wgsl `sense_sector`); after the last
+// step, each game's outcome record (two elements a game, written by `summarize` over the proposals,
+// which are no longer needed then).
+@group(0) @binding(9) var<storage, read_write> scratch: array<vec4<i32>>;
+
+// World i's header.
+fn world(i: u32) -> WorldHeader {
+    let w = bitcast<vec4<u32>>(worlds_and_nets[i]);
+    return WorldHeader(w.x, w.y, w.z, w.w);
+}
+
+// Hidden neurons of genome `idx`.
+fn net_hidden(idx: u32) -> u32 {
+    return u32(worlds_and_nets[disp.nets_at + idx].y);
+}
 
 // the lookup tables (src/backend/gpu/pack.rs `lookup_tables`): 4096 directions, then the squash table
 const SQUASH_AT: u32 = 4096u;

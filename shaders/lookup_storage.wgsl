@@ -5,7 +5,7 @@
 // serialised on many GPUs).
 @group(0) @binding(2) var<storage, read> cells: array<u32>;
 // the 4096 directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), squash[4097] (Q12)
-@group(0) @binding(10) var<storage, read> tables: array<i32>;
+@group(0) @binding(7) var<storage, read> tables: array<i32>;
 
 fn block(i: u32) -> u32 {
     return cells[i];

@@ -7,7 +7,7 @@
 @group(0) @binding(2) var<uniform> cells: array<vec4<u32>, 4096>;
 // the 4096 directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), squash[4097] (Q12),
 // padded to whole elements
-@group(0) @binding(10) var<uniform> tables: array<vec4<i32>, 2049>;
+@group(0) @binding(7) var<uniform> tables: array<vec4<i32>, 2049>;
 
 fn block(i: u32) -> u32 {
     return cells[i >> 2u][i & 3u];

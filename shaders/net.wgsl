@@ -2,14 +2,16 @@
 // each product shifted to Q12 before summing. Returns (left, right, saturated).
 
 fn eval_net(idx: u32, vals: ptr<function, array<i32, 334>>) -> vec3<i32> {
-    let h = nets[idx];
-    let hidden = h.hidden;
+    // the genome's element in worlds_and_nets (layout.wgsl): its first neuron's element, hidden neurons
+    let h = bitcast<vec4<u32>>(worlds_and_nets[disp.nets_at + idx]);
+    let hidden = h.y;
     var sat = 0;
     for (var n = 0u; n < hidden + 2u; n = n + 1u) {
-        let range = neurons[h.neuron_offset + n];
+        // the neuron's connections: elements range.x to range.y
+        let range = bitcast<vec4<u32>>(worlds_and_nets[h.x + n]);
         var sum = 0;
         for (var c = range.x; c < range.y; c = c + 1u) {
-            let q = conns[c];
+            let q = worlds_and_nets[c];
             sum = sum + (((q.x >> 9u) * val_at(vals, u32(q.x) & 511u)) >> 12u);
             sum = sum + (((q.y >> 9u) * val_at(vals, u32(q.y) & 511u)) >> 12u);
             sum = sum + (((q.z >> 9u) * val_at(vals, u32(q.z) & 511u)) >> 12u);

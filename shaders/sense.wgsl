@@ -260,7 +260,7 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 334>>) {
     var near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     // the five readings of the last even sector, written with the next sector's into one word each
     var even = array<i32, 5>(0, 0, 0, 0, 0);
-    let w = worlds[g.world];
+    let w = world(g.world);
     //@each group ray_group($iu, w, rb.heading, px, py, &slot, &win, &near, &even, vals);
 }
 
@@ -353,7 +353,8 @@ fn reading(b: i32, range: i32, inv_range: i32) -> i32 {
 }
 
 // The other layout (CTF_GPU_SENSE=sector): robot `me`'s five readings in one sector, one invocation per
-// (robot, sector), written to readings[robot * 150 + class * 30 + sector]. 30 times the invocations of
+// (robot, sector), written to one element of the scratch array (layout.wgsl), `out`: (wall | teammate
+// << 16, opponent | own goal << 16, opponent goal, 0), each reading 0..4096. 30 times the invocations of
 // `sense`, neighbouring lanes marching neighbouring rays: slower on llvmpipe (an invocation costs ~25 ns
 // there even when empty), meant for hardware GPUs, where it has not been measured yet. Same readings:
 // the same slots, the same march4 and circle_hit4, the same minima.
@@ -369,7 +370,7 @@ fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
     // leaves every minimum as it is
     let first = sector * RAYS_PER_SECTOR;
     let d = ray_dirs(rb.heading, first + min(vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(RAYS_PER_SECTOR - 1u)));
-    let tw = march4(worlds[g.world], px, py, d[0], d[1], params.range);
+    let tw = march4(world(g.world), px, py, d[0], d[1], params.range);
     var near = array<i32, 5>(min(min(tw.x, tw.y), min(tw.z, tw.w)), NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     for (var q = 0u; q < 2u * TEAM_SIZE + 1u; q = q + 1u) {
         let tc = circle_hit4(seen_slot(g, rbase, me, q, px, py, hc, hs), d[0], d[1]);
@@ -378,7 +379,8 @@ fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
         let cls = SLOT_CLASS[q];
         near[cls] = min(near[cls], min(min(seen.x, seen.y), min(seen.z, seen.w)));
     }
-    for (var c = 0u; c < 5u; c = c + 1u) {
-        readings[out + c * SECTORS + sector] = reading(near[c], params.range, params.inv_range);
-    }
+    let range = params.range;
+    let inv = params.inv_range;
+    let packed = vec4<i32>(reading(near[0], range, inv), reading(near[2], range, inv), reading(near[4], range, inv), 0);
+    scratch[out] = packed | (vec4<i32>(reading(near[1], range, inv), reading(near[3], range, inv), 0, 0) << vec4<u32>(16u));
 }

@@ -21,7 +21,7 @@ fn sense_sectors(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (g.outcome != RUNNING || g.controller[i / params.team_size] == CTRL_IDLE) {
         return;
     }
-    sense_sector(g, gi * n, i, t % SECTORS, r * 150u);
+    sense_sector(g, gi * n, i, t % SECTORS, disp.n_robots + t);
 }
 
 @compute @workgroup_size(64)
@@ -49,8 +49,20 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
         // in, so that each layout's `think` holds only its own sensing (llvmpipe runs both sides of a
         // branch, masked)
         if (SECTOR_LAYOUT) {
-            for (var p = 0u; p < PACKED_READINGS; p = p + 1u) {
-                vals[p] = readings[r * 150u + 2u * p] | (readings[r * 150u + 2u * p + 1u] << 16u);
+            // sectors 2q and 2q + 1 (sense.wgsl `sense_sector`'s elements) give word q of each class's
+            // readings (class c's in words c·15 + q, layout.wgsl)
+            let at = disp.n_robots + r * SECTORS;
+            for (var q = 0u; q < SECTORS / 2u; q = q + 1u) {
+                let a = scratch[at + 2u * q];
+                let b = scratch[at + 2u * q + 1u];
+                let lo = vec4<i32>(a.x, a.x >> 16u, a.y, a.y >> 16u) & vec4<i32>(0xffff);
+                let hi = vec4<i32>(b.x, b.x >> 16u, b.y, b.y >> 16u) & vec4<i32>(0xffff);
+                let w = lo | (hi << vec4<u32>(16u));
+                vals[q] = w.x;
+                vals[SECTORS / 2u + q] = w.y;
+                vals[SECTORS + q] = w.z;
+                vals[3u * SECTORS / 2u + q] = w.w;
+                vals[2u * SECTORS + q] = a.z | (b.z << 16u);
             }
         } else {
             sense(g, rbase, i, &vals);
@@ -60,11 +72,11 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
             m = kb(&vals);
         } else {
             let idx = ctrl - CTRL_NET;
-            let s = nets[idx].hidden + 2u;
+            let s = net_hidden(idx) + 2u;
             // this robot's slice of the game's activations: red's robots first, then green's
             var at = g.act_offset + (i % k) * s;
             if (team == 1u && g.controller[0] >= CTRL_NET) {
-                at = at + k * (nets[g.controller[0] - CTRL_NET].hidden + 2u);
+                at = at + k * (net_hidden(g.controller[0] - CTRL_NET) + 2u);
             }
             for (var j = 0u; j < s; j = j + 1u) {
                 vals[NEURONS_AT + j] = acts[at + j];
@@ -78,7 +90,7 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
         }
     }
     let p = propose(robots[rbase + i], m.x, m.y);
-    props[r] = vec4<i32>(p, sat);
+    scratch[r] = vec4<i32>(p, sat);
 }
 
 @compute @workgroup_size(64)
@@ -94,7 +106,7 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     let rbase = gi * 2u * TEAM_SIZE;
     var pr: array<vec3<i32>, 16>;
     for (var i = 0u; i < 2u * TEAM_SIZE; i = i + 1u) {
-        let q = props[rbase + i];
+        let q = scratch[rbase + i];
         pr[i] = q.xyz;
         if (q.w != 0) {
             g.saturated[i / TEAM_SIZE] = 1u;
@@ -108,33 +120,34 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     games[gi].saturated = g.saturated;
 }
 
-// Mirrors src/game.rs `Batch::outcomes`: the record of each game, all that is read back for fitness.
+// Mirrors src/game.rs `Batch::outcomes`: the record of each game (src/layout.rs `Outcome`: outcome,
+// step, capture step, flags, then per team the best distance record and the nearest approach), all
+// that is read back for fitness. Written as scratch elements 2·gi and 2·gi + 1, over the proposals of
+// the last step, which `resolve` has used (a game has at least two robots, so the records fit).
 @compute @workgroup_size(64)
 fn summarize(@builtin(global_invocation_id) gid: vec3<u32>) {
     let gi = gid.x + gid.y * disp.games_per_row;
     if (gi >= disp.n_games) {
         return;
     }
-    let g = games[gi];
     let k = params.team_size;
-    var o: Outcome;
-    o.outcome = g.outcome;
-    o.step = g.step;
-    o.capture_step = g.capture_step;
-    o.flags = 0u;
+    var flags = 0u;
+    var best = vec2<i32>(0, 0);
+    var near = vec2<i32>(0, 0);
     for (var t = 0u; t < 2u; t = t + 1u) {
-        var best = 0;
-        var near = robots[gi * 2u * k + t * k].goal_d2;
+        var b = 0;
+        var d = robots[gi * 2u * k + t * k].goal_d2;
         var stuck = 0u;
         for (var i = 0u; i < k; i = i + 1u) {
             let rb = robots[gi * 2u * k + t * k + i];
-            best = max(best, rb.max_d2);
-            near = min(near, rb.goal_d2);
+            b = max(b, rb.max_d2);
+            d = min(d, rb.goal_d2);
             stuck = stuck | rb.stuck;
         }
-        o.best_d2[t] = best;
-        o.goal_d2[t] = near;
-        o.flags = o.flags | (select(0u, 1u, g.saturated[t] != 0u) << t) | (select(0u, 4u, stuck != 0u) << t);
+        best[t] = b;
+        near[t] = d;
+        flags = flags | (select(0u, 1u, games[gi].saturated[t] != 0u) << t) | (select(0u, 4u, stuck != 0u) << t);
     }
-    summary[gi] = o;
+    scratch[2u * gi] = bitcast<vec4<i32>>(vec4<u32>(games[gi].outcome, games[gi].step, games[gi].capture_step, flags));
+    scratch[2u * gi + 1u] = vec4<i32>(best, near);
 }

@@ -159,14 +159,17 @@ pub struct NetHeader {
 
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
-/// The size of the batch and of the dispatch grids (invocations per row of workgroups).
+/// The size of the batch and of the dispatch grids (invocations per row of workgroups), and where the
+/// networks start in the step's read-only array of worlds and networks (src/backend/gpu/pack.rs
+/// `WorldsAndNets`).
 pub struct Dispatch {
     pub n_games: u32,
     pub n_robots: u32,
     pub games_per_row: u32,
     pub robots_per_row: u32,
     pub sectors_per_row: u32,
-    pub pad: [u32; 3],
+    pub nets_at: u32,
+    pub pad: [u32; 2],
 }
 
 /// The constants above as WGSL declarations, for the head of the step's source.

@@ -3,7 +3,7 @@
 //! with the same size on both sides, and the constants the step uses reach the shaders from Rust.
 
 use bytemuck::Zeroable;
-use ctf_evo::layout::{self, Dispatch, Game, NetHeader, Outcome, Robot, StepParams, WorldHeader};
+use ctf_evo::layout::{self, Dispatch, Game, Robot, StepParams, WorldHeader};
 
 /// (field, byte offset, byte size), pads merged into one entry named "pad".
 type Fields = Vec<(String, usize, usize)>;
@@ -74,11 +74,9 @@ fn every_bound_struct_matches_its_wgsl_declaration() {
             size_of::<Game>(),
         ),
         ("WorldHeader", rust_fields!(WorldHeader; width, height, cell_offset, stride), size_of::<WorldHeader>()),
-        ("NetHeader", rust_fields!(NetHeader; neuron_offset, hidden, _pad), size_of::<NetHeader>()),
-        ("Outcome", rust_fields!(Outcome; outcome, step, capture_step, flags, best_d2, goal_d2), size_of::<Outcome>()),
         (
             "Dispatch",
-            rust_fields!(Dispatch; n_games, n_robots, games_per_row, robots_per_row, sectors_per_row, pad),
+            rust_fields!(Dispatch; n_games, n_robots, games_per_row, robots_per_row, sectors_per_row, nets_at, pad),
             size_of::<Dispatch>(),
         ),
     ];

@@ -10,7 +10,7 @@
 use super::Backend;
 use crate::fixed::tables;
 use crate::game::{Batch, Outcome, RUNNING};
-use crate::layout::Dispatch;
+use crate::layout::{Dispatch, WorldHeader};
 use anyhow::{bail, Context, Result};
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
@@ -86,6 +86,23 @@ pub enum LookupMemory {
     Uniform,
 }
 
+/// Whether a device with `limits` can run the step (in the storage lookup layout, which is also the
+/// fallback for large worlds): its storage and uniform buffers per stage, and its workgroups.
+fn step_fits(limits: &wgpu::Limits) -> Result<()> {
+    let needs = [
+        ("storage buffers per shader stage", limits.max_storage_buffers_per_shader_stage, storage_buffers(LookupMemory::Storage)),
+        ("uniform buffers per shader stage", limits.max_uniform_buffers_per_shader_stage, uniform_buffers(LookupMemory::Uniform)),
+        ("invocations per workgroup", limits.max_compute_invocations_per_workgroup, WORKGROUP),
+        ("workgroup size", limits.max_compute_workgroup_size_x, WORKGROUP),
+    ];
+    for (what, has, needs) in needs {
+        if has < needs {
+            bail!("it allows {has} {what}; the step needs {needs}");
+        }
+    }
+    Ok(())
+}
+
 /// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
 fn grid(n: u32, max_per_dim: u32) -> (u32, u32, u32) {
     let groups = n.div_ceil(WORKGROUP).max(1);
@@ -121,7 +138,11 @@ impl GpuBackend {
             }
         })?;
         let info = adapter.get_info();
-        let limits = adapter.limits();
+        // WebGPU's default limits and nothing more (the adapter's own where it offers less of one the
+        // step does not need), so that what runs here runs on any conformant adapter; bigger batches
+        // are split to fit (`split`)
+        let limits = wgpu::Limits::default().or_worse_values_from(&adapter.limits());
+        step_fits(&limits).with_context(|| format!("the GPU {} cannot run the step", info.name))?;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ctf-evo"),
             required_features: wgpu::Features::empty(),
@@ -131,15 +152,6 @@ impl GpuBackend {
             trace: wgpu::Trace::Off,
         }))
         .with_context(|| format!("cannot open the GPU {} ({:?})", info.name, info.backend))?;
-        // 12 with the lookups in storage buffers (10 with them in uniform buffers; the storage layout is
-        // also the fallback for large worlds)
-        if limits.max_storage_buffers_per_shader_stage < 12 {
-            bail!(
-                "the GPU {} allows {} storage buffers per shader stage; the step needs 12",
-                info.name,
-                limits.max_storage_buffers_per_shader_stage
-            );
-        }
         let lookups = match std::env::var("CTF_GPU_LOOKUP").as_deref() {
             Ok("storage") => LookupMemory::Storage,
             Ok("uniform") => LookupMemory::Uniform,
@@ -274,13 +286,13 @@ impl GpuBackend {
     /// get the staging memory of a write, so [`GpuBackend::play_part`] makes every buffer first.
     fn fill(&self, buf: &wgpu::Buffer, contents: &Contents) {
         match contents {
-            Contents::Bytes([]) => {}
+            Contents::Bytes([]) | Contents::Zeroed(_) => {}
             Contents::Bytes(bytes) => self.queue.write_buffer(buf, 0, bytes),
-            Contents::Conns(conns) => {
+            Contents::WorldsAndNets(w) => {
                 if let Some(mut view) =
                     wgpu::BufferSize::new(contents.len() as u64).and_then(|n| self.queue.write_buffer_with(buf, 0, n))
                 {
-                    view.slice(..).write_iter(conns.words().flat_map(i32::to_le_bytes));
+                    view.slice(..).write_iter(w.words().flat_map(i32::to_le_bytes));
                 }
             }
         }

@@ -1,5 +1,6 @@
-//! The batch re-laid for the shaders: the lookup tables, connections four to a load, the cells as
-//! 5 × 5 blocks in four quadrant tables, and the buffers' contents.
+//! The batch re-laid for the shaders: the lookup tables, the worlds and networks in one array
+//! (connections four to a load), and the buffers' contents. (The cells as 5 × 5 blocks in four
+//! quadrant tables: src/blocks.rs.)
 
 use super::*;
 
@@ -15,23 +16,30 @@ pub(super) fn lookup_tables() -> Vec<i32> {
     all
 }
 
-/// The networks' connections as the shaders read them (shaders/net.wgsl): four to a 16-byte element,
-/// each as one word `weight << 9 | source` (a source is below 2^9, 409 values at most; a weight within
-/// ±2^15, MAX_WEIGHT 8 in Q12), and each neuron's run padded to whole elements with zero words (a zero
-/// weight adds nothing to the sum: `(0 · v) >> 12 = 0`, and the sum of integers does not depend on the
-/// order). Why: on llvmpipe every storage load is a loop over the SIMD lanes whatever its width, so four
-/// connections a load cost about a quarter of one a load. [`genome_bytes`] is what a genome adds to the
-/// bindings, for [`GpuBackend::split`]. `ranges` are each neuron's elements; the elements are
-/// written straight into the upload (no copy of them in host memory: on a software
-/// adapter that would be device memory twice).
-pub(super) struct PackedConns<'a> {
+/// The step's one read-only array of the batch's worlds and networks (binding 1 of shaders/layout.wgsl,
+/// elements of four words): the world headers of the cell blocks (`width, height, cell_offset,
+/// stride`), then from [`WorldsAndNets::nets_at`] one element per genome (`first neuron, hidden`), one per
+/// neuron (`first connection, end`, all element indices into this array), and the connections, four to
+/// an element, each as one word `weight << 9 | source` (a source is below 2^9, 409 values at most; a
+/// weight within ±2^15, MAX_WEIGHT 8 in Q12), each neuron's run padded to whole elements with zero
+/// words (a zero weight adds nothing to the sum: `(0 · v) >> 12 = 0`, and the sum of integers does not
+/// depend on the order). Why one array: WebGPU's default limit is 8 storage buffers per shader stage,
+/// and the worlds, genomes, neurons and connections are all read-only and read alike. Why four
+/// connections a load: on llvmpipe every storage load is a loop over the SIMD lanes whatever its width,
+/// so four a load cost about a quarter of one a load. [`genome_bytes`] is what a genome adds, for
+/// [`GpuBackend::split`]. The words are written straight into the upload (no copy in host memory: on
+/// a software adapter that would be device memory twice).
+pub(super) struct WorldsAndNets<'a> {
+    pub(super) worlds: &'a [WorldHeader],
     pub(super) nets: &'a crate::net::PackedNets,
+    /// Each neuron's connections, `[first, end)` in elements from the first connection's.
     pub(super) ranges: Vec<[u32; 2]>,
+    /// Elements of connections.
     pub(super) elements: usize,
 }
 
-impl PackedConns<'_> {
-    pub(super) fn of(nets: &crate::net::PackedNets) -> PackedConns<'_> {
+impl WorldsAndNets<'_> {
+    pub(super) fn of<'a>(worlds: &'a [WorldHeader], nets: &'a crate::net::PackedNets) -> WorldsAndNets<'a> {
         let mut ranges = Vec::with_capacity(nets.neurons.len());
         let mut at = 0u32;
         for &[a, b] in &nets.neurons {
@@ -39,12 +47,37 @@ impl PackedConns<'_> {
             at += (b - a).div_ceil(4);
             ranges.push([first, at]);
         }
-        PackedConns { nets, ranges, elements: at as usize }
+        WorldsAndNets { worlds, nets, ranges, elements: at as usize }
     }
 
-    /// The elements' words, in order.
+    /// The element of the first genome's header.
+    pub(super) fn nets_at(&self) -> u32 {
+        self.worlds.len() as u32
+    }
+
+    /// The element of the first neuron's range.
+    fn neurons_at(&self) -> u32 {
+        self.nets_at() + self.nets.headers.len() as u32
+    }
+
+    /// The element of the first connections.
+    pub(super) fn conns_at(&self) -> u32 {
+        self.neurons_at() + self.ranges.len() as u32
+    }
+
+    /// Elements in all.
+    pub(super) fn len(&self) -> usize {
+        self.conns_at() as usize + self.elements
+    }
+
+    /// The words, in order.
     pub(super) fn words(&self) -> impl Iterator<Item = i32> + '_ {
-        self.nets.neurons.iter().flat_map(move |&[a, b]| {
+        let worlds = self.worlds.iter().flat_map(|w| [w.width, w.height, w.cell_offset, w.stride].map(|v| v as i32));
+        let neurons_at = self.neurons_at();
+        let headers = self.nets.headers.iter().flat_map(move |h| [(neurons_at + h.neuron_offset) as i32, h.hidden as i32, 0, 0]);
+        let conns_at = self.conns_at();
+        let ranges = self.ranges.iter().flat_map(move |&[a, b]| [(conns_at + a) as i32, (conns_at + b) as i32, 0, 0]);
+        let conns = self.nets.neurons.iter().flat_map(move |&[a, b]| {
             let conns = &self.nets.conns[a as usize..b as usize];
             (0..conns.len().next_multiple_of(4)).map(move |k| {
                 conns.get(k).map_or(0, |c| {
@@ -52,30 +85,33 @@ impl PackedConns<'_> {
                     (c.weight << 9) | c.src as i32
                 })
             })
-        })
+        });
+        worlds.chain(headers).chain(ranges).chain(conns)
     }
 }
 
-/// Bytes genome `idx` adds to the step's bindings: its header (16), its neurons' ranges (8 each) and its
-/// packed connections (16 for each started four, per neuron, as [`PackedConns`] lays them out). The split
-/// keeps the sum within one binding, which keeps each of the three arrays within it.
+/// Bytes genome `idx` adds to the step's read-only array ([`WorldsAndNets`]): its header (16), its
+/// neurons' ranges (16 each) and its packed connections (16 for each started four, per neuron).
 pub(super) fn genome_bytes(nets: &crate::net::PackedNets, idx: u32) -> u64 {
     let h = nets.headers[idx as usize];
     let neurons = &nets.neurons[h.neuron_offset as usize..][..h.hidden as usize + crate::net::N_OUTPUTS];
-    16 + 8 * neurons.len() as u64 + neurons.iter().map(|&[a, b]| 16 * (b - a).div_ceil(4) as u64).sum::<u64>()
+    16 + 16 * neurons.len() as u64 + neurons.iter().map(|&[a, b]| 16 * (b - a).div_ceil(4) as u64).sum::<u64>()
 }
 
-/// What a binding of the batch is filled with: bytes as they are, or the packed connections.
+/// What a binding of the batch is filled with: bytes as they are, the worlds and networks, or nothing
+/// (this many bytes, as wgpu creates them: zero).
 pub(super) enum Contents<'a> {
     Bytes(&'a [u8]),
-    Conns(&'a PackedConns<'a>),
+    WorldsAndNets(&'a WorldsAndNets<'a>),
+    Zeroed(usize),
 }
 
 impl Contents<'_> {
     pub(super) fn len(&self) -> usize {
         match self {
             Contents::Bytes(b) => b.len(),
-            Contents::Conns(c) => 16 * c.elements,
+            Contents::WorldsAndNets(w) => 16 * w.len(),
+            Contents::Zeroed(n) => *n,
         }
     }
 }
@@ -96,30 +132,43 @@ mod tests {
     }
 
     #[test]
-    fn the_packed_connections_unpack_to_each_neurons_own() {
+    fn the_worlds_and_nets_array_unpacks_to_the_batchs_own() {
         let mut rng = crate::rng::Rng::new(7, 0);
         let mut nets = crate::net::PackedNets::default();
         for (hidden, conns) in [(0, 1), (2, 50), (5, 7), (30, 400)] {
             nets.push(&crate::net::Genome::random(&mut rng, hidden, conns));
         }
-        let packed = PackedConns::of(&nets);
-        // what the split counts is what the three bindings hold
-        let counted: u64 = (0..nets.headers.len() as u32).map(|x| genome_bytes(&nets, x)).sum();
-        assert_eq!(counted, (16 * nets.headers.len() + 8 * packed.ranges.len() + 16 * packed.elements) as u64);
+        let worlds: Vec<WorldHeader> = crate::blocks::cell_blocks(&crate::blocks::eight_worlds_batch()).0;
+        let packed = WorldsAndNets::of(&worlds, &nets);
         let words: Vec<i32> = packed.words().collect();
-        assert_eq!(words.len(), 4 * packed.elements);
-        assert_eq!(Contents::Conns(&packed).len(), 16 * packed.elements);
-        assert_eq!(packed.ranges.len(), nets.neurons.len());
-        for (&[a, b], &[p, q]) in nets.neurons.iter().zip(&packed.ranges) {
-            let words = &words[4 * p as usize..4 * q as usize];
-            let n = (b - a) as usize;
-            // whole elements, no more than needed; the padding zero words
-            assert_eq!(words.len(), n.div_ceil(4) * 4);
-            assert!(words[n..].iter().all(|&w| w == 0));
-            // shaders/net.wgsl: source in the low 9 bits, weight by an arithmetic shift
-            let unpacked: Vec<(u32, i32)> = words[..n].iter().map(|&w| ((w & 511) as u32, w >> 9)).collect();
-            let want: Vec<(u32, i32)> = nets.conns[a as usize..b as usize].iter().map(|c| (c.src, c.weight)).collect();
-            assert_eq!(unpacked, want);
+        assert_eq!(words.len(), 4 * packed.len());
+        assert_eq!(Contents::WorldsAndNets(&packed).len(), 16 * packed.len());
+        // what the split counts is what the genomes add to the array
+        let counted: u64 = (0..nets.headers.len() as u32).map(|x| genome_bytes(&nets, x)).sum();
+        assert_eq!(counted + 16 * worlds.len() as u64, 16 * packed.len() as u64);
+        let elem = |e: i32| &words[4 * e as usize..4 * e as usize + 4];
+        // shaders/layout.wgsl `world`
+        for (i, w) in worlds.iter().enumerate() {
+            assert_eq!(elem(i as i32), [w.width, w.height, w.cell_offset, w.stride].map(|v| v as i32));
+        }
+        for (idx, h) in nets.headers.iter().enumerate() {
+            // shaders/net.wgsl `eval_net`: the header, each neuron's range, its connections
+            let head = elem((packed.nets_at() + idx as u32) as i32);
+            assert_eq!(head[1], h.hidden as i32);
+            for n in 0..h.hidden as usize + crate::net::N_OUTPUTS {
+                let [a, b] = nets.neurons[h.neuron_offset as usize + n];
+                let range = elem(head[0] + n as i32);
+                let got = &words[4 * range[0] as usize..4 * range[1] as usize];
+                let k = (b - a) as usize;
+                // whole elements, no more than needed; the padding zero words
+                assert_eq!(got.len(), k.div_ceil(4) * 4);
+                assert!(got[k..].iter().all(|&w| w == 0));
+                // source in the low 9 bits, weight by an arithmetic shift
+                let unpacked: Vec<(u32, i32)> = got[..k].iter().map(|&w| ((w & 511) as u32, w >> 9)).collect();
+                let want: Vec<(u32, i32)> =
+                    nets.conns[a as usize..b as usize].iter().map(|c| (c.src, c.weight)).collect();
+                assert_eq!(unpacked, want, "genome {idx}, neuron {n}");
+            }
         }
         // extreme weights and the last source survive
         let mut g = crate::net::Genome::random(&mut rng, 0, 0);
@@ -129,8 +178,13 @@ mod tests {
         ];
         let mut one = crate::net::PackedNets::default();
         one.push(&g);
-        let w: Vec<(u32, i32)> =
-            PackedConns::of(&one).words().filter(|&w| w != 0).map(|w| ((w & 511) as u32, w >> 9)).collect();
+        let packed = WorldsAndNets::of(&[], &one);
+        let w: Vec<(u32, i32)> = packed
+            .words()
+            .skip(4 * packed.conns_at() as usize)
+            .filter(|&w| w != 0)
+            .map(|w| ((w & 511) as u32, w >> 9))
+            .collect();
         assert_eq!(w, [(150, -crate::net::MAX_WEIGHT_Q), (152, crate::net::MAX_WEIGHT_Q)]);
     }
 

@@ -17,11 +17,11 @@ impl GpuBackend {
         let max = self.max_binding();
         let in_uniform = self.lookups_for(batch) == LookupMemory::Uniform;
         let cells = if in_uniform { 0 } else { 4 * block_words(batch) };
-        let fixed = [cells, std::mem::size_of_val(batch.worlds.as_slice())];
-        if fixed.iter().any(|&b| b as u64 > max) {
+        let worlds = std::mem::size_of_val(batch.worlds.as_slice());
+        if cells.max(worlds) as u64 > max {
             bail!(
                 "the worlds of this batch need {} bytes in one binding; {} binds at most {max}",
-                fixed[0],
+                cells.max(worlds),
                 self.info.name
             );
         }
@@ -38,16 +38,19 @@ impl GpuBackend {
         self.limits.max_storage_buffer_binding_size.min(self.limits.max_buffer_size)
     }
 
-    /// Ranges of consecutive games whose arrays (games, robots, proposals, activations, genomes) each fit
-    /// one binding of the device. A genome's bytes count once per range that uses it.
+    /// Ranges of consecutive games whose arrays (games, robots, scratch, activations, the worlds and
+    /// genomes) each fit one binding of the device. A genome's bytes count once per range that uses it.
     pub fn split(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
         use crate::game::CTRL_NET;
         let max = self.max_binding();
-        // robots (40 B each; 600 B of readings in the per-sector layout) or header
-        let per_robot = if self.layout_of_sensing == SenseLayout::Sector { 600 } else { 40 };
-        let per_game = (batch.robots_per_game() as u64 * per_robot).max(64);
+        // per robot: its 40 B, or its scratch (a proposal of 16 B, and 30 sectors' readings of 16 B in
+        // the per-sector layout); per game: its 64 B header
+        let scratch = if self.layout_of_sensing == SenseLayout::Sector { 16 * (1 + crate::sense::SECTORS) } else { 16 };
+        let per_game = (batch.robots_per_game() as u64 * 40.max(scratch as u64)).max(64);
+        // the world headers share their array with the genomes
+        let worlds = 16 * batch.worlds.len() as u64;
         let mut parts = Vec::new();
-        let (mut start, mut acts, mut nets) = (0usize, 0u64, 0u64);
+        let (mut start, mut acts, mut nets) = (0usize, 0u64, worlds);
         let mut seen: std::collections::HashSet<u32> = Default::default();
         for (i, g) in batch.games.iter().enumerate() {
             let end = batch.games.get(i + 1).map_or(batch.activations.len(), |n| n.act_offset as usize);
@@ -59,13 +62,13 @@ impl GpuBackend {
                 d.iter().map(|&x| genome_bytes(&batch.nets, x)).sum()
             };
             let alone = cost(&Default::default());
-            if per_game > max || my_acts > max || alone > max {
+            if per_game > max || my_acts > max || worlds + alone > max {
                 bail!("game {i} alone needs more than the {max} bytes {} binds per buffer", self.info.name);
             }
             let n = (i - start + 1) as u64;
             if n * per_game > max || acts + my_acts > max || nets + cost(&seen) > max {
                 parts.push(start..i);
-                (start, acts, nets) = (i, 0, 0);
+                (start, acts, nets) = (i, 0, worlds);
                 seen.clear();
             }
             acts += my_acts;
@@ -118,25 +121,41 @@ impl GpuBackend {
         if batch.ray_offsets.len() > crate::sense::MAX_RAYS {
             bail!("{} rays per robot; the GPU step holds at most {}", batch.ray_offsets.len(), crate::sense::MAX_RAYS);
         }
-        let conns = PackedConns::of(&batch.nets);
+        let worlds_and_nets = WorldsAndNets::of(&world_blocks, &batch.nets);
         let mut rays_padded = batch.ray_offsets.clone();
         rays_padded.resize(crate::sense::MAX_RAYS, 0);
+        let wg_max = self.limits.max_compute_workgroups_per_dimension;
+        let n_robots = batch.robots.len() as u32;
+        let (gx, gy, games_per_row) = grid(n, wg_max);
+        let (rx, ry, robots_per_row) = grid(n_robots, wg_max);
+        let sector = self.layout_of_sensing == SenseLayout::Sector;
+        let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
+        let nets_at = worlds_and_nets.nets_at();
+        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, nets_at, pad: [0; 2] };
         use Contents::Bytes;
+        // what each binding of shader::BINDINGS holds (the tables are the backend's own; the scratch
+        // array starts empty): proposals, then the per-sector readings (sense.wgsl `sense_sector`)
+        let scratch_len = 16 * n_robots as usize * if sector { 1 + crate::sense::SECTORS } else { 1 };
         let arrays: [(&str, Contents); 10] = [
             ("params", Bytes(bytemuck::bytes_of(&batch.params))),
-            ("worlds", Bytes(bytemuck::cast_slice(&world_blocks))),
+            ("worlds_and_nets", Contents::WorldsAndNets(&worlds_and_nets)),
             ("cells", Bytes(bytemuck::cast_slice(&blocks))),
             ("games", Bytes(bytemuck::cast_slice(&batch.games))),
             ("robots", Bytes(bytemuck::cast_slice(&batch.robots))),
-            ("nets", Bytes(bytemuck::cast_slice(&batch.nets.headers))),
-            ("neurons", Bytes(bytemuck::cast_slice(&conns.ranges))),
-            ("conns", Contents::Conns(&conns)),
-            ("activations", Bytes(bytemuck::cast_slice(&batch.activations))),
+            ("acts", Bytes(bytemuck::cast_slice(&batch.activations))),
             ("ray_offsets", Bytes(bytemuck::cast_slice(&rays_padded))),
+            ("tables", Bytes(&[])),
+            ("dispatch", Bytes(bytemuck::bytes_of(&d))),
+            ("scratch", Contents::Zeroed(scratch_len)),
         ];
-        for (i, (name, contents)) in arrays.iter().enumerate() {
+        let is_uniform = |name: &str| match BINDINGS[binding(name) as usize].1 {
+            Access::Uniform => true,
+            Access::Lookup => lookups == LookupMemory::Uniform,
+            _ => false,
+        };
+        for (name, contents) in &arrays {
             // (the uniform cells are 64 KiB, always within the uniform limit checked when opening)
-            if contents.len() as u64 > max_binding && !(i == 2 && lookups == LookupMemory::Uniform) {
+            if contents.len() as u64 > max_binding && !is_uniform(name) {
                 bail!("batch too large for {}: its {name} array is {} bytes, the device binds at most {max_binding}; play fewer games per batch", self.info.name, contents.len());
             }
         }
@@ -146,49 +165,19 @@ impl GpuBackend {
             let bytes: usize = arrays.iter().map(|a| a.1.len()).sum();
             anyhow::anyhow!("GPU out of memory on {} for a batch of {n} games ({:.1} MB on the device): {e}; no result was kept (fewer games at once need less: a smaller --games or --pop)", self.info.name, bytes as f64 / 1e6)
         };
-        let uniform = |i: usize| i == 0 || i == 9 || (i == 2 && lookups == LookupMemory::Uniform);
-        let bufs: Vec<wgpu::Buffer> = arrays
+        let bufs: Vec<Option<wgpu::Buffer>> = arrays
             .iter()
-            .enumerate()
-            .map(|(i, (name, contents))| {
-                let usage = if uniform(i) {
+            .map(|(name, contents)| {
+                let usage = if is_uniform(name) {
                     wgpu::BufferUsages::UNIFORM
-                } else if matches!(i, 3 | 4 | 8) {
+                } else if matches!(*name, "games" | "robots" | "acts" | "scratch") {
                     wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC
                 } else {
                     wgpu::BufferUsages::STORAGE
                 };
-                self.buffer_for(name, contents, usage)
+                (*name != "tables").then(|| self.buffer_for(name, contents, usage))
             })
             .collect();
-        let wg_max = self.limits.max_compute_workgroups_per_dimension;
-        let n_robots = batch.robots.len() as u32;
-        let (gx, gy, games_per_row) = grid(n, wg_max);
-        let (rx, ry, robots_per_row) = grid(n_robots, wg_max);
-        let sector = self.layout_of_sensing == SenseLayout::Sector;
-        let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
-        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, pad: [0; 3] };
-        let dispatch = Bytes(bytemuck::bytes_of(&d));
-        let ubuf = self.buffer_for("dispatch", &dispatch, wgpu::BufferUsages::UNIFORM);
-        let props = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("props"),
-            size: (n_robots as u64 * 16).max(16),
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
-        let summary = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("summary"),
-            size: n as u64 * 32,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let readings_size = if sector { n_robots as u64 * 600 } else { 16 };
-        let readings = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readings"),
-            size: readings_size,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
         // every buffer made before anything is written: a buffer the device cannot hold is then an error
         // of this call with the device unharmed (where the memory for a write would lose it)
         if let Some(e) = pollster::block_on(oom.pop()) {
@@ -197,19 +186,18 @@ impl GpuBackend {
         }
         let oom = self.device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
         for (buf, (_, contents)) in bufs.iter().zip(&arrays) {
-            self.fill(buf, contents);
+            if let Some(buf) = buf {
+                self.fill(buf, contents);
+            }
         }
-        self.fill(&ubuf, &dispatch);
-        let mut entries: Vec<wgpu::BindGroupEntry> = bufs
+        let entries: Vec<wgpu::BindGroupEntry> = bufs
             .iter()
             .enumerate()
-            .map(|(i, b)| wgpu::BindGroupEntry { binding: i as u32, resource: b.as_entire_binding() })
+            .map(|(i, b)| wgpu::BindGroupEntry {
+                binding: i as u32,
+                resource: b.as_ref().unwrap_or(&self.tables).as_entire_binding(),
+            })
             .collect();
-        entries.push(wgpu::BindGroupEntry { binding: 10, resource: self.tables.as_entire_binding() });
-        entries.push(wgpu::BindGroupEntry { binding: 11, resource: ubuf.as_entire_binding() });
-        entries.push(wgpu::BindGroupEntry { binding: 12, resource: props.as_entire_binding() });
-        entries.push(wgpu::BindGroupEntry { binding: 13, resource: summary.as_entire_binding() });
-        entries.push(wgpu::BindGroupEntry { binding: 14, resource: readings.as_entire_binding() });
         let bg = self.device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("batch"),
             layout: &pipes.layout,
@@ -249,10 +237,14 @@ impl GpuBackend {
             }
         }
         // the buffers as created: an empty array got 16 bytes
-        let size = |k: usize| arrays[k].1.len().max(16) as u64;
+        let buf = |name: &str| {
+            let k = binding(name) as usize;
+            (bufs[k].as_ref().expect("a buffer of the batch"), arrays[k].1.len().max(16) as u64)
+        };
         let back = match want {
-            Readback::State => self.read(&[(&bufs[3], size(3)), (&bufs[4], size(4)), (&bufs[8], size(8))]),
-            Readback::Outcomes => self.read(&[(&summary, n as u64 * 32)]),
+            Readback::State => self.read(&[buf("games"), buf("robots"), buf("acts")]),
+            // step.wgsl `summarize`: the records over the first proposals
+            Readback::Outcomes => self.read(&[(buf("scratch").0, n as u64 * 32)]),
         };
         // a device lost during the call explains any failure better than the failure itself, and an
         // error the scopes caught (a buffer refused for want of memory) better than a failed readback

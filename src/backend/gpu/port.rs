@@ -6,11 +6,11 @@
 //!   of cells from the quadrant tables of [`crate::blocks::cell_blocks`], with the range as a count of crossings and
 //!   the running difference `e`, against src/sense.rs `march`.
 //! - [`eval_packed`]: shaders/net.wgsl `eval_net` with layout.wgsl `val_at` and fixed.wgsl `squash`: the
-//!   connections four to an element as `weight << 9 | source` (src/backend/gpu/pack.rs `PackedConns`), the
+//!   connections four to an element as `weight << 9 | source` (src/backend/gpu/pack.rs `WorldsAndNets`), the
 //!   readings two to a word, the squash table read from the shaders' lookup table, against src/net.rs
 //!   `eval`.
 
-use crate::layout::{NetHeader, WorldHeader, N_READINGS, PACKED_READINGS};
+use crate::layout::{WorldHeader, N_READINGS, PACKED_READINGS};
 
 /// Words of a robot's values in `think` (shaders/step.wgsl `vals`).
 pub const VALS: usize = 334;
@@ -96,23 +96,20 @@ fn squash(sum: i32, lookup: &[i32]) -> i32 {
     lo + (((hi - lo) * frac) >> 4)
 }
 
-/// shaders/net.wgsl `eval_net` for one robot: `words` the packed connections (four to an element),
-/// `ranges` each neuron's elements, `vals` in the shaders' layout (readings two to a word, then the bias,
-/// hidden and output neurons), `lookup` the shaders' lookup table. Returns (left, right, saturated).
-pub fn eval_packed(
-    words: &[i32],
-    ranges: &[[u32; 2]],
-    h: NetHeader,
-    vals: &mut [i32; VALS],
-    lookup: &[i32],
-) -> (i32, i32, bool) {
+/// shaders/net.wgsl `eval_net` for one robot: `words` the step's array of worlds and networks
+/// (src/backend/gpu/pack.rs `WorldsAndNets`: connections four to an element), `nets_at` its first
+/// genome's element, `vals` in the shaders' layout (readings two to a word, then the bias, hidden and
+/// output neurons), `lookup` the shaders' lookup table. Returns (left, right, saturated).
+pub fn eval_packed(words: &[i32], nets_at: u32, idx: u32, vals: &mut [i32; VALS], lookup: &[i32]) -> (i32, i32, bool) {
+    let elem = |e: i32| &words[4 * e as usize..4 * e as usize + 4];
     let neurons_at = (crate::layout::N_INPUTS - PACKED_READINGS) as usize;
-    let hidden = h.hidden as usize;
+    let h = elem((nets_at + idx) as i32);
+    let hidden = h[1] as usize;
     let mut sat = false;
     for n in 0..hidden + 2 {
-        let [a, b] = ranges[h.neuron_offset as usize + n];
+        let range = elem(h[0] + n as i32);
         let mut sum = 0i32;
-        for q in &words[4 * a as usize..4 * b as usize] {
+        for q in &words[4 * range[0] as usize..4 * range[1] as usize] {
             sum += ((q >> 9) * val_at(vals, (*q as u32) & 511)) >> 12;
         }
         vals[neurons_at + n] = if n < hidden {
@@ -179,12 +176,11 @@ mod tests {
             nets.push(g);
         }
         assert!(nets.conns.len() >= 2048 + 2048, "the caps are reached");
-        let packed = super::super::PackedConns::of(&nets);
+        let packed = super::super::WorldsAndNets::of(&[], &nets);
         let words: Vec<i32> = packed.words().collect();
         let lookup = super::super::lookup_tables();
         let squash_table = &tables().squash;
         for (i, g) in genomes.iter().enumerate() {
-            let h = nets.headers[i];
             let mut reference = vec![0i32; N_INPUTS + g.hidden + 2];
             let mut shader = [0i32; VALS];
             for step in 0..20 {
@@ -196,7 +192,7 @@ mod tests {
                 }
                 shader[N_READINGS as usize - PACKED_READINGS as usize] = 4096;
                 let want = crate::net::eval(&nets, i as u32, &mut reference, squash_table);
-                let got = eval_packed(&words, &packed.ranges, h, &mut shader, &lookup);
+                let got = eval_packed(&words, packed.nets_at(), i as u32, &mut shader, &lookup);
                 assert_eq!(got, want, "genome {i} ({sizes:?}), step {step}", sizes = sizes[i]);
                 let neurons_at = (N_INPUTS as u32 - PACKED_READINGS) as usize;
                 assert_eq!(

@@ -92,28 +92,64 @@ pub(super) fn specialise(source: &str, shape: Shape) -> String {
 /// One entry of the compiled steps: empty until the first batch of its key compiles it.
 pub(super) type StepSlot = Arc<Mutex<Option<Arc<Pipelines>>>>;
 
-/// The bindings of shaders/layout.wgsl: 0–9 the batch arrays (0 the parameters, a uniform buffer, 2 the
-/// cells, 3 games, 4 robots, 8 activations written, 9 the ray offsets, a uniform buffer), 10 the tables,
-/// 11 the dispatch sizes (a uniform buffer), 12 the proposed moves, 13 the outcome records, 14 the
-/// readings of the per-sector layout; 2 and 10 are uniform buffers in the uniform lookup layout,
-/// storage buffers otherwise.
+/// How the step reads or writes a binding.
+#[derive(Clone, Copy, PartialEq)]
+pub(super) enum Access {
+    Uniform,
+    ReadOnly,
+    ReadWrite,
+    /// Uniform in the uniform lookup layout, read-only storage in the other.
+    Lookup,
+}
+
+/// The bindings of shaders/layout.wgsl and the lookup files, by number: seven storage buffers at most
+/// (five in the uniform lookup layout), within WebGPU's default limit of eight per shader stage.
+pub(super) const BINDINGS: [(&str, Access); 10] = [
+    ("params", Access::Uniform),
+    ("worlds_and_nets", Access::ReadOnly),
+    ("cells", Access::Lookup),
+    ("games", Access::ReadWrite),
+    ("robots", Access::ReadWrite),
+    ("acts", Access::ReadWrite),
+    ("ray_offsets", Access::Uniform),
+    ("tables", Access::Lookup),
+    ("dispatch", Access::Uniform),
+    ("scratch", Access::ReadWrite),
+];
+
+/// The binding number of `name` in [`BINDINGS`].
+pub(super) fn binding(name: &str) -> u32 {
+    BINDINGS.iter().position(|b| b.0 == name).expect("a binding of the step") as u32
+}
+
+/// Storage buffers the step binds with the lookups as `lookups` says.
+pub(super) fn storage_buffers(lookups: LookupMemory) -> u32 {
+    BINDINGS.len() as u32 - uniform_buffers(lookups)
+}
+
+/// Uniform buffers the step binds with the lookups as `lookups` says.
+pub(super) fn uniform_buffers(lookups: LookupMemory) -> u32 {
+    let uniform = lookups == LookupMemory::Uniform;
+    BINDINGS.iter().filter(|b| b.1 == Access::Uniform || (b.1 == Access::Lookup && uniform)).count() as u32
+}
+
 pub(super) fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayoutEntry> {
-    (0..15u32)
-        .map(|b| wgpu::BindGroupLayoutEntry {
-            binding: b,
+    let uniform = wgpu::BufferBindingType::Uniform;
+    BINDINGS
+        .iter()
+        .enumerate()
+        .map(|(b, &(_, access))| wgpu::BindGroupLayoutEntry {
+            binding: b as u32,
             visibility: wgpu::ShaderStages::COMPUTE,
-            ty: if matches!(b, 0 | 9 | 11) || (matches!(b, 2 | 10) && lookups == LookupMemory::Uniform) {
-                wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                }
-            } else {
-                wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Storage { read_only: !matches!(b, 3 | 4 | 8 | 12 | 13 | 14) },
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                }
+            ty: wgpu::BindingType::Buffer {
+                ty: match access {
+                    Access::Uniform => uniform,
+                    Access::Lookup if lookups == LookupMemory::Uniform => uniform,
+                    Access::ReadOnly | Access::Lookup => wgpu::BufferBindingType::Storage { read_only: true },
+                    Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
             },
             count: None,
         })
