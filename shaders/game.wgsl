@@ -41,12 +41,15 @@ fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
 // the SIMD lanes, so the pass reads every robot's position once (into `at`) and writes back only the
 // fields a step changes. The loops run to the constant 2·TEAM_SIZE (specialise), so that the compiler
 // may unroll the small ones.
-fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) {
+// Returns the game's new step, outcome and capture step.
+fn resolve_step(g: Game, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) -> vec3<u32> {
     const N = 2u * TEAM_SIZE;
     let r = params.robot_radius;
     let two_r = 2 * r;
     let goal_clear = r + params.goal_radius;
-    let w = world((*g).world);
+    let w = world(g.world);
+    let goal_x = goals_x(g);
+    let goal_y = goals_y(g);
     // this step's positions, before the moves (Q16)
     var at: array<vec2<i32>, 16>;
     for (var i = 0u; i < N; i = i + 1u) {
@@ -58,7 +61,7 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
         let ny = (*pr)[i].y >> 6u;
         var ok = !circle_hits_wall(w, nx, ny, r);
         for (var t = 0u; t < 2u; t = t + 1u) {
-            ok = ok && !closer_than(nx, ny, (*g).goal_x[t] >> 6u, (*g).goal_y[t] >> 6u, goal_clear);
+            ok = ok && !closer_than(nx, ny, goal_x[t] >> 6u, goal_y[t] >> 6u, goal_clear);
         }
         for (var j = 0u; j < N; j = j + 1u) {
             if (j != i) {
@@ -68,9 +71,9 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
         }
         accept[i] = ok;
     }
-    let step = (*g).step + 1u;
+    let step = g.step + 1u;
     let window_ends = step % params.stuck_window == 0u;
-    var captured = array<bool, 2>(false, false);
+    var captured = vec2<bool>(false, false);
     for (var i = 0u; i < N; i = i + 1u) {
         let ri = rbase + i;
         var p = at[i];
@@ -82,7 +85,7 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
         robots[ri].heading = (*pr)[i].z;
         let team = i / TEAM_SIZE;
         let opp = 1u - team;
-        if (closer_than(p.x >> 6u, p.y >> 6u, (*g).goal_x[opp] >> 6u, (*g).goal_y[opp] >> 6u, params.capture_radius)) {
+        if (closer_than(p.x >> 6u, p.y >> 6u, goal_x[opp] >> 6u, goal_y[opp] >> 6u, params.capture_radius)) {
             captured[team] = true;
         }
         let dx = (p.x >> 10u) - (robots[ri].start_x >> 10u);
@@ -91,8 +94,8 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
         if (d2 > robots[ri].max_d2) {
             robots[ri].max_d2 = d2;
         }
-        let gx = (p.x >> 10u) - ((*g).goal_x[opp] >> 10u);
-        let gy = (p.y >> 10u) - ((*g).goal_y[opp] >> 10u);
+        let gx = (p.x >> 10u) - (goal_x[opp] >> 10u);
+        let gy = (p.y >> 10u) - (goal_y[opp] >> 10u);
         let g2 = gx * gx + gy * gy;
         if (g2 < robots[ri].goal_d2) {
             robots[ri].goal_d2 = g2;
@@ -107,17 +110,15 @@ fn resolve_step(g: ptr<function, Game>, rbase: u32, pr: ptr<function, array<vec3
             robots[ri].anchor_y = p.y;
         }
     }
-    (*g).step = step;
-    if (captured[0] && captured[1]) {
-        (*g).outcome = DRAW;
-    } else if (captured[0]) {
-        (*g).outcome = RED_WINS;
-    } else if (captured[1]) {
-        (*g).outcome = GREEN_WINS;
+    var outcome = RUNNING;
+    if (captured.x && captured.y) {
+        outcome = DRAW;
+    } else if (captured.x) {
+        outcome = RED_WINS;
+    } else if (captured.y) {
+        outcome = GREEN_WINS;
     } else if (step >= params.max_steps) {
-        (*g).outcome = DRAW;
+        outcome = DRAW;
     }
-    if (captured[0] != captured[1]) {
-        (*g).capture_step = step;
-    }
+    return vec3<u32>(step, outcome, select(g.capture_step, step, captured.x != captured.y));
 }

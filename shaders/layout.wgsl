@@ -100,6 +100,20 @@ fn ray_offset(i: u32) -> i32 {
 // which are no longer needed then).
 @group(0) @binding(9) var<storage, read_write> scratch: array<vec4<i32>>;
 
+// A game's two goals' x and y, and its controllers, as vectors: indexed at run time, a vector is a
+// vector, where an array member of a copied struct becomes a local array (src/backend/gpu/spirv.rs).
+fn goals_x(g: Game) -> vec2<i32> {
+    return vec2<i32>(g.goal_x[0], g.goal_x[1]);
+}
+
+fn goals_y(g: Game) -> vec2<i32> {
+    return vec2<i32>(g.goal_y[0], g.goal_y[1]);
+}
+
+fn controllers(g: Game) -> vec2<u32> {
+    return vec2<u32>(g.controller[0], g.controller[1]);
+}
+
 // World i's header.
 fn world(i: u32) -> WorldHeader {
     let w = bitcast<vec4<u32>>(worlds_and_nets[i]);

@@ -180,8 +180,8 @@ fn seen_slot(g: Game, rbase: u32, me: u32, q: u32, px: i32, py: i32, hc: i32, hs
         r = params.robot_radius;
     } else {
         let side = select(1u - team, team, q == 2u * TEAM_SIZE - 1u);
-        cx = g.goal_x[side] >> 6u;
-        cy = g.goal_y[side] >> 6u;
+        cx = goals_x(g)[side] >> 6u;
+        cy = goals_y(g)[side] >> 6u;
         r = params.goal_radius;
     }
     let wx = cx - px;

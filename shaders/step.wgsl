@@ -18,7 +18,7 @@ fn sense_sectors(@builtin(global_invocation_id) gid: vec3<u32>) {
     let gi = r / n;
     let g = games[gi];
     let i = r % n;
-    if (g.outcome != RUNNING || g.controller[i / params.team_size] == CTRL_IDLE) {
+    if (g.outcome != RUNNING || controllers(g)[i / params.team_size] == CTRL_IDLE) {
         return;
     }
     sense_sector(g, gi * n, i, t % SECTORS, disp.n_robots + t);
@@ -40,7 +40,7 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let rbase = gi * n;
     let team = i / k;
-    let ctrl = g.controller[team];
+    let ctrl = controllers(g)[team];
     var m = vec2<i32>(0, 0);
     var sat = 0;
     if (ctrl != CTRL_IDLE) {
@@ -99,25 +99,26 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (gi >= disp.n_games) {
         return;
     }
-    var g = games[gi];
+    let g = games[gi];
     if (g.outcome != RUNNING) {
         return;
     }
     let rbase = gi * 2u * TEAM_SIZE;
     var pr: array<vec3<i32>, 16>;
+    var saturated = vec2<u32>(g.saturated[0], g.saturated[1]);
     for (var i = 0u; i < 2u * TEAM_SIZE; i = i + 1u) {
         let q = scratch[rbase + i];
         pr[i] = q.xyz;
         if (q.w != 0) {
-            g.saturated[i / TEAM_SIZE] = 1u;
+            saturated[i / TEAM_SIZE] = 1u;
         }
     }
-    resolve_step(&g, rbase, &pr);
+    let after = resolve_step(g, rbase, &pr);
     // what a step changes (each field stored is a loop over the lanes on llvmpipe)
-    games[gi].step = g.step;
-    games[gi].outcome = g.outcome;
-    games[gi].capture_step = g.capture_step;
-    games[gi].saturated = g.saturated;
+    games[gi].step = after.x;
+    games[gi].outcome = after.y;
+    games[gi].capture_step = after.z;
+    games[gi].saturated = array<u32, 2>(saturated.x, saturated.y);
 }
 
 // Mirrors src/game.rs `Batch::outcomes`: the record of each game (src/layout.rs `Outcome`: outcome,

@@ -4,10 +4,10 @@
 
 mod common;
 
-use common::{all_worlds, assert_same, conformance, ctf, mixed, mixed_specs};
+use common::{all_worlds, assert_same, conformance, conformance_of, ctf, mixed, mixed_specs};
 use ctf_evo::backend::{
     cpu::CpuBackend,
-    gpu::{GpuBackend, LookupMemory, SenseLayout},
+    gpu::{GpuBackend, LookupMemory, SenseLayout, ShaderPath},
     Backend,
 };
 use ctf_evo::blocks::block_words;
@@ -93,6 +93,22 @@ fn both_lookup_layouts_conform() {
         assert_eq!(g.lookups_for(&batch), m);
         same_every_step(&g, batch, 60, &format!("lookups {m:?}"));
         assert!(conformance(&g, 48, 200) >= 384);
+    }
+}
+
+#[test]
+fn both_shader_paths_conform() {
+    // on Vulkan: the SPIR-V the backend writes (the default there) and wgpu's own compilation of the
+    // WGSL (the only path on OpenGL)
+    let Some(g) = gpu() else { return };
+    for path in [ShaderPath::Spirv, ShaderPath::Wgsl] {
+        let g = g.clone().with_shader_path(path);
+        if g.shader_path() != path {
+            common::notice(&format!("{}: no {path:?} path on this adapter", g.adapter()));
+            continue;
+        }
+        same_every_step(&g, mixed(3, 12, 1000, 79), 40, &format!("{path:?}"));
+        assert!(conformance_of(&g, &[1, 8], 24, 150) >= 48);
     }
 }
 

@@ -131,9 +131,16 @@ pub fn assert_same(want: &Batch, got: &Batch, what: &str) {
 /// (scalar path) on one thread must agree bit for bit, and so must playing it in chunks of 37 steps. Returns the number of
 /// games compared.
 pub fn conformance(backend: &dyn Backend, games_per_size: usize, max_steps: u32) -> usize {
+    conformance_of(backend, &[1, 2, 3, 4, 5, 6, 7, 8], games_per_size, max_steps)
+}
+
+/// [`conformance`] for the team sizes `sizes` only.
+pub fn conformance_of(backend: &dyn Backend, sizes: &[u32], games_per_size: usize, max_steps: u32) -> usize {
     let reference = CpuBackend::with_path(Some(1), ctf_evo::lanes::SimdPath::Scalar).unwrap();
     let mut games = 0;
-    for (k, batch) in mixed_batches(games_per_size, max_steps).into_iter().enumerate() {
+    for &k in sizes {
+        let batch = mixed(k, games_per_size, max_steps, k as u64);
+        let k = k as usize - 1;
         let mut want = batch.clone();
         reference.play(&mut want).unwrap();
         assert!(want.games.iter().all(|g| g.outcome != RUNNING));

@@ -20,12 +20,13 @@ mod pack;
 mod play;
 pub mod port;
 mod shader;
+mod spirv;
 
 use crate::blocks::{block_words, cell_blocks};
 use pack::*;
 use play::*;
 use shader::*;
-pub use shader::{LOOKUP_STORAGE, LOOKUP_UNIFORM, SHADER_FILES, UNIFORM_BLOCKS};
+pub use shader::{ShaderPath, LOOKUP_STORAGE, LOOKUP_UNIFORM, SHADER_FILES, UNIFORM_BLOCKS};
 
 /// The compiled step for one way of binding the lookups (cells and tables) and one shape.
 struct Pipelines {
@@ -38,6 +39,9 @@ struct Pipelines {
     sense_sectors: Option<wgpu::ComputePipeline>,
 }
 
+/// What a compiled step is compiled for.
+type StepKey = (LookupMemory, Shape, ShaderPath);
+
 /// A clone shares the device and the compiled steps (and loses the device with the original).
 #[derive(Clone)]
 pub struct GpuBackend {
@@ -46,7 +50,10 @@ pub struct GpuBackend {
     /// The step compiled for each binding of the lookups and shape met so far (compiled when first
     /// needed: an unrolled step takes a second or two on llvmpipe). Batches whose cells do not fit the
     /// uniform buffer use the storage variant.
-    pipes: Arc<Mutex<std::collections::HashMap<(LookupMemory, Shape), StepSlot>>>,
+    pipes: Arc<Mutex<std::collections::HashMap<StepKey, StepSlot>>>,
+    shader_path: ShaderPath,
+    /// Whether the device was opened to take SPIR-V as it is (a Vulkan adapter that can).
+    takes_spirv: bool,
     lookups: LookupMemory,
     /// Cell blocks at most in the uniform buffer (UNIFORM_BLOCKS; less in tests of the fallback).
     uniform_blocks: usize,
@@ -90,8 +97,16 @@ pub enum LookupMemory {
 /// fallback for large worlds): its storage and uniform buffers per stage, and its workgroups.
 fn step_fits(limits: &wgpu::Limits) -> Result<()> {
     let needs = [
-        ("storage buffers per shader stage", limits.max_storage_buffers_per_shader_stage, storage_buffers(LookupMemory::Storage)),
-        ("uniform buffers per shader stage", limits.max_uniform_buffers_per_shader_stage, uniform_buffers(LookupMemory::Uniform)),
+        (
+            "storage buffers per shader stage",
+            limits.max_storage_buffers_per_shader_stage,
+            storage_buffers(LookupMemory::Storage),
+        ),
+        (
+            "uniform buffers per shader stage",
+            limits.max_uniform_buffers_per_shader_stage,
+            uniform_buffers(LookupMemory::Uniform),
+        ),
         ("invocations per workgroup", limits.max_compute_invocations_per_workgroup, WORKGROUP),
         ("workgroup size", limits.max_compute_workgroup_size_x, WORKGROUP),
     ];
@@ -143,9 +158,23 @@ impl GpuBackend {
         // are split to fit (`split`)
         let limits = wgpu::Limits::default().or_worse_values_from(&adapter.limits());
         step_fits(&limits).with_context(|| format!("the GPU {} cannot run the step", info.name))?;
+        // Vulkan drivers take the step as the SPIR-V written here (shader::ShaderPath), where wgpu lets
+        // them: a feature every Vulkan adapter of wgpu's offers, asked for only there
+        let spirv = wgpu::Features::PASSTHROUGH_SHADERS;
+        let can_spirv = info.backend == wgpu::Backend::Vulkan && adapter.features().contains(spirv);
+        let shader_path = match std::env::var("CTF_GPU_SHADER").as_deref() {
+            Ok("wgsl") => ShaderPath::Wgsl,
+            Ok("spirv") if can_spirv => ShaderPath::Spirv,
+            Ok("spirv") => {
+                bail!("CTF_GPU_SHADER=spirv: the GPU {} ({:?}) does not take SPIR-V as it is", info.name, info.backend)
+            }
+            Ok(other) => bail!("CTF_GPU_SHADER={other:?}: expected spirv or wgsl"),
+            Err(_) if can_spirv => ShaderPath::Spirv,
+            Err(_) => ShaderPath::Wgsl,
+        };
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("ctf-evo"),
-            required_features: wgpu::Features::empty(),
+            required_features: if can_spirv { spirv } else { wgpu::Features::empty() },
             required_limits: limits.clone(),
             experimental_features: wgpu::ExperimentalFeatures::disabled(),
             memory_hints: wgpu::MemoryHints::Performance,
@@ -181,6 +210,8 @@ impl GpuBackend {
             device,
             queue,
             pipes: Default::default(),
+            shader_path,
+            takes_spirv: can_spirv,
             lookups,
             uniform_blocks: UNIFORM_BLOCKS,
             layout_of_sensing: SenseLayout::Robot,
@@ -204,6 +235,8 @@ impl GpuBackend {
     pub fn adapter(&self) -> String {
         let lookups = if self.lookups == LookupMemory::Uniform { ", lookups in uniform buffers" } else { "" };
         let layout = if self.layout_of_sensing == SenseLayout::Sector { ", sensing per sector" } else { "" };
+        let wgsl = self.shader_path == ShaderPath::Wgsl && self.info.backend == wgpu::Backend::Vulkan;
+        let layout = if wgsl { format!("{layout}, WGSL compiled by wgpu") } else { layout.to_string() };
         // the driver's version too (e.g. "Mesa 22.3.6"): throughput on the same adapter depends on it
         let driver: Vec<&str> =
             [self.info.driver.as_str(), self.info.driver_info.as_str()].into_iter().filter(|s| !s.is_empty()).collect();
@@ -221,6 +254,20 @@ impl GpuBackend {
     pub fn with_lookup_memory(mut self, lookups: LookupMemory) -> GpuBackend {
         self.lookups = lookups;
         self
+    }
+
+    /// Give the step to the device as `path` says (`Spirv` only where the device takes SPIR-V as it is:
+    /// elsewhere the backend stays as it was).
+    pub fn with_shader_path(mut self, path: ShaderPath) -> GpuBackend {
+        if path == ShaderPath::Wgsl || self.takes_spirv {
+            self.shader_path = path;
+        }
+        self
+    }
+
+    /// How the step reaches the device.
+    pub fn shader_path(&self) -> ShaderPath {
+        self.shader_path
     }
 
     /// Pretend the uniform buffer holds at most `n` cell blocks (tests of the fallback to storage).
@@ -259,13 +306,13 @@ impl GpuBackend {
     }
 
     fn pipelines(&self, lookups: LookupMemory, shape: Shape) -> Result<Arc<Pipelines>> {
-        let key = (lookups, shape);
+        let key = (lookups, shape, self.shader_path);
         // the map is held only to find the key's slot: threads compile different shapes at once, and
         // wait for each other only on the same one
         let slot = self.pipes.lock().unwrap_or_else(|p| p.into_inner()).entry(key).or_default().clone();
         let mut slot = slot.lock().unwrap_or_else(|p| p.into_inner());
         if slot.is_none() {
-            *slot = Some(Arc::new(build(&self.device, &self.info, key.0, key.1)?));
+            *slot = Some(Arc::new(build(&self.device, &self.info, key.0, key.1, key.2)?));
         }
         Ok(slot.as_ref().expect("just built").clone())
     }

@@ -74,7 +74,8 @@ impl WorldsAndNets<'_> {
     pub(super) fn words(&self) -> impl Iterator<Item = i32> + '_ {
         let worlds = self.worlds.iter().flat_map(|w| [w.width, w.height, w.cell_offset, w.stride].map(|v| v as i32));
         let neurons_at = self.neurons_at();
-        let headers = self.nets.headers.iter().flat_map(move |h| [(neurons_at + h.neuron_offset) as i32, h.hidden as i32, 0, 0]);
+        let headers =
+            self.nets.headers.iter().flat_map(move |h| [(neurons_at + h.neuron_offset) as i32, h.hidden as i32, 0, 0]);
         let conns_at = self.conns_at();
         let ranges = self.ranges.iter().flat_map(move |&[a, b]| [(conns_at + a) as i32, (conns_at + b) as i32, 0, 0]);
         let conns = self.nets.neurons.iter().flat_map(move |&[a, b]| {

@@ -156,22 +156,62 @@ pub(super) fn layout_entries(lookups: LookupMemory) -> Vec<wgpu::BindGroupLayout
         .collect()
 }
 
-/// Compile the step with the lookups bound as `lookups` says, for batches of `shape`.
+/// How the step reaches the device. `Spirv`: as the SPIR-V written here from the WGSL (src/backend/gpu/
+/// spirv.rs: valid SPIR-V, which naga's as wgpu passes it on is not), passed through to a Vulkan driver
+/// as it is; the default on Vulkan adapters that take such modules. `Wgsl`: as WGSL, compiled by wgpu
+/// for the adapter's API; every other adapter, and Vulkan with `CTF_GPU_SHADER=wgsl`. The same
+/// integer program either way: the conformance suite runs both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum ShaderPath {
+    Spirv,
+    Wgsl,
+}
+
+/// The step's WGSL with the lookups bound as `lookups` says, for batches of `shape`.
+pub(super) fn step_source(lookups: LookupMemory, shape: Shape) -> String {
+    let lookup_file = if lookups == LookupMemory::Uniform { LOOKUP_UNIFORM } else { LOOKUP_STORAGE };
+    let mut files: Vec<&str> = SHADER_FILES.iter().map(|(_, s)| *s).collect();
+    files.insert(1, lookup_file.1);
+    specialise(&files.join("\n"), shape)
+}
+
+/// The step as SPIR-V for a driver that takes it as it is.
+// Safety: the module is naga's SPIR-V for WGSL that naga has validated (spirv::step_spirv), with every
+// index and buffer access clamped into range and every loop bounded, differing from naga's output only
+// by decorations that no function-scope data needs; the pipeline layout it is used with is the
+// explicit one of `layout_entries`, whose bindings are the shader's own (shaders/layout.wgsl).
+#[allow(unsafe_code)]
+fn spirv_module(device: &wgpu::Device, words: Vec<u32>) -> wgpu::ShaderModule {
+    let entry =
+        |name: &'static str| wgpu::PassthroughShaderEntryPoint { name: name.into(), workgroup_size: (WORKGROUP, 1, 1) };
+    let entry_points = ["think", "resolve", "summarize", "sense_sectors"].map(entry);
+    unsafe {
+        device.create_shader_module_passthrough(wgpu::ShaderModuleDescriptorPassthrough {
+            label: Some("step"),
+            entry_points: entry_points.to_vec().into(),
+            spirv: Some(words.into()),
+            ..Default::default()
+        })
+    }
+}
+
+/// Compile the step with the lookups bound as `lookups` says, for batches of `shape`, by `path`.
 pub(super) fn build(
     device: &wgpu::Device,
     info: &wgpu::AdapterInfo,
     lookups: LookupMemory,
     shape: Shape,
+    path: ShaderPath,
 ) -> Result<Pipelines> {
+    let source = step_source(lookups, shape);
     let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-    let lookup_file = if lookups == LookupMemory::Uniform { LOOKUP_UNIFORM } else { LOOKUP_STORAGE };
-    let mut files: Vec<&str> = SHADER_FILES.iter().map(|(_, s)| *s).collect();
-    files.insert(1, lookup_file.1);
-    let source = specialise(&files.join("\n"), shape);
-    let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-        label: Some("step"),
-        source: wgpu::ShaderSource::Wgsl(source.into()),
-    });
+    let module = match path {
+        ShaderPath::Spirv => spirv_module(device, super::spirv::step_spirv(&source)?),
+        ShaderPath::Wgsl => device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("step"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        }),
+    };
     let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
         label: Some("batch"),
         entries: &layout_entries(lookups),
@@ -194,7 +234,7 @@ pub(super) fn build(
     let (think, resolve, summarize) = (make("think"), make("resolve"), make("summarize"));
     let sense_sectors = (shape.sensing == SenseLayout::Sector).then(|| make("sense_sectors"));
     if let Some(e) = pollster::block_on(scope.pop()) {
-        bail!("the step shader does not build on {}: {e}", info.name);
+        bail!("the step shader does not build on {} ({path:?}): {e}", info.name);
     }
     Ok(Pipelines { layout, think, resolve, summarize, sense_sectors })
 }
