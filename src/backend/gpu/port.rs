@@ -5,6 +5,8 @@
 //! - [`march_blocks`]: shaders/sense.wgsl `march4` (one of its four rays), the grid walk by 5 × 5 blocks
 //!   of cells from the quadrant tables of [`crate::blocks::cell_blocks`], with the range as a count of crossings and
 //!   the running difference `e`, against src/sense.rs `march`.
+//! - [`exact_div`] and [`root_from_sum`]: the two steps of shaders/sense.wgsl that take an f32 result
+//!   (a quotient, a square root), given that result, so that every result WGSL allows can be tried.
 //! - [`eval_packed`]: shaders/net.wgsl `eval_net` with layout.wgsl `val_at` and fixed.wgsl `squash`: the
 //!   connections four to an element as `weight << 9 | source` (src/backend/gpu/pack.rs `WorldsAndNets`), the
 //!   readings two to a word, the squash table read from the shaders' lookup table, against src/net.rs
@@ -75,6 +77,34 @@ pub fn march_blocks(words: &[u32], w: &WorldHeader, px: i32, py: i32, dx: i32, d
     } else {
         range
     }
+}
+
+/// shaders/sense.wgsl `exact_div` for `0 <= num < 2^30`, `0 < den` and a quotient below 2^15, given
+/// `quotient`, what the adapter's `f32(num) / f32(den)` gave: `i32()` (toward zero, clamped), then
+/// corrected by one either way.
+pub fn exact_div(quotient: f32, num: i32, den: i32) -> i32 {
+    let mut q = quotient as i32;
+    if q * den > num {
+        q -= 1;
+    }
+    if (q + 1) * den <= num {
+        q += 1;
+    }
+    q
+}
+
+/// shaders/sense.wgsl `circle_hit4`'s integer square root of `0 <= v < 2^18`, given `sum`, what the
+/// adapter's `sqrt(f32(v)) + 1.5·2^23` gave: its bits less those of 1.5·2^23, corrected by one either
+/// way.
+pub fn root_from_sum(sum: f32, v: i32) -> i32 {
+    let mut q = sum.to_bits() as i32 - 0x4B40_0000;
+    if q * q > v {
+        q -= 1;
+    }
+    if (q + 1) * (q + 1) <= v {
+        q += 1;
+    }
+    q
 }
 
 /// shaders/layout.wgsl `val_at`.
@@ -162,6 +192,67 @@ mod tests {
             }
         }
         assert_eq!(rays, worlds.len() * 4000 * 4);
+    }
+
+    /// The f32 values at `x - e` and `x + e` rounded outward (to the float at or beyond each end):
+    /// the farthest an adapter may be from `x` with an error of `e`, or a little more.
+    fn outward(x: f64, e: f64) -> [f32; 2] {
+        let (lo, hi) = ((x - e) as f32, (x + e) as f32);
+        let lo = if lo as f64 > x - e { lo.next_down() } else { lo };
+        let hi = if (hi as f64) < x + e { hi.next_up() } else { hi };
+        [lo, hi]
+    }
+
+    /// The gap between f32 values in the binade of `x > 0` (above a power of two, the larger one).
+    fn ulp(x: f64) -> f64 {
+        2f64.powi((x as f32).to_bits() as i32 / (1 << 23) - 127 - 23)
+    }
+
+    #[test]
+    fn exact_div_is_the_floor_for_every_input_and_every_division_wgsl_allows() {
+        // march4 divides s·2^14 by a with 0 <= s <= R + 1024 <= 31,744 (Q10, R <= 30 units) and a a
+        // table direction's component, 1..=16,384; it does so only for a hit within the range, so the
+        // quotient is below R < 2^15, i.e. s < 2a. Every such pair: f32(s·2^14) is exact (15
+        // significant bits), f32(a) too, and WGSL allows the quotient 2.5 ULP of error either way;
+        // both ends (rounded outward) give the floor, and so does everything between, as `i32()`
+        // and the corrections are monotone.
+        use rayon::prelude::*;
+        let pairs: u64 = (1..=16_384i32)
+            .into_par_iter()
+            .map(|a| {
+                let top = (2 * a - 1).min(31_744);
+                for s in 0..=top {
+                    let num = s << 14;
+                    let want = num / a;
+                    let exact = num as f64 / a as f64;
+                    let bound = if num == 0 { 1e-30 } else { 2.5 * ulp(exact) };
+                    for q in outward(exact, bound) {
+                        assert_eq!(exact_div(q, num, a), want, "{num} / {a} as {q}");
+                    }
+                }
+                top as u64 + 1
+            })
+            .sum();
+        assert!(pairs > 250_000_000, "{pairs} pairs");
+    }
+
+    #[test]
+    fn the_circle_tests_root_is_the_floor_for_every_input_and_every_sqrt_wgsl_allows() {
+        // v = r² - cr² with |cr| clamped to r <= 0.49 units (502 in Q10): 0 <= v < 2^18, exact in f32.
+        // WGSL's sqrt is inherited from 1 / inverseSqrt(v): 2 ULP, then 2.5 ULP, within 5·2^-23 of
+        // √v relatively; adding 1.5·2^23 rounds to an integer as the adapter rounds (nearest, toward
+        // zero or any way: both neighbours are tried). Every v, both ends of the root, both roundings.
+        for v in 0..(1 << 18) {
+            let want = crate::fixed::isqrt(v);
+            let root = (v as f64).sqrt();
+            let bound = if v == 0 { 1e-30 } else { 5.0 * root * 2f64.powi(-23) };
+            for r in outward(root, bound) {
+                let sum = r as f64 + 12_582_912.0;
+                for rounded in [sum.floor() as f32, sum.ceil() as f32] {
+                    assert_eq!(root_from_sum(rounded, v), want, "v {v}, root {r}, sum {rounded}");
+                }
+            }
+        }
     }
 
     #[test]
