@@ -6,11 +6,11 @@ fn kb_side(s: u32) -> i32 {
     return 2 * i32(s) - 29;
 }
 
-fn kb(vals: ptr<function, array<i32, 334>>) -> vec2<i32> {
+fn kb() -> vec2<i32> {
     var gs = 0u;
     var gv = 0;
     for (var s = 0u; s < 30u; s = s + 1u) {
-        let v = reading_at(vals, 120u + s);
+        let v = reading_at(120u + s);
         if (v > gv) {
             gv = v;
             gs = s;
@@ -26,7 +26,7 @@ fn kb(vals: ptr<function, array<i32, 334>>) -> vec2<i32> {
     var neg = 0;
     var pos = 0;
     for (var s = 0u; s < 30u; s = s + 1u) {
-        let o = max(max(reading_at(vals, s), reading_at(vals, 30u + s)), reading_at(vals, 60u + s));
+        let o = max(max(reading_at(s), reading_at(30u + s)), reading_at(60u + s));
         obstacle[s] = o;
         if (s >= 8u && s < 22u) {
             ahead = max(ahead, o);

@@ -144,14 +144,19 @@ fn dir(k: u32) -> vec2<i32> {
     return vec2<i32>((w << 16u) >> 16u, w >> 16u);
 }
 
+// The robot's values as `think` holds them, private to its invocation (a module-scope variable, not
+// a local passed by pointer: through OpenGL a pointer argument is an `inout` copy in and out of every
+// call, and the copies of this array into sense's fifteen ray groups took Mesa's compiler a minute).
+var<private> vals: array<i32, 334>;
+
 // Network value `i` (any index a connection may name).
-fn val_at(vals: ptr<function, array<i32, 334>>, i: u32) -> i32 {
+fn val_at(i: u32) -> i32 {
     let packed = i < N_READINGS;
-    let w = (*vals)[select(i - PACKED_READINGS, i >> 1u, packed)];
+    let w = vals[select(i - PACKED_READINGS, i >> 1u, packed)];
     return select(w, (w >> ((i & 1u) << 4u)) & 0xffff, packed);
 }
 
 // Reading `i` (class · 30 + sector).
-fn reading_at(vals: ptr<function, array<i32, 334>>, i: u32) -> i32 {
-    return ((*vals)[i >> 1u] >> ((i & 1u) << 4u)) & 0xffff;
+fn reading_at(i: u32) -> i32 {
+    return (vals[i >> 1u] >> ((i & 1u) << 4u)) & 0xffff;
 }

@@ -1,7 +1,7 @@
 // Mirrors src/net.rs `eval`: neurons (hidden, then the two outputs) updated in place in index order,
 // each product shifted to Q12 before summing. Returns (left, right, saturated).
 
-fn eval_net(idx: u32, vals: ptr<function, array<i32, 334>>) -> vec3<i32> {
+fn eval_net(idx: u32) -> vec3<i32> {
     // the genome's element in worlds_and_nets (layout.wgsl): its first neuron's element, hidden neurons
     let h = bitcast<vec4<u32>>(worlds_and_nets[disp.nets_at + idx]);
     let hidden = h.y;
@@ -12,19 +12,19 @@ fn eval_net(idx: u32, vals: ptr<function, array<i32, 334>>) -> vec3<i32> {
         var sum = 0;
         for (var c = range.x; c < range.y; c = c + 1u) {
             let q = worlds_and_nets[c];
-            sum = sum + (((q.x >> 9u) * val_at(vals, u32(q.x) & 511u)) >> 12u);
-            sum = sum + (((q.y >> 9u) * val_at(vals, u32(q.y) & 511u)) >> 12u);
-            sum = sum + (((q.z >> 9u) * val_at(vals, u32(q.z) & 511u)) >> 12u);
-            sum = sum + (((q.w >> 9u) * val_at(vals, u32(q.w) & 511u)) >> 12u);
+            sum = sum + (((q.x >> 9u) * val_at(u32(q.x) & 511u)) >> 12u);
+            sum = sum + (((q.y >> 9u) * val_at(u32(q.y) & 511u)) >> 12u);
+            sum = sum + (((q.z >> 9u) * val_at(u32(q.z) & 511u)) >> 12u);
+            sum = sum + (((q.w >> 9u) * val_at(u32(q.w) & 511u)) >> 12u);
         }
         if (n < hidden) {
-            (*vals)[NEURONS_AT + n] = squash(sum);
+            vals[NEURONS_AT + n] = squash(sum);
         } else {
             if (abs(sum) > 4096) {
                 sat = 1;
             }
-            (*vals)[NEURONS_AT + n] = clamp(sum, -4096, 4096);
+            vals[NEURONS_AT + n] = clamp(sum, -4096, 4096);
         }
     }
-    return vec3<i32>((*vals)[NEURONS_AT + hidden], (*vals)[NEURONS_AT + hidden + 1u], sat);
+    return vec3<i32>(vals[NEURONS_AT + hidden], vals[NEURONS_AT + hidden + 1u], sat);
 }

@@ -231,6 +231,15 @@ fn group_window(c: vec4<i32>, hc: i32, hs: i32) -> u32 {
     return select(m, 0u, c.z == 0);
 }
 
+// sense's state, private to the invocation (module-scope for the reason `vals` is, layout.wgsl):
+// per circle slot, its circle and the ray groups that may meet it (bit g for rays 4g to 4g + 3); the
+// nearest wall and circle of each class in the sector being swept; the five readings of the last even
+// sector, written with the next sector's into one word each.
+var<private> slots: array<vec4<i32>, 17>;
+var<private> windows: array<u32, 17>;
+var<private> nearest: array<i32, 5>;
+var<private> evens: array<i32, 5>;
+
 // Fill the packed readings of vals (layout.wgsl) with robot `me`'s (classes: 0 wall, 1 teammate,
 // 2 opponent, 3 own goal, 4 opponent goal; reading index class * 30 + sector). The CPU's
 // `CircleRays::Windows` form: the circles that survive its first cull (in range, not behind) are tested
@@ -243,7 +252,7 @@ fn group_window(c: vec4<i32>, hc: i32, hs: i32) -> u32 {
 // are constants, and each `//@each` line is repeated): every index into the private arrays is then a
 // constant, and the slots stay in registers. Private arrays indexed at run time are memory on llvmpipe,
 // read and written one SIMD lane at a time, and local memory on GPUs.
-fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 334>>) {
+fn sense(g: Game, rbase: u32, me: u32) {
     let rb = robots[rbase + me];
     let px = rb.x >> 6u;
     let py = rb.y >> 6u;
@@ -251,17 +260,12 @@ fn sense(g: Game, rbase: u32, me: u32, vals: ptr<function, array<i32, 334>>) {
     let hd = dir(hk);
     let hc = hd.x;
     let hs = hd.y;
-    var slot: array<vec4<i32>, 17>;
-    //@each slot slot[$q] = seen_slot(g, rbase, me, $qu, px, py, hc, hs);
-    // per slot, the ray groups that may meet its circle (bit g for rays 4g to 4g + 3)
-    var win: array<u32, 17>;
-    //@each slot win[$q] = group_window(slot[$q], hc, hs);
-    // the nearest wall and circle of each class in the sector being swept
-    var near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
-    // the five readings of the last even sector, written with the next sector's into one word each
-    var even = array<i32, 5>(0, 0, 0, 0, 0);
+    //@each slot slots[$q] = seen_slot(g, rbase, me, $qu, px, py, hc, hs);
+    //@each slot windows[$q] = group_window(slots[$q], hc, hs);
+    nearest = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+    evens = array<i32, 5>(0, 0, 0, 0, 0);
     let w = world(g.world);
-    //@each group ray_group($iu, w, rb.heading, px, py, &slot, &win, &near, &even, vals);
+    //@each group ray_group($iu, w, rb.heading, px, py);
 }
 
 // The directions (Q14) of rays j: their cosines, then their sines.
@@ -278,7 +282,7 @@ fn ray_dirs(heading: i32, j: vec4<u32>) -> array<vec4<i32>, 2> {
 
 // Rays i to i + 3 (those below N_RAYS): their walls, their circle hits, and their sectors' readings.
 // 30 or 90 rays leave two rays in the last group; its other two walk the last ray again, unused.
-fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<function, array<vec4<i32>, 17>>, win: ptr<function, array<u32, 17>>, near: ptr<function, array<i32, 5>>, even: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 334>>) {
+fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32) {
     let d = ray_dirs(heading, min(vec4<u32>(i, i + 1u, i + 2u, i + 3u), vec4<u32>(N_RAYS - 1u)));
     let dx = d[0];
     let dy = d[1];
@@ -289,12 +293,12 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
     // the slots whose window holds this group (bit q for slot q): tested one a pass, lowest first, as
     // long as any lane has one left. A lane with none tests the empty circle (r = 0: no hit).
     var cand = 0u;
-    //@each slot cand = cand | ((((*win)[$q] >> (i >> 2u)) & 1u) << $qu);
+    //@each slot cand = cand | (((windows[$q] >> (i >> 2u)) & 1u) << $qu);
     loop {
         let low = cand & (0u - cand);
         var s = vec4<i32>(0);
         var cls = 0u;
-        //@each slot s = select(s, (*slot)[$q], low == (1u << $qu)); cls = select(cls, $classu, low == (1u << $qu));
+        //@each slot s = select(s, slots[$q], low == (1u << $qu)); cls = select(cls, $classu, low == (1u << $qu));
         let h = circle_hit4(s, dx, dy);
         c[1] = min(c[1], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == TEAMMATE)));
         c[2] = min(c[2], select(vec4<i32>(NO_HIT), h, vec4<bool>(cls == OPPONENT)));
@@ -305,10 +309,10 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
             break;
         }
     }
-    sweep_ray(i, tw.x, vec4<i32>(c[1].x, c[2].x, c[3].x, c[4].x), near, even, vals);
-    sweep_ray(i + 1u, tw.y, vec4<i32>(c[1].y, c[2].y, c[3].y, c[4].y), near, even, vals);
-    sweep_ray(i + 2u, tw.z, vec4<i32>(c[1].z, c[2].z, c[3].z, c[4].z), near, even, vals);
-    sweep_ray(i + 3u, tw.w, vec4<i32>(c[1].w, c[2].w, c[3].w, c[4].w), near, even, vals);
+    sweep_ray(i, tw.x, vec4<i32>(c[1].x, c[2].x, c[3].x, c[4].x));
+    sweep_ray(i + 1u, tw.y, vec4<i32>(c[1].y, c[2].y, c[3].y, c[4].y));
+    sweep_ray(i + 2u, tw.z, vec4<i32>(c[1].z, c[2].z, c[3].z, c[4].z));
+    sweep_ray(i + 3u, tw.w, vec4<i32>(c[1].w, c[2].w, c[3].w, c[4].w));
 }
 
 // Ray `ray` (wall at tw, nearest circle of classes 1 to 4 in c) into its sector's minima; after the
@@ -317,33 +321,33 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32, slot: ptr<f
 // the wall: the nearest circle nearer than the wall is the nearest of all circles when that one is
 // nearer than the wall, and there is none otherwise, so one comparison per class and ray does. `ray` is a constant (unrolled), so all
 // of this folds to straight code.
-fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>, near: ptr<function, array<i32, 5>>, even: ptr<function, array<i32, 5>>, vals: ptr<function, array<i32, 334>>) {
+fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>) {
     if (ray >= N_RAYS) {
         return;
     }
     let seen = select(vec4<i32>(NO_HIT), c, c < vec4<i32>(tw));
-    (*near)[0] = min((*near)[0], tw);
-    (*near)[1] = min((*near)[1], seen.x);
-    (*near)[2] = min((*near)[2], seen.y);
-    (*near)[3] = min((*near)[3], seen.z);
-    (*near)[4] = min((*near)[4], seen.w);
+    nearest[0] = min(nearest[0], tw);
+    nearest[1] = min(nearest[1], seen.x);
+    nearest[2] = min(nearest[2], seen.y);
+    nearest[3] = min(nearest[3], seen.z);
+    nearest[4] = min(nearest[4], seen.w);
     if ((ray + 1u) % RAYS_PER_SECTOR == 0u) {
         let s = ray / RAYS_PER_SECTOR;
         let range = params.range;
         let inv_range = params.inv_range;
-        let r = array<i32, 5>(reading((*near)[0], range, inv_range), reading((*near)[1], range, inv_range), reading((*near)[2], range, inv_range), reading((*near)[3], range, inv_range), reading((*near)[4], range, inv_range));
+        let r = array<i32, 5>(reading(nearest[0], range, inv_range), reading(nearest[1], range, inv_range), reading(nearest[2], range, inv_range), reading(nearest[3], range, inv_range), reading(nearest[4], range, inv_range));
         if (s % 2u == 0u) {
-            *even = r;
+            evens = r;
         } else {
             // readings c·30 + s - 1 and c·30 + s share word (c·30 + s - 1) / 2 (layout.wgsl)
             let at = (s - 1u) / 2u;
-            (*vals)[at] = (*even)[0] | (r[0] << 16u);
-            (*vals)[15u + at] = (*even)[1] | (r[1] << 16u);
-            (*vals)[30u + at] = (*even)[2] | (r[2] << 16u);
-            (*vals)[45u + at] = (*even)[3] | (r[3] << 16u);
-            (*vals)[60u + at] = (*even)[4] | (r[4] << 16u);
+            vals[at] = evens[0] | (r[0] << 16u);
+            vals[15u + at] = evens[1] | (r[1] << 16u);
+            vals[30u + at] = evens[2] | (r[2] << 16u);
+            vals[45u + at] = evens[3] | (r[3] << 16u);
+            vals[60u + at] = evens[4] | (r[4] << 16u);
         }
-        *near = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+        nearest = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     }
 }
 

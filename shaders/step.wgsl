@@ -44,7 +44,6 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     var m = vec2<i32>(0, 0);
     var sat = 0;
     if (ctrl != CTRL_IDLE) {
-        var vals: array<i32, 334>;
         // SECTOR_LAYOUT (from specialise): `sense_sectors` sensed, `think` reads its readings; compiled
         // in, so that each layout's `think` holds only its own sensing (llvmpipe runs both sides of a
         // branch, masked)
@@ -65,11 +64,11 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
                 vals[2u * SECTORS + q] = a.z | (b.z << 16u);
             }
         } else {
-            sense(g, rbase, i, &vals);
+            sense(g, rbase, i);
         }
         vals[N_READINGS - PACKED_READINGS] = 4096;
         if (ctrl == CTRL_KB) {
-            m = kb(&vals);
+            m = kb();
         } else {
             let idx = ctrl - CTRL_NET;
             let s = net_hidden(idx) + 2u;
@@ -81,7 +80,7 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
             for (var j = 0u; j < s; j = j + 1u) {
                 vals[NEURONS_AT + j] = acts[at + j];
             }
-            let out = eval_net(idx, &vals);
+            let out = eval_net(idx);
             for (var j = 0u; j < s; j = j + 1u) {
                 acts[at + j] = vals[NEURONS_AT + j];
             }
