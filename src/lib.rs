@@ -9,6 +9,7 @@ pub mod behaviour;
 pub mod bench;
 pub mod blocks;
 pub mod config;
+pub mod conformance;
 pub mod control;
 pub mod eval;
 pub mod evolve;

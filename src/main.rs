@@ -6,6 +6,7 @@ use anyhow::{bail, Context, Result};
 use clap::{Args, Parser, Subcommand};
 use cli::ancestry::{CiaoArgs, MasterArgs};
 use cli::bench::BenchArgs;
+use cli::gpu_check::GpuCheckArgs;
 use cli::render::{RenderArgs, ReplayArgs};
 use cli::sweep::SweepArgs;
 use cli::worlds::WorldsCmd;
@@ -55,6 +56,8 @@ enum Cmd {
     Ciao(CiaoArgs),
     /// Master tournament of a run: each generation's champion against the run's champions (plot, CSV).
     Master(MasterArgs),
+    /// Every GPU adapter here: the pinned games on each in every layout against the CPU, and its speed.
+    GpuCheck(GpuCheckArgs),
 }
 
 #[derive(Args)]
@@ -442,6 +445,7 @@ fn run() -> Result<bool> {
         Cmd::Sweep(a) => cli::sweep::cmd_sweep(a)?,
         Cmd::Ciao(a) => cli::ancestry::cmd_ciao(a)?,
         Cmd::Master(a) => cli::ancestry::cmd_master(a)?,
+        Cmd::GpuCheck(a) => return cli::gpu_check::cmd_gpu_check(a),
     }
     Ok(true)
 }

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{all_worlds, assert_same, conformance, conformance_of, ctf, mixed, mixed_specs};
+use common::{all_worlds, assert_same, conformance, conformance_of, ctf, gpu, mixed, mixed_specs};
 use ctf_evo::backend::{
     cpu::CpuBackend,
     gpu::{GpuBackend, LookupMemory, SenseLayout, ShaderPath},
@@ -15,17 +15,7 @@ use ctf_evo::config::Config;
 use ctf_evo::game::{Batch, Controller, GameSpec, RUNNING};
 use ctf_evo::net::Genome;
 use ctf_evo::rng::Rng;
-use std::sync::{Arc, OnceLock};
-
-/// The test binary's GPU: one device, whose clones share the steps compiled for each batch shape (an
-/// unrolled step takes a second or more to compile on lavapipe). None, having said why, without one.
-fn gpu() -> Option<GpuBackend> {
-    static SHARED: OnceLock<Result<GpuBackend, String>> = OnceLock::new();
-    let g = common::gpu_or_skip(SHARED.get_or_init(|| GpuBackend::new(true).map_err(|e| format!("{e:#}"))))?;
-    static SAID: std::sync::Once = std::sync::Once::new();
-    SAID.call_once(|| common::notice(&format!("GPU tests on {}", g.adapter())));
-    Some(g)
-}
+use std::sync::Arc;
 
 /// The GPU with its lookups bound as `m` says (None, having said so, without an adapter).
 fn gpu_with(m: LookupMemory) -> Option<GpuBackend> {
@@ -93,6 +83,48 @@ fn both_lookup_layouts_conform() {
         assert_eq!(g.lookups_for(&batch), m);
         same_every_step(&g, batch, 60, &format!("lookups {m:?}"));
         assert!(conformance(&g, 48, 200) >= 384);
+    }
+}
+
+#[test]
+fn gpu_check_lists_the_adapters_and_checks_each_in_every_layout() {
+    if gpu().is_none() {
+        return;
+    }
+    // the first adapter only, two games of each pinned set, a tiny speed run
+    let args = ["gpu-check", "--adapter", "1", "--games", "2", "--speed-games", "8", "--speed-steps", "10"];
+    let out = ctf(&[&args[..], &["--json"]].concat());
+    let v: serde_json::Value = serde_json::from_str(&common::ok(&out)).unwrap();
+    let adapter = &v["adapters"][0];
+    assert_eq!(adapter["index"], 1);
+    let checks = adapter["checks"].as_array().unwrap();
+    // 2 sets × (4 layouts, and wgpu's compilation on Vulkan)
+    let vulkan = adapter["adapter"].as_str().unwrap().contains("(Vulkan,");
+    assert_eq!(checks.len(), if vulkan { 10 } else { 8 }, "{adapter}");
+    for c in checks {
+        assert_eq!(c["matches"], true, "{c}");
+        assert_eq!(c["state_hash"], c["cpu_state_hash"], "{c}");
+        assert!(c["difference"].is_null() && c["games"].as_str().unwrap().contains(", 2 games,"), "{c}");
+    }
+    let layouts: std::collections::HashSet<String> =
+        checks.iter().map(|c| format!("{} {} {}", c["lookups"], c["sensing"], c["shader"])).collect();
+    assert_eq!(layouts.len(), checks.len() / 2, "{layouts:?}");
+    assert_eq!(v["matched"], v["checks"]);
+    let speed = &adapter["speed"][0];
+    assert!(
+        speed["robot_steps_per_s"].as_f64().unwrap() > 0.0 && speed["cpu_robot_steps_per_s"].as_f64().unwrap() > 0.0
+    );
+    // the text says which adapter, each check, and the count
+    let text = common::ok(&ctf(&[&args[..], &["--no-speed"]].concat()));
+    assert!(text.contains("adapter 1: ") && text.contains("match ") && !text.contains("DIFFERS"), "{text}");
+    assert!(
+        text.lines().last().unwrap().contains(&format!("{} of {} checks match the CPU", checks.len(), checks.len())),
+        "{text}"
+    );
+    // bad arguments: a clear error, a non-zero exit
+    for bad in [&["gpu-check", "--adapter", "99"][..], &["gpu-check", "--games", "0"]] {
+        let out = ctf(bad);
+        assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("ctf: error: --"), "{bad:?}");
     }
 }
 

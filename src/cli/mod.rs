@@ -2,6 +2,7 @@
 
 pub mod ancestry;
 pub mod bench;
+pub mod gpu_check;
 pub mod render;
 pub mod sweep;
 pub mod worlds;

@@ -15,6 +15,7 @@ use ctf_evo::net::Genome;
 use ctf_evo::rng::Rng;
 use ctf_evo::world;
 use std::sync::Arc;
+use std::sync::OnceLock;
 
 /// The GPU `opened` gave, or None having said loudly that the test is skipped; under
 /// `CTF_REQUIRE_GPU=1` (as in CI, which installs lavapipe) a missing adapter fails the test instead.
@@ -31,6 +32,16 @@ pub fn gpu_or_skip(opened: &Result<GpuBackend, String>) -> Option<GpuBackend> {
             None
         }
     }
+}
+
+/// The test binary's GPU: one device, whose clones share the steps compiled for each batch shape (an
+/// unrolled step takes a second or more to compile on lavapipe). None, having said why, without one.
+pub fn gpu() -> Option<GpuBackend> {
+    static SHARED: OnceLock<Result<GpuBackend, String>> = OnceLock::new();
+    let g = gpu_or_skip(SHARED.get_or_init(|| GpuBackend::new(true).map_err(|e| format!("{e:#}"))))?;
+    static SAID: std::sync::Once = std::sync::Once::new();
+    SAID.call_once(|| notice(&format!("GPU tests on {}", g.adapter())));
+    Some(g)
 }
 
 /// Every file directly in `d` with its bytes, sorted by path: a directory compared before and after.

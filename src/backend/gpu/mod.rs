@@ -121,6 +121,26 @@ impl GpuBackend {
         self.shader_path
     }
 
+    /// Where the step reads its lookups (for batches whose cells fit: [`GpuBackend::lookups_for`]).
+    pub fn lookups(&self) -> LookupMemory {
+        self.lookups
+    }
+
+    /// How the step senses.
+    pub fn sense_layout(&self) -> SenseLayout {
+        self.layout_of_sensing
+    }
+
+    /// The adapter as wgpu describes it.
+    pub fn info(&self) -> &wgpu::AdapterInfo {
+        &self.info
+    }
+
+    /// Whether the device takes the step as the SPIR-V written here ([`ShaderPath::Spirv`]).
+    pub fn takes_spirv(&self) -> bool {
+        self.takes_spirv
+    }
+
     /// Pretend the uniform buffer holds at most `n` cell blocks (tests of the fallback to storage).
     pub fn with_uniform_blocks(mut self, n: usize) -> GpuBackend {
         self.uniform_blocks = n.min(UNIFORM_BLOCKS);
