@@ -1,14 +1,15 @@
 #!/bin/bash
 # The checks to run once on a machine with a hardware GPU, in one go (docs/PERFORMANCE.md, "On a
-# hardware GPU"): which Vulkan driver is there, robot-steps/s against batch size for the default
-# layout, the GPU conformance tests, then the two other layouts and the CPU backend of the same machine.
-# Results go to $OUT (default gpu-check/), in 8 files: device.txt, log.txt, tests.txt, four CSVs and
-# bench.json.
+# hardware GPU"): which Vulkan driver is there, then `ctf gpu-check` (every adapter, the pinned games
+# in every layout against the CPU, robot-steps/s against the CPU), robot-steps/s against batch size for
+# the default layout, the GPU conformance tests, then the two other layouts and the CPU backend of the
+# same machine. Results go to $OUT (default gpu-check/): device.txt, gpu-check.txt and .json, log.txt,
+# tests.txt, four CSVs and bench.json.
 #   bash docs/gpu-kit.sh first, on a machine with cargo; then on the GPU machine, with gpu-kit/ beside
 #   the checkout: bash docs/gpu-check.sh      # at most BUDGET seconds (default 540)
 # Without gpu-kit/ it builds with cargo, where there is one. Every step runs against one deadline, most
-# important first, so that a time limit on the whole check still leaves the default layout's figures and
-# the tests.
+# important first, so that a time limit on the whole check still leaves gpu-check's verdicts, the
+# default layout's figures and the tests.
 set -uo pipefail
 OUT=${OUT:-gpu-check}
 BUDGET=${BUDGET:-540}
@@ -55,6 +56,10 @@ fi
 CTF=target/release/ctf
 LOG=$OUT/log.txt
 
+# every adapter, each layout against the CPU, and speed against the CPU: the first thing to know
+timeout "$(left 180)" $CTF gpu-check > "$OUT/gpu-check.txt" 2>&1
+echo "gpu-check: exit $?" | tee -a "$OUT/gpu-check.txt"
+timeout "$(left 180)" $CTF gpu-check --json --no-speed > "$OUT/gpu-check.json" 2>> "$OUT/gpu-check.txt"
 # which adapter the GPU backend opens; a software one (lavapipe) means the GPU is not reachable by Vulkan
 timeout "$(left 60)" $CTF bench --backend gpu --games 16 --max-steps 10 --repeats 1 > "$LOG" 2>&1
 echo "adapter probe: exit $?" >> "$LOG"
@@ -78,4 +83,4 @@ bench_gpu sector storage 90
 echo "== cpu" >> "$LOG"
 timeout "$(left 90)" $CTF bench --backend cpu --games 1024,16384 --repeats 1 --csv "$OUT/cpu.csv" --json >> "$OUT/bench.json" 2>> "$LOG"
 echo "cpu: exit $?" | tee -a "$LOG"
-cat "$LOG" "$OUT"/*.csv
+cat "$OUT/gpu-check.txt" "$LOG" "$OUT"/*.csv

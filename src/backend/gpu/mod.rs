@@ -81,7 +81,7 @@ pub enum SenseLayout {
 }
 
 /// Where the shaders read the read-only lookups, the worlds' cell blocks (binding 2, [`cell_blocks`]) and
-/// the trig and squash tables (binding 10). `Storage`: storage buffers, for hardware GPUs (lanes reading
+/// the trig and squash tables (binding 7). `Storage`: storage buffers, for hardware GPUs (lanes reading
 /// different addresses of a uniform buffer wait for each other on many of them). `Uniform`: uniform
 /// buffers of 64 KiB, for software adapters: on llvmpipe a storage load is a loop over the SIMD lanes and
 /// a uniform load one gather (docs/PERFORMANCE.md). A batch with more than
