@@ -91,7 +91,22 @@ pub fn seen_circles(p: &StepParams, game: &Game, robots: &[Robot], me: usize, hc
     let (px, py) = (robots[me].x >> 6, robots[me].y >> 6);
     let mut seen = [Seen::default(); 18];
     let mut n = 0;
-    let mut consider = |cx: i32, cy: i32, r: i32, class: usize| {
+    // a function marked to inline rather than a closure: LLVM inlined the closure into the lane
+    // kernels or not depending on how the crate's code fell into codegen units (not inlined, the CPU
+    // backend ran 9 % more instructions)
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn consider(
+        seen: &mut [Seen; 18],
+        n: &mut usize,
+        p: &StepParams,
+        (px, py): (i32, i32),
+        (hc, hs): (i32, i32),
+        cx: i32,
+        cy: i32,
+        r: i32,
+        class: usize,
+    ) {
         let (wx, wy) = (cx - px, cy - py);
         let reach = p.range + r;
         if wx.abs() >= reach || wy.abs() >= reach || add(mul(wx, wx), mul(wy, wy)) >= mul(reach, reach) {
@@ -100,16 +115,19 @@ pub fn seen_circles(p: &StepParams, game: &Game, robots: &[Robot], me: usize, hc
         if add(mul(wx, hc), mul(wy, hs)) >> DIR_SHIFT <= -r {
             return;
         }
-        seen[n] = Seen { wx, wy, r, class: class as u32 };
-        n += 1;
-    };
+        seen[*n] = Seen { wx, wy, r, class: class as u32 };
+        *n += 1;
+    }
+    let (at, dir) = ((px, py), (hc, hs));
     for (j, o) in robots.iter().enumerate() {
         if j != me {
-            consider(o.x >> 6, o.y >> 6, p.robot_radius, if j / k == team { TEAMMATE } else { OPPONENT });
+            let class = if j / k == team { TEAMMATE } else { OPPONENT };
+            consider(&mut seen, &mut n, p, at, dir, o.x >> 6, o.y >> 6, p.robot_radius, class);
         }
     }
-    consider(game.goal_x[team] >> 6, game.goal_y[team] >> 6, p.goal_radius, OWN_GOAL);
-    consider(game.goal_x[1 - team] >> 6, game.goal_y[1 - team] >> 6, p.goal_radius, OPPONENT_GOAL);
+    let (own, opp) = (team, 1 - team);
+    consider(&mut seen, &mut n, p, at, dir, game.goal_x[own] >> 6, game.goal_y[own] >> 6, p.goal_radius, OWN_GOAL);
+    consider(&mut seen, &mut n, p, at, dir, game.goal_x[opp] >> 6, game.goal_y[opp] >> 6, p.goal_radius, OPPONENT_GOAL);
     (seen, n)
 }
 
