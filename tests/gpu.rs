@@ -57,7 +57,9 @@ fn the_per_sector_sensing_layout_conforms_too() {
     let g = g.with_sense_layout(SenseLayout::Sector);
     assert!(g.adapter().ends_with("sensing per sector"));
     same_every_step(&g, mixed(3, 12, 1000, 77), 60, "per-sector layout");
-    assert!(conformance(&g, 48, 200) >= 384);
+    // the smallest and largest teams (the slots it loops over); tests/gpu_layouts.rs runs teams of 3
+    // and 5 in every layout, this one included, and each team size is a compile of its own
+    assert!(conformance_of(&g, &[1, 8], 48, 200) >= 96);
     // 1, 3 and 4 rays per sector: a sector walks its rays as one group of four, the last repeated
     let worlds = all_worlds();
     for rps in [1u32, 3, 4] {
@@ -75,14 +77,16 @@ fn the_per_sector_sensing_layout_conforms_too() {
 #[test]
 fn both_lookup_layouts_conform() {
     // storage buffers (the hardware default) and uniform buffers (the software one): whichever the
-    // adapter picked is also run by the whole suite above
+    // adapter picked is also run by the whole suite above, at every team size; here the smallest and
+    // largest (where the lookups are bound does not depend on the team size, and each team size is a
+    // compile of its own; tests/gpu_layouts.rs runs teams of 3 and 5 in both)
     for m in [LookupMemory::Storage, LookupMemory::Uniform] {
         let Some(g) = gpu_with(m) else { return };
         assert_eq!(g.adapter().contains("lookups in uniform buffers"), m == LookupMemory::Uniform, "{}", g.adapter());
         let batch = mixed(3, 12, 1000, 78);
         assert_eq!(g.lookups_for(&batch), m);
         same_every_step(&g, batch, 60, &format!("lookups {m:?}"));
-        assert!(conformance(&g, 48, 200) >= 384);
+        assert!(conformance_of(&g, &[1, 8], 48, 200) >= 96);
     }
 }
 
@@ -147,12 +151,16 @@ fn both_shader_paths_conform() {
 #[test]
 fn every_sensor_setting_conforms() {
     // 1 to 4 rays per sector (30 to 120 rays: 30 and 90 end in a half group of the four-ray walk) and
-    // short, default and long ranges, in both lookup layouts
+    // short, default and long ranges in the uniform lookup layout; the fewest and most rays in the
+    // storage one too (the rays' unrolling does not depend on where the lookups are, and each ray count
+    // is a compile of its own)
     for m in [LookupMemory::Storage, LookupMemory::Uniform] {
         let Some(g) = gpu_with(m) else { return };
         let cpu = CpuBackend::new(Some(1)).unwrap();
         let worlds = all_worlds();
-        for (rps, range) in [(1u32, 12.0), (2, 5.0), (3, 12.0), (4, 30.0), (3, 2.5)] {
+        let all: &[(u32, f64)] = &[(1, 12.0), (2, 5.0), (3, 12.0), (4, 30.0), (3, 2.5)];
+        let settings = if m == LookupMemory::Uniform { all } else { &[(1, 12.0), (4, 30.0)] };
+        for &(rps, range) in settings {
             let (mut cfg, specs) = mixed_specs(3, 24, 400, 40 + rps as u64, worlds.len());
             cfg.sense.rays_per_sector = rps;
             cfg.sense.range = range;

@@ -7,22 +7,6 @@ mod common;
 
 use common::{conformance_of, gpu};
 use ctf_evo::backend::cpu::CpuBackend;
-use ctf_evo::backend::gpu::{GpuBackend, LookupMemory, SenseLayout, ShaderPath};
-
-/// Every layout of the step on this adapter: both lookup and both sensing layouts, and on Vulkan
-/// wgpu's own compilation of the WGSL too (in the default layout).
-fn every_layout(g: &GpuBackend) -> Vec<GpuBackend> {
-    let mut out = Vec::new();
-    for m in [LookupMemory::Storage, LookupMemory::Uniform] {
-        for s in [SenseLayout::Robot, SenseLayout::Sector] {
-            out.push(g.clone().with_lookup_memory(m).with_sense_layout(s));
-        }
-    }
-    if g.shader_path() == ShaderPath::Spirv {
-        out.push(g.clone().with_shader_path(ShaderPath::Wgsl));
-    }
-    out
-}
 
 #[test]
 fn the_pinned_games_match_the_cpu_in_every_layout() {
@@ -33,7 +17,7 @@ fn the_pinned_games_match_the_cpu_in_every_layout() {
     let mut checks = 0;
     for pinned in ctf_evo::conformance::PINNED {
         let batch = pinned.batch().unwrap();
-        for layout in every_layout(&g) {
+        for layout in g.every_layout() {
             let v = ctf_evo::conformance::compare(&cpu, &layout, &batch).unwrap();
             assert!(v.matches(), "{pinned} on {}: {:?}", layout.adapter(), v.difference);
             assert_eq!(v.state_hash, v.cpu_state_hash);
@@ -47,8 +31,10 @@ fn the_pinned_games_match_the_cpu_in_every_layout() {
 fn mixed_games_conform_in_every_layout() {
     // the conformance suite's mixed batches (every world, kb, idle, networks up to the caps) in the
     // pinned games' shapes (teams of 3 and 5), so that every layout's step compiles once for both
+    // (in the other order from the pinned games' test, which runs beside this one: on SwiftShader,
+    // which keeps no compiled shaders between processes, the two then compile different steps at once)
     let Some(g) = gpu() else { return };
-    for layout in every_layout(&g) {
-        assert!(conformance_of(&layout, &[3, 5], 12, 120) >= 24, "{}", layout.adapter());
+    for layout in g.every_layout().into_iter().rev() {
+        assert!(conformance_of(&layout, &[5, 3], 12, 120) >= 24, "{}", layout.adapter());
     }
 }

@@ -76,21 +76,6 @@ fn layout_names(g: &GpuBackend) -> (&'static str, &'static str, &'static str) {
     )
 }
 
-/// Every layout the adapter runs: both lookup and both sensing layouts with its own way of compiling,
-/// and on Vulkan wgpu's compilation too, in its default layout.
-fn layouts(g: &GpuBackend) -> Vec<GpuBackend> {
-    let mut out = Vec::new();
-    for lookups in [LookupMemory::Storage, LookupMemory::Uniform] {
-        for sensing in [SenseLayout::Robot, SenseLayout::Sector] {
-            out.push(g.clone().with_lookup_memory(lookups).with_sense_layout(sensing));
-        }
-    }
-    if g.shader_path() == ShaderPath::Spirv {
-        out.push(g.clone().with_sense_layout(SenseLayout::Robot).with_shader_path(ShaderPath::Wgsl));
-    }
-    out
-}
-
 /// Robot-steps per second of `backend` on the bench's workload of `games` games (random networks of
 /// 50 connections), one timed run after one to compile.
 fn speed(backend: &dyn Backend, games: usize, steps: u32) -> Result<f64> {
@@ -128,7 +113,7 @@ pub fn cmd_gpu_check(a: GpuCheckArgs) -> Result<bool> {
         .enumerate()
         .filter(|(i, _)| a.adapter.is_none_or(|n| n == i + 1))
         .filter_map(|(_, (_, g))| g.as_ref().ok())
-        .map(|g| pinned.len() * layouts(g).len() + sizes_for(g).len())
+        .map(|g| pinned.len() * g.every_layout().len() + sizes_for(g).len())
         .sum();
     let bar = indicatif::ProgressBar::new(total as u64);
     bar.set_style(indicatif::ProgressStyle::with_template("gpu-check {bar:30} {pos}/{len} {msg}").expect("a template"));
@@ -161,7 +146,7 @@ pub fn cmd_gpu_check(a: GpuCheckArgs) -> Result<bool> {
         for pinned in pinned {
             say(format!("  {pinned}"));
             let batch = pinned.batch()?;
-            for layout in layouts(&g) {
+            for layout in g.every_layout() {
                 let (lookups, sensing, shader) = layout_names(&layout);
                 bar.set_message(format!("adapter {}: {} {lookups} {sensing} {shader}", i + 1, pinned.world));
                 let t0 = Instant::now();

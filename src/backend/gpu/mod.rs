@@ -141,6 +141,22 @@ impl GpuBackend {
         self.takes_spirv
     }
 
+    /// This backend in every layout its adapter runs: both lookup and both sensing layouts, given to the
+    /// device its own way; where that is SPIR-V, wgpu's compilation of the WGSL too (per-robot sensing,
+    /// the default). What the conformance checks (`ctf gpu-check`, tests/gpu_layouts.rs) go through.
+    pub fn every_layout(&self) -> Vec<GpuBackend> {
+        let mut out = Vec::new();
+        for lookups in [LookupMemory::Storage, LookupMemory::Uniform] {
+            for sensing in [SenseLayout::Robot, SenseLayout::Sector] {
+                out.push(self.clone().with_lookup_memory(lookups).with_sense_layout(sensing));
+            }
+        }
+        if self.shader_path == ShaderPath::Spirv {
+            out.push(self.clone().with_sense_layout(SenseLayout::Robot).with_shader_path(ShaderPath::Wgsl));
+        }
+        out
+    }
+
     /// Pretend the uniform buffer holds at most `n` cell blocks (tests of the fallback to storage).
     pub fn with_uniform_blocks(mut self, n: usize) -> GpuBackend {
         self.uniform_blocks = n.min(UNIFORM_BLOCKS);
