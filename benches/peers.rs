@@ -1,6 +1,7 @@
 //! `cargo bench --bench peers`: the peers' workloads run by ctf-evo ([`ctf_evo::bench::peers`]), one
-//! thread, in the test build (its arithmetic checked: `ctf bench --peers DIR` measures the build users
-//! run). `CTF_PEERS` names the peers' folder (default `../shared/peers`). Prints `NAME: VALUE UNIT`.
+//! thread, in the test build (its arithmetic checked: `ctf bench --peers` measures the build users
+//! run, and the peers beside it). `CTF_PEERS` names the peers' folder (default `benches/peers`).
+//! Prints `NAME: VALUE UNIT`.
 
 use std::path::PathBuf;
 
@@ -9,7 +10,8 @@ fn main() -> anyhow::Result<()> {
     if !std::env::args().any(|a| a == "--bench") {
         return Ok(());
     }
-    let dir = std::env::var_os("CTF_PEERS").map_or_else(|| PathBuf::from("../shared/peers"), PathBuf::from);
+    let dir =
+        std::env::var_os("CTF_PEERS").map_or_else(|| PathBuf::from(ctf_evo::bench::peers::PEERS_DIR), PathBuf::from);
     for f in ctf_evo::bench::peers::read_and_run(&dir)? {
         println!("{}: {:.3} {}", f.name, f.value, f.unit);
     }

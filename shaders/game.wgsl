@@ -42,7 +42,7 @@ fn propose(r: Robot, left: i32, right: i32) -> vec3<i32> {
 // fields a step changes. The loops run to the constant 2·TEAM_SIZE (specialise), so that the compiler
 // may unroll the small ones.
 // Returns the game's new step, outcome and capture step.
-fn resolve_step(g: Game, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) -> vec3<u32> {
+fn resolve_step(g: Game, rbase: u32, pr: ptr<function, array<vec3<i32>, MAX_ROBOTS>>) -> vec3<u32> {
     const N = 2u * TEAM_SIZE;
     let r = params.robot_radius;
     let two_r = 2 * r;
@@ -51,11 +51,11 @@ fn resolve_step(g: Game, rbase: u32, pr: ptr<function, array<vec3<i32>, 16>>) ->
     let goal_x = goals_x(g);
     let goal_y = goals_y(g);
     // this step's positions, before the moves (Q16)
-    var at: array<vec2<i32>, 16>;
+    var at: array<vec2<i32>, MAX_ROBOTS>;
     for (var i = 0u; i < N; i = i + 1u) {
         at[i] = vec2<i32>(robots[rbase + i].x, robots[rbase + i].y);
     }
-    var accept: array<bool, 16>;
+    var accept: array<bool, MAX_ROBOTS>;
     for (var i = 0u; i < N; i = i + 1u) {
         let nx = (*pr)[i].x >> 6u;
         let ny = (*pr)[i].y >> 6u;

@@ -75,30 +75,30 @@ struct Dispatch {
 //
 // A uniform buffer: every lane reads the same parameter at the same time (on llvmpipe one scalar load,
 // where a storage load is a loop over the lanes)
-@group(0) @binding(0) var<uniform> params: Params;
+@group(0) @binding(BINDING_PARAMS) var<uniform> params: Params;
 // The batch's worlds and networks, read-only, four words an element (src/backend/gpu/pack.rs
-// `WorldsAndNets`): the world headers, then from disp.nets_at one element per genome (first neuron,
+// `WorldsAndNets`): the world headers, then from dispatch.nets_at one element per genome (first neuron,
 // hidden), one per neuron (first connection, end; element indices into this array), and the
 // connections four to an element, each `weight << 9 | source`, a neuron's run padded with zeros.
-@group(0) @binding(1) var<storage, read> worlds_and_nets: array<vec4<i32>>;
-// binding 2, the cells: lookup_storage.wgsl or lookup_uniform.wgsl
-@group(0) @binding(3) var<storage, read_write> games: array<Game>;
-@group(0) @binding(4) var<storage, read_write> robots: array<Robot>;
-@group(0) @binding(5) var<storage, read_write> acts: array<i32>;
-// The ray directions relative to the heading (at most 120 rays): a uniform buffer on every adapter, as
+@group(0) @binding(BINDING_WORLDS_AND_NETS) var<storage, read> worlds_and_nets: array<vec4<i32>>;
+// the cells: lookup_storage.wgsl or lookup_uniform.wgsl
+@group(0) @binding(BINDING_GAMES) var<storage, read_write> games: array<Game>;
+@group(0) @binding(BINDING_ROBOTS) var<storage, read_write> robots: array<Robot>;
+@group(0) @binding(BINDING_ACTS) var<storage, read_write> acts: array<i32>;
+// The ray directions relative to the heading (MAX_RAYS at most): a uniform buffer on every adapter, as
 // all lanes read the same ray at the same time.
-@group(0) @binding(6) var<uniform> ray_offsets_u: array<vec4<i32>, 30>;
+@group(0) @binding(BINDING_RAY_OFFSETS) var<uniform> ray_offsets_u: array<vec4<i32>, RAY_OFFSET_ELEMENTS>;
 fn ray_offset(i: u32) -> i32 {
     return ray_offsets_u[i >> 2u][i & 3u];
 }
-// binding 7, src/fixed.rs's tables: lookup_storage.wgsl or lookup_uniform.wgsl
-@group(0) @binding(8) var<uniform> disp: Dispatch;
+// src/fixed.rs's tables: lookup_storage.wgsl or lookup_uniform.wgsl
+@group(0) @binding(BINDING_DISPATCH) var<uniform> dispatch: Dispatch;
 // The step's scratch space: per robot, this step's proposed pose (x, y, heading) and whether its
 // network saturated (element r); in the per-sector layout, after them, each (robot, sector)'s five
 // readings (written by `sense_sectors`, read by `think`; sense.wgsl `sense_sector`); after the last
 // step, each game's outcome record (two elements a game, written by `summarize` over the proposals,
 // which are no longer needed then).
-@group(0) @binding(9) var<storage, read_write> scratch: array<vec4<i32>>;
+@group(0) @binding(BINDING_SCRATCH) var<storage, read_write> scratch: array<vec4<i32>>;
 
 // A game's two goals' x and y, and its controllers, as vectors: indexed at run time, a vector is a
 // vector, where an array member of a copied struct becomes a local array (src/backend/gpu/spirv.rs).
@@ -122,20 +122,21 @@ fn world(i: u32) -> WorldHeader {
 
 // Hidden neurons of genome `idx`.
 fn net_hidden(idx: u32) -> u32 {
-    return u32(worlds_and_nets[disp.nets_at + idx].y);
+    return u32(worlds_and_nets[dispatch.nets_at + idx].y);
 }
 
-// the lookup tables (src/backend/gpu/pack.rs `lookup_tables`): 4096 directions, then the squash table
-const SQUASH_AT: u32 = 4096u;
-// N_INPUTS, N_READINGS, SECTORS, PACKED_READINGS, the reading classes, the outcome and controller codes:
-// generated from src/layout.rs (`wgsl_constants`) at the head of the step's source.
-// A robot's values as `think` holds them (array<i32, 334>): the 150 readings two to a word (a reading
-// is 0..4096; reading 2p in the low half of word p, 2p + 1 in the high half), then the bias, hidden
-// and output neurons one to a word. A network's value index i (src/net.rs: readings, bias, hidden,
-// outputs; 151 + 256 + 2 = 409 at most) is word i - 75 from the bias on. Why packed: the array is read
-// at run-time indices (the network's sources), so llvmpipe keeps it in memory and writes each element
-// one lane at a time; packing halves the 150 reading stores of every step.
-const NEURONS_AT: u32 = N_INPUTS - PACKED_READINGS;
+// Every size, code and binding number named in capitals (SECTORS, N_READINGS, MAX_ROBOTS, VAL_ONE,
+// BINDING_GAMES, ...) is generated from src/layout.rs (`WgslHeader`) at the head of the step's source.
+// The lookup tables (src/backend/gpu/pack.rs `lookup_tables`): TRIG_SIZE directions, then the squash
+// table from SQUASH_AT.
+//
+// A robot's values as `think` holds them (array<i32, PACKED_VALUES>): the N_READINGS readings two to
+// a word (a reading is 0..VAL_ONE; reading 2p in the low half of word p, 2p + 1 in the high half),
+// then the bias, hidden and output neurons one to a word. A network's value index i (src/net.rs:
+// readings, bias, hidden, outputs; NET_VALUES at most) is word i - PACKED_READINGS from the bias on
+// (NEURONS_AT is the first hidden neuron's word). Why packed: the array is read at run-time indices
+// (the network's sources), so llvmpipe keeps it in memory and writes each element one lane at a time;
+// packing halves the reading stores of every step.
 
 // Direction k of the trigonometric table (Q14): its cosine in the low half of the word, its sine in
 // the high half, so that one gather fetches both.
@@ -147,7 +148,7 @@ fn dir(k: u32) -> vec2<i32> {
 // The robot's values as `think` holds them, private to its invocation (a module-scope variable, not
 // a local passed by pointer: through OpenGL a pointer argument is an `inout` copy in and out of every
 // call, and the copies of this array into sense's fifteen ray groups took Mesa's compiler a minute).
-var<private> vals: array<i32, 334>;
+var<private> vals: array<i32, PACKED_VALUES>;
 
 // Network value `i` (any index a connection may name).
 fn val_at(i: u32) -> i32 {
@@ -156,7 +157,7 @@ fn val_at(i: u32) -> i32 {
     return select(w, (w >> ((i & 1u) << 4u)) & 0xffff, packed);
 }
 
-// Reading `i` (class · 30 + sector).
+// Reading `i` (class · SECTORS + sector).
 fn reading_at(i: u32) -> i32 {
     return (vals[i >> 1u] >> ((i & 1u) << 4u)) & 0xffff;
 }

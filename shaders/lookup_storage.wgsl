@@ -3,9 +3,10 @@
 // tables. The layout for hardware GPUs, where storage loads are cached and lanes that read different
 // addresses do not wait for each other (a uniform buffer read at addresses that differ across lanes is
 // serialised on many GPUs).
-@group(0) @binding(2) var<storage, read> cells: array<u32>;
-// the 4096 directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), squash[4097] (Q12)
-@group(0) @binding(7) var<storage, read> tables: array<i32>;
+@group(0) @binding(BINDING_CELLS) var<storage, read> cells: array<u32>;
+// the TRIG_SIZE directions (cosine and sine, Q14, in one word; layout.wgsl `dir`), then from SQUASH_AT
+// the squash table (Q12)
+@group(0) @binding(BINDING_TABLES) var<storage, read> tables: array<i32>;
 
 fn block(i: u32) -> u32 {
     return cells[i];

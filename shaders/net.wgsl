@@ -3,27 +3,27 @@
 
 fn eval_net(idx: u32) -> vec3<i32> {
     // the genome's element in worlds_and_nets (layout.wgsl): its first neuron's element, hidden neurons
-    let h = bitcast<vec4<u32>>(worlds_and_nets[disp.nets_at + idx]);
+    let h = bitcast<vec4<u32>>(worlds_and_nets[dispatch.nets_at + idx]);
     let hidden = h.y;
     var sat = 0;
-    for (var n = 0u; n < hidden + 2u; n = n + 1u) {
+    for (var n = 0u; n < hidden + N_OUTPUTS; n = n + 1u) {
         // the neuron's connections: elements range.x to range.y
         let range = bitcast<vec4<u32>>(worlds_and_nets[h.x + n]);
         var sum = 0;
         for (var c = range.x; c < range.y; c = c + 1u) {
             let q = worlds_and_nets[c];
-            sum = sum + (((q.x >> 9u) * val_at(u32(q.x) & 511u)) >> 12u);
-            sum = sum + (((q.y >> 9u) * val_at(u32(q.y) & 511u)) >> 12u);
-            sum = sum + (((q.z >> 9u) * val_at(u32(q.z) & 511u)) >> 12u);
-            sum = sum + (((q.w >> 9u) * val_at(u32(q.w) & 511u)) >> 12u);
+            sum = sum + (((q.x >> SOURCE_BITS) * val_at(u32(q.x) & SOURCE_MASK)) >> VAL_SHIFT);
+            sum = sum + (((q.y >> SOURCE_BITS) * val_at(u32(q.y) & SOURCE_MASK)) >> VAL_SHIFT);
+            sum = sum + (((q.z >> SOURCE_BITS) * val_at(u32(q.z) & SOURCE_MASK)) >> VAL_SHIFT);
+            sum = sum + (((q.w >> SOURCE_BITS) * val_at(u32(q.w) & SOURCE_MASK)) >> VAL_SHIFT);
         }
         if (n < hidden) {
             vals[NEURONS_AT + n] = squash(sum);
         } else {
-            if (abs(sum) > 4096) {
+            if (abs(sum) > VAL_ONE) {
                 sat = 1;
             }
-            vals[NEURONS_AT + n] = clamp(sum, -4096, 4096);
+            vals[NEURONS_AT + n] = clamp(sum, -VAL_ONE, VAL_ONE);
         }
     }
     return vec3<i32>(vals[NEURONS_AT + hidden], vals[NEURONS_AT + hidden + 1u], sat);

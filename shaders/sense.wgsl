@@ -235,10 +235,10 @@ fn group_window(c: vec4<i32>, hc: i32, hs: i32) -> u32 {
 // per circle slot, its circle and the ray groups that may meet it (bit g for rays 4g to 4g + 3); the
 // nearest wall and circle of each class in the sector being swept; the five readings of the last even
 // sector, written with the next sector's into one word each.
-var<private> slots: array<vec4<i32>, 17>;
-var<private> windows: array<u32, 17>;
-var<private> nearest: array<i32, 5>;
-var<private> evens: array<i32, 5>;
+var<private> slots: array<vec4<i32>, MAX_CIRCLES>;
+var<private> windows: array<u32, MAX_CIRCLES>;
+var<private> nearest: array<i32, CLASSES>;
+var<private> evens: array<i32, CLASSES>;
 
 // Fill the packed readings of vals (layout.wgsl) with robot `me`'s (classes: 0 wall, 1 teammate,
 // 2 opponent, 3 own goal, 4 opponent goal; reading index class * 30 + sector). The CPU's
@@ -262,8 +262,8 @@ fn sense(g: Game, rbase: u32, me: u32) {
     let hs = hd.y;
     //@each slot slots[$q] = seen_slot(g, rbase, me, $qu, px, py, hc, hs);
     //@each slot windows[$q] = group_window(slots[$q], hc, hs);
-    nearest = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
-    evens = array<i32, 5>(0, 0, 0, 0, 0);
+    nearest = array<i32, CLASSES>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+    evens = array<i32, CLASSES>(0, 0, 0, 0, 0);
     let w = world(g.world);
     //@each group ray_group($iu, w, rb.heading, px, py);
 }
@@ -289,7 +289,7 @@ fn ray_group(i: u32, w: WorldHeader, heading: i32, px: i32, py: i32) {
     let tw = march4(w, px, py, dx, dy, params.range);
     // per ray, the nearest circle of each class 1 to 4 (hidden behind the wall or not: see sweep_ray);
     // c[0] (walls) unused, so that the index is the class
-    var c = array<vec4<i32>, 5>(vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT));
+    var c = array<vec4<i32>, CLASSES>(vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT), vec4<i32>(NO_HIT));
     // the slots whose window holds this group (bit q for slot q): tested one a pass, lowest first, as
     // long as any lane has one left. A lane with none tests the empty circle (r = 0: no hit).
     var cand = 0u;
@@ -335,19 +335,19 @@ fn sweep_ray(ray: u32, tw: i32, c: vec4<i32>) {
         let s = ray / RAYS_PER_SECTOR;
         let range = params.range;
         let inv_range = params.inv_range;
-        let r = array<i32, 5>(reading(nearest[0], range, inv_range), reading(nearest[1], range, inv_range), reading(nearest[2], range, inv_range), reading(nearest[3], range, inv_range), reading(nearest[4], range, inv_range));
+        let r = array<i32, CLASSES>(reading(nearest[0], range, inv_range), reading(nearest[1], range, inv_range), reading(nearest[2], range, inv_range), reading(nearest[3], range, inv_range), reading(nearest[4], range, inv_range));
         if (s % 2u == 0u) {
             evens = r;
         } else {
-            // readings c·30 + s - 1 and c·30 + s share word (c·30 + s - 1) / 2 (layout.wgsl)
+            // readings c·SECTORS + s - 1 and c·SECTORS + s share word (c·SECTORS + s - 1) / 2 (layout.wgsl)
             let at = (s - 1u) / 2u;
-            vals[at] = evens[0] | (r[0] << 16u);
-            vals[15u + at] = evens[1] | (r[1] << 16u);
-            vals[30u + at] = evens[2] | (r[2] << 16u);
-            vals[45u + at] = evens[3] | (r[3] << 16u);
-            vals[60u + at] = evens[4] | (r[4] << 16u);
+            vals[WALL * SECTORS / 2u + at] = evens[0] | (r[0] << 16u);
+            vals[TEAMMATE * SECTORS / 2u + at] = evens[1] | (r[1] << 16u);
+            vals[OPPONENT * SECTORS / 2u + at] = evens[2] | (r[2] << 16u);
+            vals[OWN_GOAL * SECTORS / 2u + at] = evens[3] | (r[3] << 16u);
+            vals[OPPONENT_GOAL * SECTORS / 2u + at] = evens[4] | (r[4] << 16u);
         }
-        nearest = array<i32, 5>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+        nearest = array<i32, CLASSES>(NO_HIT, NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     }
 }
 
@@ -375,7 +375,7 @@ fn sense_sector(g: Game, rbase: u32, me: u32, sector: u32, out: u32) {
     let first = sector * RAYS_PER_SECTOR;
     let d = ray_dirs(rb.heading, first + min(vec4<u32>(0u, 1u, 2u, 3u), vec4<u32>(RAYS_PER_SECTOR - 1u)));
     let tw = march4(world(g.world), px, py, d[0], d[1], params.range);
-    var near = array<i32, 5>(min(min(tw.x, tw.y), min(tw.z, tw.w)), NO_HIT, NO_HIT, NO_HIT, NO_HIT);
+    var near = array<i32, CLASSES>(min(min(tw.x, tw.y), min(tw.z, tw.w)), NO_HIT, NO_HIT, NO_HIT, NO_HIT);
     for (var q = 0u; q < 2u * TEAM_SIZE + 1u; q = q + 1u) {
         let tc = circle_hit4(seen_slot(g, rbase, me, q, px, py, hc, hs), d[0], d[1]);
         // in front of the wall only (see sweep_ray)

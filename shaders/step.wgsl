@@ -1,4 +1,4 @@
-// A step in two passes (mirrors src/backend/cpu.rs `step_game`): `think`, one invocation per robot,
+// A step in two passes (mirrors src/step.rs `step_game`): `think`, one invocation per robot,
 // senses and runs the robot's controller and proposes a move; `resolve`, one invocation per game, applies
 // the moves in parallel and the rules. Games that have ended are left alone.
 //
@@ -7,10 +7,10 @@
 // loops early): a whole 8 v 8 step of capped networks in one invocation crossed it.
 
 // The per-sector layout's sensing pass, before `think`: one invocation per (robot, sector).
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn sense_sectors(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let t = gid.x + gid.y * disp.sectors_per_row;
-    if (t >= disp.n_robots * SECTORS) {
+    let t = gid.x + gid.y * dispatch.sectors_per_row;
+    if (t >= dispatch.n_robots * SECTORS) {
         return;
     }
     let r = t / SECTORS;
@@ -21,13 +21,13 @@ fn sense_sectors(@builtin(global_invocation_id) gid: vec3<u32>) {
     if (g.outcome != RUNNING || controllers(g)[i / params.team_size] == CTRL_IDLE) {
         return;
     }
-    sense_sector(g, gi * n, i, t % SECTORS, disp.n_robots + t);
+    sense_sector(g, gi * n, i, t % SECTORS, dispatch.n_robots + t);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let r = gid.x + gid.y * disp.robots_per_row;
-    if (r >= disp.n_robots) {
+    let r = gid.x + gid.y * dispatch.robots_per_row;
+    if (r >= dispatch.n_robots) {
         return;
     }
     let k = params.team_size;
@@ -50,7 +50,7 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
         if (SECTOR_LAYOUT) {
             // sectors 2q and 2q + 1 (sense.wgsl `sense_sector`'s elements) give word q of each class's
             // readings (class c's in words c·15 + q, layout.wgsl)
-            let at = disp.n_robots + r * SECTORS;
+            let at = dispatch.n_robots + r * SECTORS;
             for (var q = 0u; q < SECTORS / 2u; q = q + 1u) {
                 let a = scratch[at + 2u * q];
                 let b = scratch[at + 2u * q + 1u];
@@ -66,16 +66,16 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
         } else {
             sense(g, rbase, i);
         }
-        vals[N_READINGS - PACKED_READINGS] = 4096;
+        vals[N_READINGS - PACKED_READINGS] = VAL_ONE;
         if (ctrl == CTRL_KB) {
             m = kb();
         } else {
             let idx = ctrl - CTRL_NET;
-            let s = net_hidden(idx) + 2u;
+            let s = net_hidden(idx) + N_OUTPUTS;
             // this robot's slice of the game's activations: red's robots first, then green's
             var at = g.act_offset + (i % k) * s;
             if (team == 1u && g.controller[0] >= CTRL_NET) {
-                at = at + k * (net_hidden(g.controller[0] - CTRL_NET) + 2u);
+                at = at + k * (net_hidden(g.controller[0] - CTRL_NET) + N_OUTPUTS);
             }
             for (var j = 0u; j < s; j = j + 1u) {
                 vals[NEURONS_AT + j] = acts[at + j];
@@ -92,10 +92,10 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
     scratch[r] = vec4<i32>(p, sat);
 }
 
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let gi = gid.x + gid.y * disp.games_per_row;
-    if (gi >= disp.n_games) {
+    let gi = gid.x + gid.y * dispatch.games_per_row;
+    if (gi >= dispatch.n_games) {
         return;
     }
     let g = games[gi];
@@ -103,7 +103,7 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
         return;
     }
     let rbase = gi * 2u * TEAM_SIZE;
-    var pr: array<vec3<i32>, 16>;
+    var pr: array<vec3<i32>, MAX_ROBOTS>;
     var saturated = vec2<u32>(g.saturated[0], g.saturated[1]);
     for (var i = 0u; i < 2u * TEAM_SIZE; i = i + 1u) {
         let q = scratch[rbase + i];
@@ -124,10 +124,10 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
 // step, capture step, flags, then per team the best distance record and the nearest approach), all
 // that is read back for fitness. Written as scratch elements 2·gi and 2·gi + 1, over the proposals of
 // the last step, which `resolve` has used (a game has at least two robots, so the records fit).
-@compute @workgroup_size(64)
+@compute @workgroup_size(WORKGROUP)
 fn summarize(@builtin(global_invocation_id) gid: vec3<u32>) {
-    let gi = gid.x + gid.y * disp.games_per_row;
-    if (gi >= disp.n_games) {
+    let gi = gid.x + gid.y * dispatch.games_per_row;
+    if (gi >= dispatch.n_games) {
         return;
     }
     let k = params.team_size;

@@ -3,10 +3,11 @@
 //! the goal and when, how long and straight its robots' paths are, how much time they spend near their
 //! own goal (defence), how often they touch an opponent (blocking), and how far apart they keep.
 
-use crate::backend::cpu;
 use crate::config::ValidConfig;
 use crate::fixed::POS_ONE;
-use crate::game::{Batch, GameSpec, GREEN_WINS, RED_WINS, RUNNING};
+use crate::game::{Batch, GameSpec};
+use crate::result::Winner;
+use crate::step;
 use crate::world::World;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -66,7 +67,7 @@ pub fn measure(
     let k = cfg.game.team_size as usize;
     let unit = POS_ONE as f64;
     let touch = (2.0 * cfg.game.robot_radius + CONTACT_GAP) * unit;
-    let (sh, mut parts) = cpu::split_games(&mut batch, None);
+    let (sh, mut parts) = step::split_games(&mut batch, None);
     let per_game: Vec<[Acc; 2]> = parts
         .par_iter_mut()
         .map(|(g, r, a)| {
@@ -74,8 +75,8 @@ pub fn measure(
             let starts: Vec<(f64, f64)> = r.iter().map(|x| (x.x as f64, x.y as f64)).collect();
             let mut prev = starts.clone();
             let mut path = vec![0.0; r.len()];
-            while g.outcome == RUNNING {
-                cpu::step_game(&sh, g, r, a, None);
+            while g.running() {
+                step::step_game(&sh, g, r, a, None);
                 for (i, x) in r.iter().enumerate() {
                     let t = i / k;
                     let (px, py) = (x.x as f64, x.y as f64);
@@ -105,15 +106,15 @@ pub fn measure(
                     }
                 }
             }
-            for t in 0..2 {
-                acc[t].games = 1;
-                if g.outcome == [RED_WINS, GREEN_WINS][t] {
-                    acc[t].captures.push(g.capture_step);
+            for (t, a) in acc.iter_mut().enumerate() {
+                a.games = 1;
+                if g.winner() == Some(Winner::team(t)) {
+                    a.captures.push(g.capture_step);
                 }
                 for i in t * k..(t + 1) * k {
-                    acc[t].path += path[i] / k as f64;
+                    a.path += path[i] / k as f64;
                     let net = ((prev[i].0 - starts[i].0).powi(2) + (prev[i].1 - starts[i].1).powi(2)).sqrt() / unit;
-                    acc[t].straight += if path[i] > 1e-9 { net / path[i] } else { 0.0 } / k as f64;
+                    a.straight += if path[i] > 1e-9 { net / path[i] } else { 0.0 } / k as f64;
                 }
             }
             acc

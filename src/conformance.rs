@@ -4,7 +4,7 @@
 
 use crate::backend::Backend;
 use crate::config::Config;
-use crate::game::{Batch, Game, GameSpec, Robot, CTRL_NET, RUNNING};
+use crate::game::{Batch, Game, GameSpec, Robot, CTRL_NET};
 use anyhow::Result;
 use std::fmt;
 
@@ -178,7 +178,7 @@ fn first_step_that_differs(
     batch: &Batch,
 ) -> Result<Option<Difference>> {
     let (mut want, mut got) = (batch.clone(), batch.clone());
-    while want.games.iter().any(|g| g.outcome == RUNNING) {
+    while want.games.iter().any(Game::running) {
         let (before_want, before_got) = (want.clone(), got.clone());
         reference.play_steps(&mut want, CHUNK)?;
         backend.play_steps(&mut got, CHUNK)?;
@@ -216,7 +216,7 @@ mod tests {
         fn play_steps(&self, batch: &mut Batch, steps: u32) -> Result<()> {
             let per = batch.robots_per_game();
             for _ in 0..steps {
-                if batch.games.iter().all(|g| g.outcome != RUNNING) {
+                if !batch.games.iter().any(Game::running) {
                     break;
                 }
                 let before = batch.games[self.game].step;

@@ -1,4 +1,4 @@
-//! The knowledge-based controller (SPEC §3), the hand-coded benchmark opponent. It sees the same 150
+//! The knowledge-based controller (docs/DESIGN.md, "Networks"), the hand-coded benchmark opponent. It sees the same 150
 //! readings as a network and computes its motor commands in integer arithmetic, so it runs unchanged on
 //! every backend.
 //!
@@ -12,7 +12,7 @@ use crate::sense::{OPPONENT, OPPONENT_GOAL, SECTORS, TEAMMATE, WALL};
 /// Proximity (Q12) ahead above which the controller turns on the spot: 11/12 is 1 unit at range 12.
 pub const KB_BLOCKED: i32 = VAL_ONE * 11 / 12;
 /// The central sectors that count as "ahead": 14 of the 30 six-degree sectors, ±42° of the heading.
-const AHEAD: std::ops::Range<usize> = 8..22;
+pub const AHEAD: std::ops::Range<usize> = 8..22;
 
 /// Sector offset from the heading, in units of half a sector: -29 (far negative side) ..= 29.
 #[inline]

@@ -1,4 +1,4 @@
-//! Evaluation tournaments (SPEC §4, the paper's §4.2): controllers against an opponent (by default the
+//! Evaluation tournaments (docs/DESIGN.md, "Fitness and evolution"; the paper's §4.2): controllers against an opponent (by default the
 //! knowledge-based controller) on one fixed, seeded set of starts in the evaluation world, colours
 //! alternating, with 95% Wilson intervals on the win, loss and draw rates.
 

@@ -1,4 +1,4 @@
-//! Fixed-point formats and the lookup tables every backend shares (SPEC §5, `docs/NUMERICS.md`).
+//! Fixed-point formats and the lookup tables every backend shares (docs/NUMERICS.md).
 //!
 //! The tables are generated here by integer-only code (i128 Taylor series in Q60), so they are the same
 //! bytes on every platform; the GPU backend uploads these very arrays instead of computing its own.
@@ -30,7 +30,7 @@ pub const VAL_ONE: i32 = 1 << VAL_SHIFT;
 pub const SQUASH_SIZE: usize = 4096;
 pub const SQUASH_STEP_SHIFT: u32 = 4;
 
-/// The step's fixed-point arithmetic (SPEC §5): the products, sums and shifts whose bounds
+/// The step's fixed-point arithmetic (docs/NUMERICS.md): the products, sums and shifts whose bounds
 /// docs/NUMERICS.md proves go through these. With the `overflow-checks` feature, which every `cargo
 /// test` and `cargo bench` build has (the crate's dev-dependency on itself turns it on), one that
 /// leaves i32 panics, naming the operands; without it (what `cargo build --release` gives users) they

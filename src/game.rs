@@ -1,12 +1,13 @@
-//! A batch of games as flat `#[repr(C)]` arrays (the layout the shaders bind), seeded starts, and the
-//! rules of one step that are not sensing or thinking: motion, collision refusal, capture, statistics.
+//! A batch of games as flat `#[repr(C)]` arrays (the layout the shaders bind), and the rules of one
+//! step that are not sensing or thinking (shaders/game.wgsl mirrors them): motion, collision refusal,
+//! capture, statistics. The starts are [`crate::start`]'s.
 //!
 //! Data flow: [`GameSpec`]s (world, start seed, two controllers) → [`Batch`] (flat arrays) → a backend
 //! plays it → [`Outcome`]s → [`crate::result`].
 
-use crate::fixed::{self, ck, tables, to_geo, GEO_SHIFT, POS_SHIFT};
+use crate::fixed::{self, ck, tables, GEO_SHIFT, POS_SHIFT};
 use crate::net::{Genome, PackedNets};
-use crate::rng::Rng;
+use crate::start::{make_start, restart_game, set_start, Start};
 use crate::world::World;
 use anyhow::{bail, Result};
 use bytemuck::Zeroable;
@@ -51,14 +52,6 @@ pub struct GameSpec {
     pub green: Controller,
 }
 
-/// Goal and robot poses at the start of a game (Q16 positions, binary-angle headings).
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Start {
-    pub goals: [(i32, i32); 2],
-    /// Red robots first, then green.
-    pub robots: Vec<(i32, i32, i32)>,
-}
-
 /// Does a circle (centre and radius Q10) overlap a wall cell or the border? The centre must lie within
 /// half a unit of the world (always true of a robot and of a move it proposes), so that the cells
 /// looked at lie in the packed border.
@@ -85,63 +78,6 @@ pub fn circle_hits_wall(cells: &[u32], w: &WorldHeader, cx: i32, cy: i32, r: i32
 pub fn closer_than(ax: i32, ay: i32, bx: i32, by: i32, dist: i32) -> bool {
     let (dx, dy) = (ax - bx, ay - by);
     dx.abs() < dist && dy.abs() < dist && ck::add(ck::mul(dx, dx), ck::mul(dy, dy)) < ck::mul(dist, dist)
-}
-
-/// Seeded start (SPEC §1): goals at least D apart, robots clear of walls, goals and each other, and not
-/// within the clearance of a goal; headings uniform. An impossible world is an error, not a hang.
-pub fn make_start(world: &World, cfg: &crate::config::GameConfig, seed: u64) -> Result<Start> {
-    let mut rng = Rng::new(seed, 0x0057_4741_5254);
-    let mut cells = Vec::new();
-    let wh = pack_world(world, &mut cells);
-    let (w16, h16) = (world.width as u64 * fixed::POS_ONE as u64, world.height as u64 * fixed::POS_ONE as u64);
-    const TRIES: usize = 20_000;
-    let clearance = 0.05;
-    let place = |rng: &mut Rng, radius: f64, ok: &dyn Fn(i32, i32) -> bool, what: &str| -> Result<(i32, i32)> {
-        let rq = to_geo(radius + clearance);
-        for _ in 0..TRIES {
-            let x = rng.below(w16) as i32;
-            let y = rng.below(h16) as i32;
-            if !circle_hits_wall(&cells, &wh, x >> 6, y >> 6, rq) && ok(x, y) {
-                return Ok((x, y));
-            }
-        }
-        bail!(
-            "world {}: cannot place {what} after {TRIES} tries (too little free space for this team size?)",
-            world.name
-        )
-    };
-    let d = to_geo(world.min_competence_distance());
-    let g0 = place(&mut rng, cfg.goal_radius, &|_, _| true, "the red goal")?;
-    let g1 = place(
-        &mut rng,
-        cfg.goal_radius,
-        // in i64: D is half the world's side, up to 128 units, whose square overflows i32 in Q10
-        &|x, y| {
-            let (dx, dy) = (((x >> 6) - (g0.0 >> 6)) as i64, ((y >> 6) - (g0.1 >> 6)) as i64);
-            dx * dx + dy * dy >= d as i64 * d as i64
-        },
-        "the green goal at distance D from the red one",
-    )?;
-    let goal_clear = to_geo(cfg.start_goal_clearance.max(cfg.robot_radius + cfg.goal_radius + clearance));
-    let robot_clear = to_geo(2.0 * cfg.robot_radius + clearance);
-    let mut robots: Vec<(i32, i32, i32)> = Vec::new();
-    for i in 0..2 * cfg.team_size as usize {
-        let placed = robots.clone();
-        let (x, y) = place(
-            &mut rng,
-            cfg.robot_radius,
-            &|x, y| {
-                let (gx, gy) = (x >> 6, y >> 6);
-                !closer_than(gx, gy, g0.0 >> 6, g0.1 >> 6, goal_clear)
-                    && !closer_than(gx, gy, g1.0 >> 6, g1.1 >> 6, goal_clear)
-                    && placed.iter().all(|&(rx, ry, _)| !closer_than(gx, gy, rx >> 6, ry >> 6, robot_clear))
-            },
-            &format!("robot {i}"),
-        )?;
-        let heading = rng.below(fixed::ANGLE_ONE_TURN as u64) as i32;
-        robots.push((x, y, heading));
-    }
-    Ok(Start { goals: [g0, g1], robots })
 }
 
 /// A batch of games in flat arrays, ready for any backend. The backend plays it in place.
@@ -342,36 +278,6 @@ impl Batch {
     }
 }
 
-/// A game begun again at `start`: step 0, no outcome, no saturation, its robots' records begun there and
-/// its networks' neuron values (`acts`) zeroed; its world and controllers stay.
-pub fn restart_game(game: &mut Game, robots: &mut [Robot], acts: &mut [i32], start: &Start) {
-    acts.fill(0);
-    *game = Game { step: 0, outcome: RUNNING, capture_step: 0, saturated: [0; 2], ..*game };
-    set_start(game, robots, start);
-}
-
-/// Put a game's goals and robots (red then green) at `start`, with their records begun there.
-fn set_start(game: &mut Game, robots: &mut [Robot], start: &Start) {
-    let k = robots.len() / 2;
-    game.goal_x = [start.goals[0].0, start.goals[1].0];
-    game.goal_y = [start.goals[0].1, start.goals[1].1];
-    for (j, (rb, &(x, y, h))) in robots.iter_mut().zip(&start.robots).enumerate() {
-        let (gx, gy) = start.goals[1 - j / k];
-        *rb = Robot {
-            x,
-            y,
-            heading: h,
-            start_x: x,
-            start_y: y,
-            anchor_x: x,
-            anchor_y: y,
-            max_d2: 0,
-            stuck: 0,
-            goal_d2: d2_q6(x, y, gx, gy),
-        };
-    }
-}
-
 /// The offsets (binary angle units) of `n` rays from the heading, evenly spread over 180°: ray i at
 /// (i + 1/2)·180°/n − 90°, rounded down.
 pub fn ray_offsets(n: u32) -> Vec<i32> {
@@ -397,12 +303,12 @@ pub fn propose(p: &StepParams, r: &Robot, left: i32, right: i32) -> (i32, i32, i
 /// The squared distance between two Q16 points, each coordinate cut to Q6 first (the shaders do the
 /// same): |d| < 2^14 for worlds up to 256 units, so the sum stays below 2^30.
 #[inline]
-fn d2_q6(ax: i32, ay: i32, bx: i32, by: i32) -> i32 {
+pub(crate) fn d2_q6(ax: i32, ay: i32, bx: i32, by: i32) -> i32 {
     let (dx, dy) = ((ax >> 10) - (bx >> 10), (ay >> 10) - (by >> 10));
     ck::add(ck::mul(dx, dx), ck::mul(dy, dy))
 }
 
-/// Apply the proposed moves of one game's robots in parallel (SPEC §1): a move is refused if the robot
+/// Apply the proposed moves of one game's robots in parallel (docs/DESIGN.md, "The game"): a move is refused if the robot
 /// would overlap a wall, a goal, or another robot at its old or its proposed place, so the result does
 /// not depend on the order robots are processed in; rotation always applies. Then capture, stuck
 /// windows, distance records and the step limit.

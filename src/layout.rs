@@ -1,9 +1,11 @@
-//! The one source of the batch layout: every `#[repr(C)]` type and constant the shaders bind. It imports
-//! nothing of the crate, so every module (and the GPU backend) can use it without a cycle.
-//! shaders/layout.wgsl declares the same structs field for field (tests/layout.rs checks every size,
-//! field name and offset against it), and the constants below reach the shaders only through
-//! [`wgsl_constants`], which the GPU backend puts at the head of the step's source.
+//! The one source of the batch layout: every `#[repr(C)]` type, size and code the shaders bind or
+//! hold. It imports only the fixed-point formats ([`crate::fixed`], which imports nothing of the
+//! crate), so every module (and the GPU backend) can use it without a cycle. shaders/layout.wgsl
+//! declares the same structs field for field (tests/layout.rs checks every size, field name and offset
+//! against it), and the constants below reach the shaders only through [`WgslHeader`], which the GPU
+//! backend puts at the head of the step's source: no shader file writes one of these numbers itself.
 
+use crate::fixed::{SQUASH_SIZE, TRIG_SIZE, VAL_ONE, VAL_SHIFT};
 use bytemuck::{Pod, Zeroable};
 use serde::Serialize;
 
@@ -16,7 +18,8 @@ pub const N_INPUTS: u32 = 151;
 /// value index i >= N_READINGS (bias, hidden, outputs) is word i − PACKED_READINGS (shaders/layout.wgsl).
 pub const PACKED_READINGS: u32 = N_READINGS / 2;
 
-/// Reading classes (the class of a reading `c · SECTORS + sector`).
+/// Reading classes (the class of a reading `c · SECTORS + sector`), [`CLASSES`] of them.
+pub const CLASSES: u32 = 5;
 pub const WALL: u32 = 0;
 pub const TEAMMATE: u32 = 1;
 pub const OPPONENT: u32 = 2;
@@ -75,8 +78,35 @@ pub struct Robot {
 }
 
 /// Most robots per team: a game's per-robot arrays in the step (here and in the shaders) hold
-/// 2 · 8 = 16 robots.
+/// [`MAX_ROBOTS`] = 2 · 8 = 16 robots.
 pub const MAX_TEAM_SIZE: u32 = 8;
+/// Most robots per game.
+pub const MAX_ROBOTS: u32 = 2 * MAX_TEAM_SIZE;
+/// Most circles a robot senses: its k − 1 teammates, k opponents and the two goals.
+pub const MAX_CIRCLES: u32 = 2 * MAX_TEAM_SIZE + 1;
+/// Most rays per sector (the config's bound) and per robot.
+pub const MAX_RAYS_PER_SECTOR: u32 = 4;
+pub const MAX_RAYS: u32 = SECTORS * MAX_RAYS_PER_SECTOR;
+
+/// Most hidden neurons of a network, and its outputs (the two wheels).
+pub const MAX_HIDDEN: u32 = 256;
+pub const N_OUTPUTS: u32 = 2;
+/// Values a network evaluation works on at most: the inputs (readings and bias), hidden neurons and
+/// outputs (src/net.rs), 409.
+pub const NET_VALUES: u32 = N_INPUTS + MAX_HIDDEN + N_OUTPUTS;
+/// A connection's source index in the shaders' packed connection word `weight << SOURCE_BITS | source`
+/// (src/backend/gpu/pack.rs): every value index must fit.
+pub const SOURCE_BITS: u32 = 9;
+const _: () = assert!(NET_VALUES <= 1 << SOURCE_BITS);
+/// Words of a robot's values in the shaders (the readings two to a word, then one a word), 334, and
+/// the word of the first hidden neuron.
+pub const PACKED_VALUES: u32 = NET_VALUES - PACKED_READINGS;
+pub const NEURONS_AT: u32 = N_INPUTS - PACKED_READINGS;
+
+/// The shaders' lookup table (src/backend/gpu/pack.rs `lookup_tables`): the TRIG_SIZE directions,
+/// then the squash table's SQUASH_SIZE + 1 entries from [`SQUASH_AT`], in elements of four words.
+pub const SQUASH_AT: u32 = TRIG_SIZE as u32;
+pub const TABLE_ELEMENTS: u32 = (SQUASH_AT + SQUASH_SIZE as u32 + 1).div_ceil(4);
 
 /// Game outcome codes in [`Game::outcome`].
 pub const RUNNING: u32 = 0;
@@ -172,25 +202,71 @@ pub struct Dispatch {
     pub pad: [u32; 2],
 }
 
-/// The constants above as WGSL declarations, for the head of the step's source.
-pub fn wgsl_constants() -> String {
-    let u = [
-        ("SECTORS", SECTORS),
-        ("N_READINGS", N_READINGS),
-        ("N_INPUTS", N_INPUTS),
-        ("PACKED_READINGS", PACKED_READINGS),
-        ("WALL", WALL),
-        ("TEAMMATE", TEAMMATE),
-        ("OPPONENT", OPPONENT),
-        ("OWN_GOAL", OWN_GOAL),
-        ("OPPONENT_GOAL", OPPONENT_GOAL),
-        ("RUNNING", RUNNING),
-        ("RED_WINS", RED_WINS),
-        ("GREEN_WINS", GREEN_WINS),
-        ("DRAW", DRAW),
-        ("CTRL_IDLE", CTRL_IDLE),
-        ("CTRL_KB", CTRL_KB),
-        ("CTRL_NET", CTRL_NET),
-    ];
-    u.iter().map(|(name, v)| format!("const {name}: u32 = {v}u;\n")).collect()
+/// The constants above as WGSL declarations, for the head of the step's source. The sizes that bound
+/// a game's arrays are fields, so that a test can generate the shaders for other bounds (they must
+/// still validate and give the same games); [`WgslHeader::default`] is this crate's.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct WgslHeader {
+    pub max_team_size: u32,
+    pub max_hidden: u32,
+}
+
+impl Default for WgslHeader {
+    fn default() -> WgslHeader {
+        WgslHeader { max_team_size: MAX_TEAM_SIZE, max_hidden: MAX_HIDDEN }
+    }
+}
+
+impl WgslHeader {
+    /// The declarations, one `const` a line; an error if the bounds break the packed formats.
+    pub fn source(&self) -> anyhow::Result<String> {
+        let net_values = N_INPUTS + self.max_hidden + N_OUTPUTS;
+        if self.max_team_size == 0 || net_values > 1 << SOURCE_BITS {
+            anyhow::bail!(
+                "a shader header for teams of up to {} and {} hidden neurons: teams of at least 1, and at most {} values a network",
+                self.max_team_size,
+                self.max_hidden,
+                1 << SOURCE_BITS
+            );
+        }
+        let u = [
+            ("SECTORS", SECTORS),
+            ("N_READINGS", N_READINGS),
+            ("N_INPUTS", N_INPUTS),
+            ("PACKED_READINGS", PACKED_READINGS),
+            ("CLASSES", CLASSES),
+            ("WALL", WALL),
+            ("TEAMMATE", TEAMMATE),
+            ("OPPONENT", OPPONENT),
+            ("OWN_GOAL", OWN_GOAL),
+            ("OPPONENT_GOAL", OPPONENT_GOAL),
+            ("MAX_TEAM_SIZE", self.max_team_size),
+            ("MAX_ROBOTS", 2 * self.max_team_size),
+            ("MAX_CIRCLES", 2 * self.max_team_size + 1),
+            ("MAX_RAYS", MAX_RAYS),
+            ("RAY_OFFSET_ELEMENTS", MAX_RAYS / 4),
+            ("MAX_HIDDEN", self.max_hidden),
+            ("N_OUTPUTS", N_OUTPUTS),
+            ("NET_VALUES", net_values),
+            ("PACKED_VALUES", net_values - PACKED_READINGS),
+            ("NEURONS_AT", NEURONS_AT),
+            ("SOURCE_BITS", SOURCE_BITS),
+            ("SOURCE_MASK", (1 << SOURCE_BITS) - 1),
+            ("VAL_SHIFT", VAL_SHIFT),
+            ("TRIG_SIZE", TRIG_SIZE as u32),
+            ("SQUASH_AT", SQUASH_AT),
+            ("TABLE_ELEMENTS", TABLE_ELEMENTS),
+            ("RUNNING", RUNNING),
+            ("RED_WINS", RED_WINS),
+            ("GREEN_WINS", GREEN_WINS),
+            ("DRAW", DRAW),
+            ("CTRL_IDLE", CTRL_IDLE),
+            ("CTRL_KB", CTRL_KB),
+            ("CTRL_NET", CTRL_NET),
+        ];
+        let i = [("VAL_ONE", VAL_ONE)];
+        let mut out: String = u.iter().map(|(name, v)| format!("const {name}: u32 = {v}u;\n")).collect();
+        out.extend(i.iter().map(|(name, v)| format!("const {name}: i32 = {v};\n")));
+        Ok(out)
+    }
 }

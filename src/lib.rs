@@ -27,6 +27,8 @@ pub mod result;
 pub mod rng;
 pub mod rundir;
 pub mod sense;
+pub mod start;
+pub mod step;
 pub mod sweep;
 pub mod vecenv;
 pub mod world;

@@ -1,4 +1,4 @@
-//! Genomes of arbitrarily connected networks (SPEC §3), their JSON files, packing into CSR arrays, and
+//! Genomes of arbitrarily connected networks (docs/DESIGN.md, "Networks"), their JSON files, packing into CSR arrays, and
 //! the integer evaluation that every backend performs.
 //!
 //! Nodes are numbered `0..151` inputs (`0..150` readings, [`BIAS`] = 150 the bias input, always 1.0),
@@ -14,8 +14,8 @@ use serde::{Deserialize, Serialize};
 pub const N_READINGS: usize = crate::layout::N_READINGS as usize;
 pub const BIAS: usize = N_READINGS;
 pub const N_INPUTS: usize = crate::layout::N_INPUTS as usize;
-pub const N_OUTPUTS: usize = 2;
-pub const MAX_HIDDEN: usize = 256;
+pub const N_OUTPUTS: usize = crate::layout::N_OUTPUTS as usize;
+pub const MAX_HIDDEN: usize = crate::layout::MAX_HIDDEN as usize;
 /// With weights at most 8 (32768 in Q12), each shifted product is at most 2^15 in magnitude, and 2048 of
 /// them sum to at most 2^26: no i32 overflow (docs/NUMERICS.md).
 pub const MAX_CONNECTIONS: usize = 2048;
@@ -74,39 +74,61 @@ impl Default for NetConfig {
 
 const FORMAT: &str = "ctf-evo genome";
 
+/// Why a genome (a file, a checkpoint's entry, a genome made in Python) is refused.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GenomeError {
+    #[error("{hidden} hidden neurons, at most {max} allowed")]
+    TooManyHidden { hidden: usize, max: u32 },
+    #[error("{count} connections, at most {max} allowed")]
+    TooManyConnections { count: usize, max: u32 },
+    #[error("connection {index}: unknown source node {from} (the genome has {nodes} nodes)")]
+    UnknownSource { index: usize, from: u32, nodes: u32 },
+    #[error("connection {index}: target node {to} is not a hidden or output neuron ({N_INPUTS}..{nodes})")]
+    NotATarget { index: usize, to: u32, nodes: u32 },
+    #[error("connection {index}: weight {weight} is outside [-{MAX_WEIGHT}, {MAX_WEIGHT}]")]
+    Weight { index: usize, weight: f64 },
+    #[error("connection {index}: duplicate connection {from} -> {to}")]
+    Duplicate { index: usize, from: u32, to: u32 },
+    /// Not JSON of a genome's form (`file`: read as a whole file, else as a value inside another).
+    #[error("{}: {message}", if *.file { "not a genome file" } else { "not a genome" })]
+    NotAGenome { file: bool, message: String },
+    #[error("format is {0:?}, expected {FORMAT:?}")]
+    Format(String),
+    #[error("version {0} is not supported (expected 1)")]
+    Version(u32),
+    #[error("{0} inputs, but the sensors give {N_INPUTS} (150 readings and a bias)")]
+    Inputs(usize),
+    #[error("{0} outputs, but a robot has {N_OUTPUTS} motors")]
+    Outputs(usize),
+}
+
 impl Genome {
     pub fn nodes(&self) -> usize {
         N_INPUTS + self.hidden + N_OUTPUTS
     }
 
     /// Check the genome against the caps and its own structure.
-    pub fn validate(&self, caps: &NetConfig) -> Result<(), String> {
+    pub fn validate(&self, caps: &NetConfig) -> Result<(), GenomeError> {
         if self.hidden > caps.max_hidden as usize {
-            return Err(format!("{} hidden neurons, at most {} allowed", self.hidden, caps.max_hidden));
+            return Err(GenomeError::TooManyHidden { hidden: self.hidden, max: caps.max_hidden });
         }
         if self.connections.len() > caps.max_connections as usize {
-            return Err(format!("{} connections, at most {} allowed", self.connections.len(), caps.max_connections));
+            return Err(GenomeError::TooManyConnections { count: self.connections.len(), max: caps.max_connections });
         }
         let nodes = self.nodes() as u32;
         let mut seen = std::collections::HashSet::new();
         for (i, c) in self.connections.iter().enumerate() {
             if c.from >= nodes {
-                return Err(format!("connection {i}: unknown source node {} (the genome has {nodes} nodes)", c.from));
+                return Err(GenomeError::UnknownSource { index: i, from: c.from, nodes });
             }
             if c.to < N_INPUTS as u32 || c.to >= nodes {
-                return Err(format!(
-                    "connection {i}: target node {} is not a hidden or output neuron ({}..{nodes})",
-                    c.to, N_INPUTS
-                ));
+                return Err(GenomeError::NotATarget { index: i, to: c.to, nodes });
             }
             if c.weight.abs() > MAX_WEIGHT_Q {
-                return Err(format!(
-                    "connection {i}: weight {} is outside [-{MAX_WEIGHT}, {MAX_WEIGHT}]",
-                    c.weight as f64 / VAL_ONE as f64
-                ));
+                return Err(GenomeError::Weight { index: i, weight: c.weight as f64 / VAL_ONE as f64 });
             }
             if !seen.insert((c.from, c.to)) {
-                return Err(format!("connection {i}: duplicate connection {} -> {}", c.from, c.to));
+                return Err(GenomeError::Duplicate { index: i, from: c.from, to: c.to });
             }
         }
         Ok(())
@@ -133,34 +155,36 @@ impl Genome {
         serde_json::to_value(&f).expect("genome serialises")
     }
 
-    pub fn from_value(v: serde_json::Value, caps: &NetConfig) -> Result<Genome, String> {
-        let f: GenomeFile = serde_json::from_value(v).map_err(|e| format!("not a genome: {e}"))?;
+    pub fn from_value(v: serde_json::Value, caps: &NetConfig) -> Result<Genome, GenomeError> {
+        let f: GenomeFile =
+            serde_json::from_value(v).map_err(|e| GenomeError::NotAGenome { file: false, message: e.to_string() })?;
         Genome::from_file(f, caps)
     }
 
     /// Parse a genome; weights are rounded to the Q12 grid (saved genomes are on it already).
-    pub fn from_json(text: &str, caps: &NetConfig) -> Result<Genome, String> {
-        let f: GenomeFile = serde_json::from_str(text).map_err(|e| format!("not a genome file: {e}"))?;
+    pub fn from_json(text: &str, caps: &NetConfig) -> Result<Genome, GenomeError> {
+        let f: GenomeFile =
+            serde_json::from_str(text).map_err(|e| GenomeError::NotAGenome { file: true, message: e.to_string() })?;
         Genome::from_file(f, caps)
     }
 
-    fn from_file(f: GenomeFile, caps: &NetConfig) -> Result<Genome, String> {
+    fn from_file(f: GenomeFile, caps: &NetConfig) -> Result<Genome, GenomeError> {
         if f.format != FORMAT {
-            return Err(format!("format is {:?}, expected {FORMAT:?}", f.format));
+            return Err(GenomeError::Format(f.format));
         }
         if f.version != 1 {
-            return Err(format!("version {} is not supported (expected 1)", f.version));
+            return Err(GenomeError::Version(f.version));
         }
         if f.inputs != N_INPUTS {
-            return Err(format!("{} inputs, but the sensors give {N_INPUTS} (150 readings and a bias)", f.inputs));
+            return Err(GenomeError::Inputs(f.inputs));
         }
         if f.outputs != N_OUTPUTS {
-            return Err(format!("{} outputs, but a robot has {N_OUTPUTS} motors", f.outputs));
+            return Err(GenomeError::Outputs(f.outputs));
         }
         let mut connections = Vec::with_capacity(f.connections.len());
         for (i, c) in f.connections.iter().enumerate() {
             if !c.weight.is_finite() || c.weight.abs() > MAX_WEIGHT {
-                return Err(format!("connection {i}: weight {} is outside [-{MAX_WEIGHT}, {MAX_WEIGHT}]", c.weight));
+                return Err(GenomeError::Weight { index: i, weight: c.weight });
             }
             connections.push(Connection { from: c.from, to: c.to, weight: (c.weight * VAL_ONE as f64).round() as i32 });
         }
@@ -169,7 +193,7 @@ impl Genome {
         Ok(g)
     }
 
-    /// A random network (SPEC §3): `hidden` neurons, a bias connection into each output so the robot
+    /// A random network (docs/DESIGN.md, "Networks"): `hidden` neurons, a bias connection into each output so the robot
     /// moves, then random connections (any source, hidden or output target) up to `connections` in all,
     /// weights uniform in [-2, 2].
     pub fn random(rng: &mut Rng, hidden: usize, connections: usize) -> Genome {
@@ -194,7 +218,7 @@ impl Genome {
         g
     }
 
-    /// A random genome of an initial population (SPEC §3): 0 to `hidden_max` hidden neurons and
+    /// A random genome of an initial population (docs/DESIGN.md, "Networks"): 0 to `hidden_max` hidden neurons and
     /// `connections` ± 4 connections; with `connections` 0, none at all (not even from the bias).
     pub fn random_initial(rng: &mut Rng, hidden_max: usize, connections: usize) -> Genome {
         let hidden = rng.below(hidden_max as u64 + 1) as usize;
@@ -372,7 +396,7 @@ pub fn sparse_sum(conns: &[PackedConn], vals: &[i32]) -> i32 {
     ck::add(ck::add(acc[0], acc[1]), ck::add(acc[2], acc[3]))
 }
 
-/// Evaluate one network step (SPEC §3). `vals[..151]` holds this step's inputs, `vals[151..]` the
+/// Evaluate one network step (docs/DESIGN.md, "Networks"). `vals[..151]` holds this step's inputs, `vals[151..]` the
 /// previous values of the neurons; neurons are updated in place in index order, so a source computed
 /// earlier in this step gives its new value and any other its previous one. Each product is shifted to
 /// Q12 before summing (see [`MAX_CONNECTIONS`]). Returns the motor commands (Q12, clamped to [-1, 1])

@@ -4,7 +4,7 @@
 //! [`Outcome::team`].
 
 use crate::fixed;
-use crate::layout::{Outcome, GREEN_WINS, RED_WINS};
+use crate::layout::{Game, Outcome, GREEN_WINS, RED_WINS, RUNNING};
 use serde::Serialize;
 
 /// The end of a game; serialised as `"red"`, `"green"` or `"draw"`.
@@ -49,6 +49,25 @@ pub struct TeamRecord {
 }
 
 impl Winner {
+    /// What an outcome code says ([`Game::outcome`]): `None` while the game runs.
+    pub fn of_code(code: u32) -> Option<Winner> {
+        match code {
+            RUNNING => None,
+            RED_WINS => Some(Winner::Red),
+            GREEN_WINS => Some(Winner::Green),
+            _ => Some(Winner::Draw),
+        }
+    }
+
+    /// A win of team `team` ([`RED`] or [`GREEN`]).
+    pub fn team(team: usize) -> Winner {
+        if team == RED {
+            Winner::Red
+        } else {
+            Winner::Green
+        }
+    }
+
     /// The JSON name: "red", "green" or "draw".
     pub fn name(self) -> &'static str {
         match self {
@@ -78,6 +97,18 @@ pub struct GameResult {
     pub green: TeamRecord,
 }
 
+impl Game {
+    /// Whether the game is still being played.
+    pub fn running(&self) -> bool {
+        self.outcome == RUNNING
+    }
+
+    /// Who won, once the game has ended.
+    pub fn winner(&self) -> Option<Winner> {
+        Winner::of_code(self.outcome)
+    }
+}
+
 impl Outcome {
     /// FNV-1a over outcome records: equal hashes mean equal results (`ctf bench` prints it).
     /// `goal_d2`, a measurement added after the hash was pinned, is hashed as 0.
@@ -86,12 +117,9 @@ impl Outcome {
         fixed::fnv1a(bytemuck::cast_slice(&all), fixed::FNV_OFFSET)
     }
 
+    /// Who won (a record is of a finished game; a running one's would read as a draw).
     pub fn winner(&self) -> Winner {
-        match self.outcome {
-            RED_WINS => Winner::Red,
-            GREEN_WINS => Winner::Green,
-            _ => Winner::Draw,
-        }
+        Winner::of_code(self.outcome).unwrap_or(Winner::Draw)
     }
 
     /// Team `team`'s record ([`RED`] or [`GREEN`]).

@@ -1,4 +1,5 @@
-//! A run directory: what `ctf evolve` reads and writes around the evolution itself.
+//! A run directory: what `ctf evolve` reads and writes around the evolution itself, and nothing else
+//! (the generation loop that fills it is [`crate::evolve::run`]).
 //!
 //! - `config.toml`: the full config of the run;
 //! - `generations.csv`: one row per generation, appended and flushed as it goes;
@@ -16,19 +17,16 @@
 //! Resuming truncates `generations.csv` to the checkpoint's generation and continues; every row but the
 //! `seconds` column is then identical to an uninterrupted run's.
 
-use crate::backend::Backend;
-use crate::config::{ChampionRule, Method};
+use crate::config::Method;
 use crate::config::{Config, ValidConfig};
-use crate::evolve::champion::{champion_rule, pick_champion, Champion};
-use crate::evolve::{checkpoint, step_together, Evolution, GenerationStats};
+use crate::evolve::champion::{champion_rule, Champion};
+use crate::evolve::{checkpoint, Evolution, GenerationStats};
 use crate::net::Genome;
 use crate::report::{write_atomic, write_picture};
 use anyhow::{bail, Context, Result};
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
-use std::time::Instant;
 
 /// The paper method's columns (`seconds`, the wall clock, is always last).
 pub const CSV_HEADER: &str = "generation,world,best,mean,worst,wins,draws,games,seconds";
@@ -117,33 +115,6 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Vec<GenerationStats>> {
             })
         })
         .collect()
-}
-
-pub struct RunOptions {
-    pub out: PathBuf,
-    pub resume: bool,
-    pub progress: bool,
-    /// Set (by a Ctrl-C handler) to stop after the current generation, checkpointing first.
-    pub interrupt: &'static AtomicBool,
-}
-
-/// How a run ended.
-#[derive(Debug, Clone)]
-pub struct RunSummary {
-    pub generations: u32,
-    pub interrupted: bool,
-    pub best_fitness: Option<f64>,
-    pub first_win_win: Option<u32>,
-    pub graduations: u32,
-    pub robot_steps: u64,
-    pub seconds: f64,
-    /// Of `seconds`, the time spent outside the backend: batches, scoring, selection, mutation, files.
-    pub host_seconds: f64,
-    /// The fittest genome so far.
-    pub best: Option<Arc<Genome>>,
-    /// The validation tournament's pick at the end of the run (none when `evolve.champion_games` is 0
-    /// or the run did not finish).
-    pub champion: Option<(Champion, Arc<Genome>)>,
 }
 
 struct Paths {
@@ -298,7 +269,7 @@ impl RunDir {
     }
 
     /// Append a generation's row (flushed), and checkpoint when one is due.
-    fn record(&mut self, s: GenerationStats, backend: &str) -> Result<()> {
+    pub fn record(&mut self, s: GenerationStats, backend: &str) -> Result<()> {
         writeln!(self.csv, "{}", csv_row(&s))
             .and_then(|_| self.csv.flush())
             .with_context(|| format!("{}: cannot append", self.p.csv.display()))?;
@@ -309,7 +280,9 @@ impl RunDir {
         Ok(())
     }
 
-    fn write_outputs(&self, backend: &str) -> Result<()> {
+    /// Write every output of the run as it stands: checkpoint, config, best genome, hall, training
+    /// panels, summary and champion.
+    pub fn write_outputs(&self, backend: &str) -> Result<()> {
         let (e, p, dir) = (&self.evolution, &self.p, &self.dir);
         write_atomic(&p.checkpoint, checkpoint::to_json(e)?.as_bytes())?;
         write_atomic(&p.config, toml::to_string(&e.cfg)?.as_bytes())?;
@@ -346,17 +319,14 @@ impl RunDir {
         write_atomic(&p.summary, serde_json::to_string_pretty(&summary)?.as_bytes())
     }
 
-    /// Pick the champion of a finished run unless it is already picked for this generation.
-    fn crown(&mut self, backend: &dyn Backend) -> Result<()> {
-        if self.finished() && self.champion.as_ref().is_none_or(|c| c.0.generation != self.evolution.generation) {
-            let e = &self.evolution;
-            self.champion = match champion_rule(&e.cfg) {
-                ChampionRule::Kb => pick_champion(e, backend)?,
-                ChampionRule::Panel => crate::evolve::panel::pick_champion(e, backend)?,
-                ChampionRule::None => None,
-            };
-        }
-        Ok(())
+    /// The champion of the evolution's current generation, if picked.
+    pub fn champion(&self) -> Option<&(Champion, Arc<Genome>)> {
+        self.champion.as_ref()
+    }
+
+    /// Record the champion of the evolution's current generation (written with the next outputs).
+    pub fn set_champion(&mut self, champion: Option<(Champion, Arc<Genome>)>) {
+        self.champion = champion;
     }
 }
 
@@ -374,105 +344,4 @@ fn load_champion(p: &Paths, e: &Evolution) -> Result<Option<(Champion, Arc<Genom
     }
     let g = Genome::load(&p.champion, &e.cfg.net)?;
     Ok(Some((c, Arc::new(g))))
-}
-
-/// Run (or resume) an evolution in `opts.out` until `cfg.evolve.generations` or an interrupt.
-pub fn run(cfg: &ValidConfig, opts: &RunOptions, backend: &dyn Backend) -> Result<RunSummary> {
-    let dir = RunDir::open(cfg, &opts.out, if opts.resume { Open::Resume } else { Open::New })?;
-    Ok(run_together(vec![dir], opts.progress, opts.interrupt, backend)?.remove(0))
-}
-
-/// Advance several runs generation by generation, all their games of a generation in shared batches
-/// ([`step_together`]), until each reaches its generations or an interrupt; one progress bar for all.
-/// Each run's files are exactly what it would write alone.
-pub fn run_together(
-    mut dirs: Vec<RunDir>,
-    progress: bool,
-    interrupt: &AtomicBool,
-    backend: &dyn Backend,
-) -> Result<Vec<RunSummary>> {
-    let total: u64 = dirs.iter().map(|d| d.evolution.cfg.evolve.generations as u64).sum();
-    let done: u64 = dirs.iter().map(|d| d.evolution.generation as u64).sum();
-    let bar = if progress { indicatif::ProgressBar::new(total) } else { indicatif::ProgressBar::hidden() };
-    let template = if dirs.len() == 1 {
-        "{bar:30} gen {pos}/{len} {msg} [{elapsed}<{eta}]"
-    } else {
-        "{bar:30} cell-generations {pos}/{len} {msg} [{elapsed}<{eta}]"
-    };
-    bar.set_style(indicatif::ProgressStyle::with_template(template).expect("valid template"));
-    bar.set_position(done);
-    let t0 = Instant::now();
-    let name = backend.name();
-    let (mut robot_steps, mut host_s) = (vec![0u64; dirs.len()], 0.0);
-    let mut interrupted = false;
-    loop {
-        if interrupt.load(Ordering::SeqCst) {
-            interrupted = dirs.iter().any(|d| !d.finished());
-            break;
-        }
-        let active: Vec<usize> = (0..dirs.len()).filter(|&i| !dirs[i].finished()).collect();
-        if active.is_empty() {
-            break;
-        }
-        let mut evos: Vec<&mut Evolution> =
-            dirs.iter_mut().filter(|d| !d.finished()).map(|d| &mut d.evolution).collect();
-        let (stats, timing) = step_together(&mut evos, backend)?;
-        let t_files = Instant::now();
-        let games: u32 = stats.iter().map(|s| s.games).sum();
-        if let [s] = stats.as_slice() {
-            bar.set_message(format!(
-                "{} best {:.2} wins {}/{} {:.0} games/s",
-                s.world,
-                s.best,
-                s.wins,
-                s.games,
-                s.games as f64 / s.seconds.max(1e-9)
-            ));
-        } else {
-            let wins: u32 = stats.iter().map(|s| s.wins).sum();
-            let best = stats.iter().map(|s| s.best).fold(f64::NEG_INFINITY, f64::max);
-            bar.set_message(format!(
-                "{} cells running, best {best:.2}, wins {wins}/{games}, {:.0} games/s, host {:.0}%",
-                active.len(),
-                games as f64 / (timing.host_s + timing.play_s).max(1e-9),
-                100.0 * timing.host_s / (timing.host_s + timing.play_s).max(1e-9)
-            ));
-        }
-        for (&i, mut s) in active.iter().zip(stats) {
-            robot_steps[i] += s.robot_steps;
-            let e = &dirs[i].evolution;
-            let every = e.cfg.coevolution.progress_every;
-            if e.cfg.evolve.method == Method::Coevolution && every > 0 && e.generation.is_multiple_of(every) {
-                s.progress = crate::evolve::panel::progress(e, backend)?;
-            }
-            dirs[i].record(s, &name)?;
-        }
-        bar.inc(active.len() as u64);
-        host_s += timing.host_s + t_files.elapsed().as_secs_f64();
-    }
-    bar.finish_and_clear();
-    for d in dirs.iter_mut() {
-        d.crown(backend)?;
-        d.write_outputs(&name)?;
-    }
-    let seconds = t0.elapsed().as_secs_f64();
-    Ok(dirs
-        .iter()
-        .zip(robot_steps)
-        .map(|(d, robot_steps)| {
-            let e = &d.evolution;
-            RunSummary {
-                generations: e.generation,
-                interrupted,
-                best_fitness: e.best.as_ref().map(|b| b.fitness),
-                first_win_win: e.first_win_win,
-                graduations: e.graduations,
-                robot_steps,
-                seconds,
-                host_seconds: host_s,
-                best: e.best.as_ref().map(|b| b.genome.clone()),
-                champion: d.champion.clone(),
-            }
-        })
-        .collect())
 }

@@ -1,4 +1,4 @@
-//! The emulated video range finder (SPEC §2): rays marched through the grid in integer arithmetic,
+//! The emulated video range finder (docs/DESIGN.md, "Sensing"): rays marched through the grid in integer arithmetic,
 //! circle hits for robots and goals, 5 classes × 30 sectors of proximity readings.
 //!
 //! Formats: ray origins and distances Q10, directions Q14 (from the shared table), readings Q12.
@@ -9,7 +9,7 @@ use crate::layout::{self, Game, Robot, StepParams, WorldHeader};
 
 // the layout's constants as indices
 pub const SECTORS: usize = layout::SECTORS as usize;
-pub const CLASSES: usize = 5;
+pub const CLASSES: usize = layout::CLASSES as usize;
 pub const WALL: usize = layout::WALL as usize;
 pub const TEAMMATE: usize = layout::TEAMMATE as usize;
 pub const OPPONENT: usize = layout::OPPONENT as usize;
@@ -230,7 +230,7 @@ struct Fan {
     n: usize,
 }
 
-pub const MAX_RAYS: usize = SECTORS * 4;
+pub const MAX_RAYS: usize = layout::MAX_RAYS as usize;
 
 /// Fill `out[..150]` with robot `me`'s readings, `out[class * 30 + sector]` = (R - t)/R in Q12 for the
 /// nearest hit of that class over the sector's rays, 0 if none. Walls occlude robots and goals; robots

@@ -3,20 +3,22 @@
 //! a genome) or *driven*: after every step its robots' 150 readings are written into the caller's
 //! buffer, and before the next their wheel commands are read from the caller's array.
 //!
-//! A step is the CPU backend's step ([`cpu::think`], [`cpu::resolve`]) with the driven robots'
+//! A step is the reference step ([`step::think`], [`step::resolve`]) with the driven robots'
 //! commands in place of their controller's, so a game whose driven side is given what kb would
 //! command from the readings is the CLI's game (tests/vecenv.rs). Episode `e` of game `i` starts
 //! from `derive(seed, e·N + i)`: episode 0 of the games are `ctf play --seed SEED`'s games 0 … N−1.
 
-use crate::backend::cpu::{self, GamePart, Shared, VALS};
 use crate::config::ValidConfig;
 use crate::fixed::VAL_ONE;
-use crate::game::{self, closer_than, Batch, Controller, Game, GameSpec, Robot, DRAW, GREEN_WINS, RED_WINS, RUNNING};
+use crate::game::{self, closer_than, Batch, Controller, Game, GameSpec, Robot};
 use crate::lanes::vector::I32s;
 use crate::lanes::{self, LaneTables, LaneWork, SimdPath};
+use crate::layout::MAX_ROBOTS;
 use crate::net::N_READINGS;
+use crate::result::Winner;
 use crate::result::{GameResult, TeamRecord};
 use crate::rng::derive;
+use crate::step::{self, GamePart, Shared, VALS};
 use crate::world::World;
 use crate::{evolve::fitness, sense};
 use anyhow::{bail, ensure, Result};
@@ -94,7 +96,7 @@ pub fn reward(
     if restarted {
         return [0.0; 2];
     }
-    let won = |t: usize| terminated && outcome as u32 == [RED_WINS, GREEN_WINS][t];
+    let won = |t: usize| terminated && Winner::of_code(outcome as u32) == Some(Winner::team(t));
     [0, 1].map(|t| {
         let capture = won(t) as i32 - won(1 - t) as i32;
         let approach = if shaping != 0.0 { shaping * (before[t] - after[t]) } else { 0.0 };
@@ -228,7 +230,7 @@ impl VecGames {
         self.check_obs(&obs)?;
         // every start first (the fallible part), so that an error leaves the games as they were
         let starts = (0..self.games() as u64)
-            .map(|i| game::make_start(&self.world, &self.cfg.game, derive(seed, i)))
+            .map(|i| crate::start::make_start(&self.world, &self.cfg.game, derive(seed, i)))
             .collect::<Result<Vec<_>>>()?;
         for (i, start) in starts.iter().enumerate() {
             self.batch.restart(i, start);
@@ -285,12 +287,12 @@ impl VecGames {
         // with no driven robot there is nothing to observe: one empty chunk a game
         let chunks: Vec<Obs> = if per_obs == 0 { (0..n).map(|_| Obs::Q12(&mut [])).collect() } else { chunks };
         // where ended games begin again: their next start, made before the parallel part
-        let mut starts: Vec<Option<game::Start>> = vec![None; n];
+        let mut starts: Vec<Option<crate::start::Start>> = vec![None; n];
         if actions.is_some() && self.autoreset {
             for (i, g) in self.batch.games.iter().enumerate() {
-                if g.outcome != RUNNING {
+                if !g.running() {
                     let seed = derive(self.seed, (self.episodes[i] + 1) * n as u64 + i as u64);
-                    starts[i] = Some(game::make_start(&self.world, &self.cfg.game, seed)?);
+                    starts[i] = Some(crate::start::make_start(&self.world, &self.cfg.game, seed)?);
                 }
             }
             for (i, s) in starts.iter().enumerate() {
@@ -298,7 +300,7 @@ impl VecGames {
             }
         }
         let (driven, path) = (self.driven, self.path);
-        let (sh, parts) = cpu::split_games(&mut self.batch, self.tables.as_ref());
+        let (sh, parts) = step::split_games(&mut self.batch, self.tables.as_ref());
         let work = parts.into_par_iter().zip(chunks).zip(starts).enumerate().map(|(i, ((part, obs), start))| {
             let acts = actions.map(|a| &a[i * r * 2..(i + 1) * r * 2]);
             lanes::dispatch(path, GameStep { sh: &sh, part, driven, actions: acts, obs, start })
@@ -370,7 +372,7 @@ struct GameStep<'s, 'a, 'g> {
     driven: [bool; 2],
     actions: Option<&'g [f32]>,
     obs: Obs<'g>,
-    start: Option<game::Start>,
+    start: Option<crate::start::Start>,
 }
 
 impl LaneWork for GameStep<'_, '_, '_> {
@@ -384,11 +386,11 @@ impl LaneWork for GameStep<'_, '_, '_> {
         let mut vals = [0i32; VALS];
         let (mut terminated, mut truncated, mut restarted) = (false, false, false);
         if let Some(s) = &start {
-            game::restart_game(g, robots, acts, s);
+            crate::start::restart_game(g, robots, acts, s);
             restarted = true;
-        } else if let (Some(a), RUNNING) = (actions, g.outcome) {
-            let mut proposals = [(0i32, 0i32, 0i32); 16];
-            let mut saturated = [false; 16];
+        } else if let Some(a) = actions.filter(|_| g.running()) {
+            let mut proposals = [(0i32, 0i32, 0i32); MAX_ROBOTS as usize];
+            let mut saturated = [false; MAX_ROBOTS as usize];
             let mut at = 0;
             for i in 0..robots.len() {
                 if driven[i / k] {
@@ -397,18 +399,18 @@ impl LaneWork for GameStep<'_, '_, '_> {
                     proposals[i] = game::propose(p, &robots[i], left, right);
                     saturated[i] = ls || rs;
                 } else {
-                    (proposals[i], saturated[i]) = cpu::think::<V>(sh, g, robots, i, acts, &mut vals, None);
+                    (proposals[i], saturated[i]) = step::think::<V>(sh, g, robots, i, acts, &mut vals, None);
                 }
             }
             let n = robots.len();
-            cpu::resolve(sh, g, robots, &proposals[..n], &saturated[..n]);
-            if g.outcome != RUNNING {
+            step::resolve(sh, g, robots, &proposals[..n], &saturated[..n]);
+            if let Some(winner) = g.winner() {
                 let captured = |t: usize| {
                     robots[t * k..(t + 1) * k].iter().any(|rb| {
                         closer_than(rb.x >> 6, rb.y >> 6, g.goal_x[1 - t] >> 6, g.goal_y[1 - t] >> 6, p.capture_radius)
                     })
                 };
-                terminated = matches!(g.outcome, RED_WINS | GREEN_WINS) || (g.outcome == DRAW && captured(0));
+                terminated = winner != Winner::Draw || captured(0);
                 truncated = !terminated;
             }
         }

@@ -1,31 +1,24 @@
-//! Maze worlds: parsing and validation of the text format (SPEC §1).
+//! Maze worlds: parsing and validation of the text format (docs/DESIGN.md, "Worlds").
 //!
 //! One character per cell of 1 unit: `#` wall, `.` free. Lines starting with `;` are comments. The
 //! border is implicitly walled. Every error names `file:line:col`.
 
-use std::fmt;
 use std::path::{Path, PathBuf};
 
 pub const MIN_SIDE: usize = 6;
 pub const MAX_SIDE: usize = 256;
 /// Free cells a world needs at least: two goals and two full teams of the largest size (8).
-pub const MIN_FREE_CELLS: usize = 2 + 2 * 8;
+pub const MIN_FREE_CELLS: usize = 2 + 2 * crate::layout::MAX_TEAM_SIZE as usize;
 
 /// A parse or validation error, displayed as `file:line:col: message`.
-#[derive(Debug, Clone, PartialEq, Eq)]
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("{file}:{line}:{col}: {message}")]
 pub struct WorldError {
     pub file: String,
     pub line: usize,
     pub col: usize,
     pub message: String,
 }
-
-impl fmt::Display for WorldError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}:{}:{}: {}", self.file, self.line, self.col, self.message)
-    }
-}
-impl std::error::Error for WorldError {}
 
 /// A validated world. `cells[y * width + x]` is 1 for a wall, 0 for free; row 0 is the first row of
 /// the file, and y grows downwards.
@@ -46,7 +39,7 @@ impl World {
             || self.cells[y as usize * self.width + x as usize] != 0
     }
 
-    /// D of the fitness function: half the world's greatest dimension (SPEC §4).
+    /// D of the fitness function: half the world's greatest dimension (docs/DESIGN.md, "Fitness and evolution").
     pub fn min_competence_distance(&self) -> f64 {
         self.width.max(self.height) as f64 / 2.0
     }

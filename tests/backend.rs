@@ -1,4 +1,4 @@
-//! Backend conformance (SPEC §5–§6): a mixed batch played by every backend configuration must give
+//! Backend conformance (docs/DESIGN.md, "Backends"): a mixed batch played by every backend configuration must give
 //! identical outcomes, capture steps, statistics, final states and `state_hash`. As in burn, one suite
 //! (tests/common) is instantiated per backend: here the CPU reference at several thread counts; the GPU
 //! backend in tests/gpu.rs.

@@ -1,4 +1,4 @@
-//! The command-line contract (SPEC §7): `play --json` fields, reproducible hashes, replays and their
+//! The command-line contract (docs/USAGE.md): `play --json` fields, reproducible hashes, replays and their
 //! pictures, `bench --json`, and clear errors with a non-zero exit for bad input.
 
 mod common;

@@ -1,9 +1,9 @@
-//! Genomes: JSON round trip, every kind of bad file, CSR packing, and the evaluation order of SPEC §3
+//! Genomes: JSON round trip, every kind of bad file, CSR packing, and the evaluation order of docs/DESIGN.md, "Networks"
 //! checked against a float reference written here.
 
 use ctf_evo::config::NetConfig;
 use ctf_evo::fixed::tables;
-use ctf_evo::net::{self, Connection, Genome, PackedNets, BIAS, N_INPUTS};
+use ctf_evo::net::{self, Connection, Genome, GenomeError, PackedNets, BIAS, N_INPUTS};
 use ctf_evo::rng::Rng;
 use std::process::Command;
 
@@ -60,13 +60,13 @@ fn bad_genomes_are_refused_with_reasons() {
     ];
     for (text, want) in cases {
         let e = Genome::from_json(&text, &c).expect_err(&text);
-        assert!(e.contains(want), "{text}\n→ {e}\n(wanted {want:?})");
+        assert!(e.to_string().contains(want), "{text}\n→ {e}\n(wanted {want:?})");
     }
     // over the connection cap
     let many: Vec<String> = (0..30).map(|i| format!(r#"{{"from":{i},"to":151,"weight":0.5}}"#)).collect();
     let small = NetConfig { max_hidden: 4, max_connections: 20 };
     let e = Genome::from_json(&file_with(0, 151, 2, &many.join(",")), &small).unwrap_err();
-    assert!(e.contains("30 connections, at most 20"), "{e}");
+    assert!(matches!(e, GenomeError::TooManyConnections { count: 30, max: 20 }), "{e}");
 }
 
 #[test]
@@ -126,7 +126,7 @@ fn csr_packing_groups_connections_by_target_in_order() {
     }
 }
 
-/// Float reference of SPEC §3, straight from the genome's connection list.
+/// Float reference of docs/DESIGN.md, "Networks", straight from the genome's connection list.
 fn reference_step(g: &Genome, inputs: &[f64], state: &mut [f64]) -> (f64, f64, bool) {
     let mut vals: Vec<f64> = inputs.iter().copied().chain(state.iter().copied()).collect();
     let mut sat = false;

@@ -1,4 +1,4 @@
-//! A device that runs out of memory (SPEC §5 faults): a clear error, the batch untouched, the device
+//! A device that runs out of memory (docs/DESIGN.md, "Backends"): a clear error, the batch untouched, the device
 //! usable afterwards. A test binary of its own, because it lowers the whole process's address-space
 //! limit for a moment: on a software adapter (lavapipe) device memory is the process's memory, so the
 //! limit makes the driver refuse the batch's buffers exactly as a full GPU would (VK_ERROR_OUT_OF_DEVICE_MEMORY).
@@ -25,6 +25,8 @@ struct AddressLimit(libc::rlimit);
 impl AddressLimit {
     fn set(bytes: u64) -> AddressLimit {
         let mut old = libc::rlimit { rlim_cur: 0, rlim_max: 0 };
+        // SAFETY: both calls take a pointer to a live rlimit of this frame and change only this
+        // process's limit.
         unsafe {
             assert_eq!(libc::getrlimit(libc::RLIMIT_AS, &mut old), 0);
             let new = libc::rlimit { rlim_cur: bytes.min(old.rlim_max), rlim_max: old.rlim_max };
@@ -36,6 +38,7 @@ impl AddressLimit {
 
 impl Drop for AddressLimit {
     fn drop(&mut self) {
+        // SAFETY: as in `set`, with the limit saved there.
         unsafe {
             libc::setrlimit(libc::RLIMIT_AS, &self.0);
         }

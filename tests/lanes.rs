@@ -6,8 +6,7 @@
 mod common;
 
 use common::{all_worlds, conformance, mixed_specs};
-use ctf_evo::backend::cpu::VALS;
-use ctf_evo::backend::cpu::{split_games, CpuBackend};
+use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::backend::Backend;
 use ctf_evo::game::{Batch, RUNNING};
 use ctf_evo::lanes::vector::{I32s, Portable};
@@ -15,6 +14,8 @@ use ctf_evo::lanes::{dispatch, LaneTables, LaneWork, SimdPath};
 use ctf_evo::net::{Genome, PackedNets, NO_DENSE, N_READINGS};
 use ctf_evo::rng::Rng;
 use ctf_evo::sense;
+use ctf_evo::step::split_games;
+use ctf_evo::step::VALS;
 use std::process::Command;
 
 fn paths() -> Vec<SimdPath> {

@@ -92,7 +92,7 @@ fn every_bound_struct_matches_its_wgsl_declaration() {
 
 #[test]
 fn the_shaders_constants_come_from_rust_only() {
-    let consts = layout::wgsl_constants();
+    let consts = layout::WgslHeader::default().source().unwrap();
     for (name, v) in [("RUNNING", layout::RUNNING), ("DRAW", layout::DRAW), ("CTRL_NET", layout::CTRL_NET)] {
         assert!(consts.contains(&format!("const {name}: u32 = {v}u;\n")), "{consts}");
     }
@@ -108,4 +108,27 @@ fn the_shaders_constants_come_from_rust_only() {
     let step = ctf_evo::backend::gpu::SHADER_FILES.iter().find(|f| f.0 == "step.wgsl").unwrap().1;
     assert!(step.contains("ctrl == CTRL_KB") && step.contains("g.outcome != RUNNING"));
     assert!(!step.contains("ctrl == 1u") && !step.contains("outcome != 0u"));
+    // no array sized or binding numbered by a literal (a pair of x and y excepted)
+    let mut files: Vec<(&str, &str)> = ctf_evo::backend::gpu::SHADER_FILES.to_vec();
+    files.extend([ctf_evo::backend::gpu::LOOKUP_STORAGE, ctf_evo::backend::gpu::LOOKUP_UNIFORM]);
+    for (file, src) in files {
+        for (n, line) in src.lines().enumerate().filter(|(_, l)| !l.trim_start().starts_with("//")) {
+            for part in line.split("array<").skip(1) {
+                let inner: String = part
+                    .chars()
+                    .scan(1, |depth, c| {
+                        *depth += (c == '<') as i32 - (c == '>') as i32;
+                        (*depth > 0).then_some(c)
+                    })
+                    .collect();
+                if let Some((_, size)) = inner.rsplit_once(',') {
+                    let size = size.trim();
+                    assert!(size.parse::<u32>().map_or(true, |v| v <= 2), "{file}:{}: array size {size}", n + 1);
+                }
+            }
+            if let Some(b) = line.split("@binding(").nth(1) {
+                assert!(b.starts_with("BINDING_"), "{file}:{}: a binding numbered by hand", n + 1);
+            }
+        }
+    }
 }

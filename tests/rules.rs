@@ -1,13 +1,15 @@
-//! The rules of the game (SPEC §1): seeded starts, collision refusal and its order independence,
+//! The rules of the game (docs/DESIGN.md, "The game"): seeded starts, collision refusal and its order independence,
 //! capture, draws, stuck and saturation flags, distance records.
 
-use ctf_evo::backend::cpu::{split_games, step_game, CpuBackend};
+use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::backend::Backend;
 use ctf_evo::config::Config;
 use ctf_evo::fixed::{pos_to_f64, to_pos};
-use ctf_evo::game::{circle_hits_wall, make_start, Batch, Controller, GameSpec, Robot, RUNNING};
+use ctf_evo::game::{circle_hits_wall, Batch, Controller, GameSpec, Robot, RUNNING};
 use ctf_evo::net::{Connection, Genome, BIAS, N_INPUTS};
 use ctf_evo::result::{TeamResult, Winner};
+use ctf_evo::start::make_start;
+use ctf_evo::step::{split_games, step_game};
 use ctf_evo::world::{self, World};
 use std::sync::Arc;
 
@@ -72,7 +74,7 @@ fn impossible_start_is_an_error_not_a_hang() {
 
 #[test]
 fn the_widest_world_places_its_goals_d_apart_and_plays() {
-    // 256 wide (the largest side SPEC allows): D = 128, whose square in Q10 does not fit an i32
+    // 256 wide (the largest side a world may have): D = 128, whose square in Q10 does not fit an i32
     let w = World::parse(format!("{}\n", ".".repeat(256)).repeat(40).as_bytes(), "wide", "wide").unwrap();
     let mut cfg = Config::default();
     cfg.game.max_steps = 200;
@@ -322,7 +324,7 @@ fn approach_records_the_closest_a_team_came_to_the_opponent_goal() {
     assert!(wins >= 30, "kb captures in the arena: {wins} of 40");
 }
 
-/// SPEC §5: the tests run with the step's arithmetic checked (the `overflow-checks` feature, which the
+/// docs/NUMERICS.md: the tests run with the step's arithmetic checked (the `overflow-checks` feature, which the
 /// crate's dev-dependency on itself turns on), so an intermediate that leaves i32 fails a test
 /// instead of wrapping silently; the release build users run has no checks.
 #[test]

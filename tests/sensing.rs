@@ -1,4 +1,4 @@
-//! Sensing accuracy (SPEC §2): the integer range finder against an exact f64 ray caster written here,
+//! Sensing accuracy (docs/DESIGN.md, "Sensing"): the integer range finder against an exact f64 ray caster written here,
 //! on random poses in every world, for every class. The f64 caster uses the same integer ray directions
 //! (normalised), as the integer code must: rounding a direction to the table moves a ray sideways.
 
@@ -8,13 +8,15 @@ use ctf_evo::fixed::{pos_to_f64, tables, trig_index};
 use ctf_evo::game::{Batch, Controller, GameSpec};
 use ctf_evo::sense::{self, CircleRays, CLASSES, OPPONENT, OPPONENT_GOAL, OWN_GOAL, SECTORS, TEAMMATE, WALL};
 use ctf_evo::world::{self, World};
+use glam::DVec2;
 
-/// Exact distance to the first wall cell (or border) along a unit ray, by slab tests on every wall.
-fn exact_wall(w: &World, ox: f64, oy: f64, dx: f64, dy: f64) -> f64 {
+/// Exact distance to the first wall cell (or border) along a unit ray from `o` along `d`, by slab
+/// tests on every wall.
+fn exact_wall(w: &World, o: DVec2, d: DVec2) -> f64 {
     let mut best = f64::INFINITY;
     let mut slab = |x0: f64, y0: f64, x1: f64, y1: f64| {
         let (mut tmin, mut tmax) = (f64::NEG_INFINITY, f64::INFINITY);
-        for (o, d, lo, hi) in [(ox, dx, x0, x1), (oy, dy, y0, y1)] {
+        for (o, d, lo, hi) in [(o.x, d.x, x0, x1), (o.y, d.y, y0, y1)] {
             if d.abs() < 1e-15 {
                 if o < lo || o > hi {
                     return;
@@ -44,11 +46,12 @@ fn exact_wall(w: &World, ox: f64, oy: f64, dx: f64, dy: f64) -> f64 {
     best
 }
 
-/// Exact distance to a circle along a unit ray, with the squared miss distance margin r² - perp².
-fn exact_circle(ox: f64, oy: f64, dx: f64, dy: f64, cx: f64, cy: f64, r: f64) -> Option<(f64, f64)> {
-    let (wx, wy) = (cx - ox, cy - oy);
-    let b = wx * dx + wy * dy;
-    let perp = wx * dy - wy * dx;
+/// Exact distance to the circle of centre `c` and radius `r` along a unit ray from `o` along `d`, with
+/// the miss margin r - |perp| (negative: the ray passes outside).
+fn exact_circle(o: DVec2, d: DVec2, c: DVec2, r: f64) -> Option<(f64, f64)> {
+    let to = c - o;
+    let b = to.dot(d);
+    let perp = d.perp_dot(to);
     let margin = r - perp.abs();
     if b <= 0.0 {
         return None;
@@ -92,48 +95,35 @@ fn integer_sensing_matches_exact_f64_caster() {
                     let mut readings = vec![0i32; 150];
                     sense::sense(&p, &batch.worlds[0], &batch.cells, g, robots, me, &batch.ray_offsets, &mut readings);
                     let team = me / p.team_size as usize;
-                    let (ox, oy) = (pos_to_f64(robots[me].x), pos_to_f64(robots[me].y));
+                    let o = DVec2::new(pos_to_f64(robots[me].x), pos_to_f64(robots[me].y));
                     // exact nearest distance per (class, sector), and whether any ray was a near-tie
                     let mut best = vec![f64::INFINITY; CLASSES * SECTORS];
                     let mut ambiguous = [false; CLASSES * SECTORS];
                     for (i, &off) in batch.ray_offsets.iter().enumerate() {
                         let k = trig_index(robots[me].heading + off);
-                        let (ix, iy) = (t.cos[k] as f64, t.sin[k] as f64);
-                        let n = (ix * ix + iy * iy).sqrt();
-                        let (dx, dy) = (ix / n, iy / n);
+                        let d = DVec2::new(t.cos[k] as f64, t.sin[k] as f64).normalize();
                         let s = i / p.rays_per_sector as usize;
-                        let tw = exact_wall(w, ox, oy, dx, dy);
+                        let tw = exact_wall(w, o, d);
                         let twr = if tw < range { tw } else { f64::INFINITY };
                         // a ray grazing a wall corner: shifting it sideways by 0.002 units changes the answer
-                        let (nx, ny) = (-dy * 0.002, dx * 0.002);
-                        let grazing =
-                            (exact_wall(w, ox + nx, oy + ny, dx, dy) - exact_wall(w, ox - nx, oy - ny, dx, dy)).abs()
-                                > tol;
+                        let side = d.perp() * 0.002;
+                        let grazing = (exact_wall(w, o + side, d) - exact_wall(w, o - side, d)).abs() > tol;
                         if grazing || (tw - range).abs() < tol {
                             ambiguous[WALL * SECTORS + s] = true;
                         }
                         best[WALL * SECTORS + s] = best[WALL * SECTORS + s].min(twr);
-                        let mut circles: Vec<(f64, f64, f64, usize)> = Vec::new();
-                        for (j, o) in robots.iter().enumerate() {
+                        let at = |x: i32, y: i32| DVec2::new(pos_to_f64(x), pos_to_f64(y));
+                        let mut circles: Vec<(DVec2, f64, usize)> = Vec::new();
+                        for (j, other) in robots.iter().enumerate() {
                             if j != me {
                                 let class = if j / p.team_size as usize == team { TEAMMATE } else { OPPONENT };
-                                circles.push((pos_to_f64(o.x), pos_to_f64(o.y), cfg.game.robot_radius, class));
+                                circles.push((at(other.x, other.y), cfg.game.robot_radius, class));
                             }
                         }
-                        circles.push((
-                            pos_to_f64(g.goal_x[team]),
-                            pos_to_f64(g.goal_y[team]),
-                            cfg.game.goal_radius,
-                            OWN_GOAL,
-                        ));
-                        circles.push((
-                            pos_to_f64(g.goal_x[1 - team]),
-                            pos_to_f64(g.goal_y[1 - team]),
-                            cfg.game.goal_radius,
-                            OPPONENT_GOAL,
-                        ));
-                        for (cx, cy, r, class) in circles {
-                            if let Some((tc, margin)) = exact_circle(ox, oy, dx, dy, cx, cy, r) {
+                        circles.push((at(g.goal_x[team], g.goal_y[team]), cfg.game.goal_radius, OWN_GOAL));
+                        circles.push((at(g.goal_x[1 - team], g.goal_y[1 - team]), cfg.game.goal_radius, OPPONENT_GOAL));
+                        for (c, r, class) in circles {
+                            if let Some((tc, margin)) = exact_circle(o, d, c, r) {
                                 let slot = class * SECTORS + s;
                                 // grazing rays, circles at the range limit or just behind a wall: either answer is right
                                 if margin.abs() < 0.004

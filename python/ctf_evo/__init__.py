@@ -7,7 +7,7 @@
 - :class:`CtfParallelEnv` is a PettingZoo ``ParallelEnv``: one agent per robot.
 - :class:`VecGames` is the stepping core both wrap, writing into arrays allocated once.
 
-Readings are the engine's 150 per robot (5 kinds × 30 sectors, SPEC §2), as float32 in [0, 1]
+Readings are the engine's 150 per robot (5 kinds × 30 sectors, docs/DESIGN.md, "Sensing"), as float32 in [0, 1]
 (exactly the Q12 integer / 4096) or, with ``raw_obs=True``, as the int32 Q12 values. Wheel commands
 are float32 in [-1, 1] (left, right), rounded to Q12; beyond ±1 they saturate, as a network's do.
 """

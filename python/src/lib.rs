@@ -148,7 +148,7 @@ impl Genome {
     #[pyo3(signature = (text, config=None))]
     fn from_json(text: &str, config: Option<&Config>) -> PyResult<Genome> {
         let caps = config_or_default(config).net.clone();
-        let g = CoreGenome::from_json(text, &caps).map_err(PyValueError::new_err)?;
+        let g = CoreGenome::from_json(text, &caps).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Genome { inner: Arc::new(g) })
     }
 
@@ -190,7 +190,7 @@ impl Genome {
             connections.push(Connection { from: node(s[i], "source")?, to: node(t[i], "target")?, weight });
         }
         let g = CoreGenome { hidden, connections };
-        g.validate(&config_or_default(config).net).map_err(PyValueError::new_err)?;
+        g.validate(&config_or_default(config).net).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(Genome { inner: Arc::new(g) })
     }
 

@@ -1,4 +1,4 @@
-//! Backends play batches of games. Every backend gives identical results for the same batch (SPEC §5);
+//! Backends play batches of games. Every backend gives identical results for the same batch (docs/NUMERICS.md);
 //! the conformance tests in `tests/` hold each one to that.
 
 pub mod cpu;

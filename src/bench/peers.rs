@@ -1,12 +1,13 @@
-//! The peers' workloads (neat-python's networks, parry2d's ray casts; `../shared/peers/README.md`)
-//! run by ctf-evo on one thread, for side-by-side ratios: `ctf bench --peers DIR` (the build users
-//! run) and `cargo bench --bench peers` (the test build, its arithmetic checked). The networks
+//! The peers' workloads (neat-python's networks, parry2d's ray casts; the files in `benches/peers/`,
+//! [`PEERS_DIR`]) run by ctf-evo on one thread, for side-by-side ratios: `ctf bench --peers` (the
+//! build users run, which also runs the peers and prints the ratios) and `cargo bench --bench peers`
+//! (the test build, its arithmetic checked). The networks
 //! (50, 200 and 1,000 connections) are evaluated by `net::eval`; the rays (24 × 18 mazes open, rooms
 //! and maze; 20,000 seeded poses in free cells, 60 rays over 180°, range 12) walked by the scalar
 //! reference (`sense::march`) and by each SIMD path's lane walk (`lanes::sense::march_blocks`),
 //! which must give the same distances. Each figure is the best of 5 repeats.
 //!
-//! A neat-python network becomes a genome as the peers' README says: input -k is node k-1, outputs 0
+//! A neat-python network becomes a genome so: input -k is node k-1, outputs 0
 //! and 1 the motors, hidden h >= 2 node 151 + (h - 2), each bias a connection from the bias node
 //! (150, which is also input -151: a bias then joins that input's connection). Weights are rounded to
 //! Q12; ctf-evo's squash is not neat-python's tanh(2.5·z), which changes no cost.
@@ -18,12 +19,19 @@ use crate::lanes::vector::I32s;
 use crate::lanes::{dispatch, LaneTables, LaneWork, SimdPath};
 use crate::net::{self, Connection, Genome, PackedNets, N_INPUTS};
 use crate::world::World;
+use anyhow::{anyhow, Context, Result};
 use std::hint::black_box;
 use std::time::Instant;
+
+/// The peers' folder of this source tree: `nets/net-{50,200,1000}.json` (neat-python's networks),
+/// `mazes/{open,rooms,maze}.txt`, and the two peers' own programs (`neat-python/`, `parry2d/`).
+pub const PEERS_DIR: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/benches/peers");
 
 /// One measured figure: `NAME: VALUE UNIT`, as the peers print theirs.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct Figure {
+    /// The workload as the peers name it: "50 connections" (a network) or "open" (a maze).
+    pub workload: String,
     pub name: String,
     pub value: f64,
     pub unit: &'static str,
@@ -37,53 +45,61 @@ pub fn run(nets: &[(u32, String)], mazes: &[(String, String, Vec<u8>)], poses: u
         let g = genome(text).map_err(|e| anyhow::anyhow!("network of {n} connections: {e}"))?;
         let name = format!("network {n} connections ({} with biases, {} hidden)", g.connections.len(), g.hidden);
         let (rate, want) = networks(&g, 400_000, SimdPath::Scalar);
-        out.push(Figure { name: format!("{name}, scalar"), value: rate / 1e6, unit: "M activations/s" });
+        let workload = format!("{n} connections");
+        let figure = |name: String, rate: f64| Figure {
+            workload: workload.clone(),
+            name,
+            value: rate / 1e6,
+            unit: "M activations/s",
+        };
+        out.push(figure(format!("{name}, scalar"), rate));
         for path in SimdPath::available_paths().into_iter().filter(|&p| p != SimdPath::Scalar) {
             let (rate, sum) = networks(&g, 400_000, path);
             anyhow::ensure!(sum == want, "{name}: the {path} network's outputs differ from the reference");
-            out.push(Figure { name: format!("{name}, {path}"), value: rate / 1e6, unit: "M activations/s" });
+            out.push(figure(format!("{name}, {path}"), rate));
         }
     }
     for (name, file, text) in mazes {
         let (b, poses) = maze(text, file, poses)?;
         let (rate, want) = rays_scalar(&b, &poses);
         let mean = want as f64 / (poses.len() * b.ray_offsets.len()) as f64 / 1024.0;
-        out.push(Figure {
-            name: format!("wall rays {name} (mean hit {mean:.2} units), scalar"),
+        let figure = |label: String, rate: f64| Figure {
+            workload: name.clone(),
+            name: label,
             value: rate / 1e6,
             unit: "M rays/s",
-        });
+        };
+        out.push(figure(format!("wall rays {name} (mean hit {mean:.2} units), scalar"), rate));
         for path in SimdPath::available_paths().into_iter().filter(|&p| p != SimdPath::Scalar) {
             let (rate, sum) = rays_lanes(&b, &poses, path);
             anyhow::ensure!(sum == want, "wall rays {name}: the {path} walk differs from the reference");
-            out.push(Figure { name: format!("wall rays {name}, {path}"), value: rate / 1e6, unit: "M rays/s" });
+            out.push(figure(format!("wall rays {name}, {path}"), rate));
         }
     }
     Ok(out)
 }
 
-/// [`run`] on the files of a peers' folder (`neat-python/nets/net-{50,200,1000}.json`,
-/// `parry2d/mazes/{open,rooms,maze}.txt`), 20,000 poses per maze.
+/// [`run`] on the files of a peers' folder ([`PEERS_DIR`]), 20,000 poses per maze.
 pub fn read_and_run(dir: &std::path::Path) -> anyhow::Result<Vec<Figure>> {
     use anyhow::Context;
     let read = |p: std::path::PathBuf| std::fs::read(&p).with_context(|| format!("{}", p.display()));
     let mut nets = Vec::new();
     for n in [50, 200, 1000] {
-        let p = dir.join(format!("neat-python/nets/net-{n}.json"));
+        let p = dir.join(format!("nets/net-{n}.json"));
         nets.push((n, String::from_utf8(read(p.clone())?).with_context(|| format!("{}: not UTF-8", p.display()))?));
     }
     let mut mazes = Vec::new();
     for m in ["open", "rooms", "maze"] {
-        let p = dir.join(format!("parry2d/mazes/{m}.txt"));
+        let p = dir.join(format!("mazes/{m}.txt"));
         mazes.push((m.to_string(), p.display().to_string(), read(p)?));
     }
     run(&nets, &mazes, 20_000)
 }
 
-/// A neat-python network file (peers/neat-python/nets) as a genome.
-pub fn genome(text: &str) -> Result<Genome, String> {
-    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| format!("not JSON: {e}"))?;
-    let field = |k: &str| v[k].as_array().ok_or_else(|| format!("no {k:?} list"));
+/// A neat-python network file (benches/peers/nets) as a genome.
+pub fn genome(text: &str) -> Result<Genome> {
+    let v: serde_json::Value = serde_json::from_str(text).map_err(|e| anyhow!("not JSON: {e}"))?;
+    let field = |k: &str| v[k].as_array().ok_or_else(|| anyhow!("no {k:?} list"));
     let hidden = field("hidden")?.len();
     let node = |k: i64| -> u32 {
         match k {
@@ -93,7 +109,7 @@ pub fn genome(text: &str) -> Result<Genome, String> {
         }
     };
     let q12 = |w: f64| ((w * VAL_ONE as f64).round() as i32).clamp(-net::MAX_WEIGHT_Q, net::MAX_WEIGHT_Q);
-    let bad = |what: &str| format!("a connection without {what}");
+    let bad = |what: &str| anyhow!("a connection without {what}");
     let mut connections = Vec::new();
     for c in field("connections")?.iter().filter(|c| c["enabled"].as_bool().unwrap_or(true)) {
         connections.push(Connection {
@@ -103,9 +119,9 @@ pub fn genome(text: &str) -> Result<Genome, String> {
         });
     }
     // input -151 is node 150, the bias node too: a bias joins such a connection's weight
-    for (k, n) in v["nodes"].as_object().ok_or("no \"nodes\" object")? {
-        let key = k.parse().map_err(|_| format!("node key {k:?} is not a number"))?;
-        let (to, bias) = (node(key), q12(n["bias"].as_f64().ok_or_else(|| format!("node {k} has no bias"))?));
+    for (k, n) in v["nodes"].as_object().context("no \"nodes\" object")? {
+        let key = k.parse().map_err(|_| anyhow!("node key {k:?} is not a number"))?;
+        let (to, bias) = (node(key), q12(n["bias"].as_f64().ok_or_else(|| anyhow!("node {k} has no bias"))?));
         match connections.iter_mut().find(|c| c.from == net::BIAS as u32 && c.to == to) {
             Some(c) => c.weight = (c.weight + bias).clamp(-net::MAX_WEIGHT_Q, net::MAX_WEIGHT_Q),
             None => connections.push(Connection { from: net::BIAS as u32, to, weight: bias }),
@@ -129,7 +145,7 @@ impl LaneWork for NetRuns<'_> {
     #[inline(always)]
     fn run<V: I32s>(self) -> i64 {
         let squash = &tables().squash;
-        let mut vals = [0i32; crate::backend::cpu::VALS];
+        let mut vals = [0i32; crate::step::VALS];
         for (i, v) in vals[..N_INPUTS].iter_mut().enumerate() {
             *v = ((i * 2654435761) % 4097) as i32;
         }
@@ -275,8 +291,11 @@ mod tests {
         assert_eq!(c(150, 152), Some(2048));
         assert_eq!(c(2, 153), None);
         assert_eq!(g.connections.len(), 5);
-        assert!(genome("{}").unwrap_err().contains("hidden"));
-        assert!(genome(r#"{"hidden": [], "nodes": {}, "connections": [{"in": 1}]}"#).unwrap_err().contains("out"));
+        assert!(genome("{}").unwrap_err().to_string().contains("hidden"));
+        assert!(genome(r#"{"hidden": [], "nodes": {}, "connections": [{"in": 1}]}"#)
+            .unwrap_err()
+            .to_string()
+            .contains("out"));
     }
 
     #[test]

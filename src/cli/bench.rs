@@ -1,7 +1,7 @@
 //! `ctf bench`: robot-steps per second of one or several backends against batch size.
 
-use crate::median;
-use crate::Common;
+use super::common::median;
+use super::common::Common;
 use anyhow::{bail, Result};
 use clap::Args;
 use ctf_evo::report;
@@ -29,9 +29,11 @@ pub struct BenchArgs {
     /// Draw robot-steps/s against batch size, one line per backend (.svg or .png).
     #[arg(long)]
     plot: Option<PathBuf>,
-    /// Instead, the peers' workloads from this folder (`../shared/peers`): neat-python's networks and
-    /// parry2d's ray casts, one thread, each SIMD path (`ctf_evo::bench::peers`).
-    #[arg(long)]
+    /// Instead, the side-by-side benchmark: neat-python's networks and parry2d's ray casts, by ctf-evo
+    /// (one thread, each SIMD path) and by the peers themselves (neat-python in a virtual environment it
+    /// makes, parry2d built by cargo), and the ratios. The workloads from this folder (default: this
+    /// source tree's benches/peers).
+    #[arg(long, num_args = 0..=1, default_missing_value = ctf_evo::bench::peers::PEERS_DIR)]
     peers: Option<PathBuf>,
     /// `--backend` may name several backends here, comma-separated (cpu,gpu), to compare them.
     #[command(flatten)]
@@ -51,15 +53,7 @@ struct BenchRun {
 
 pub fn cmd_bench(a: BenchArgs) -> Result<()> {
     if let Some(dir) = &a.peers {
-        let figures = ctf_evo::bench::peers::read_and_run(dir)?;
-        if a.json {
-            println!("{}", serde_json::to_string_pretty(&figures)?);
-        } else {
-            for f in figures {
-                println!("{}: {:.3} {}", f.name, f.value, f.unit);
-            }
-        }
-        return Ok(());
+        return super::peers::cmd_peers(dir, a.json);
     }
     let cfg = a.common.config()?;
     if a.games.contains(&0) || a.repeats == 0 {

@@ -1,6 +1,6 @@
 //! `ctf sweep`: every cell of seeds × modes × populations × team sizes at once, shards and merge.
 
-use crate::{Common, INTERRUPT};
+use super::common::{Common, INTERRUPT};
 use anyhow::{bail, Context, Result};
 use clap::Args;
 use ctf_evo::report;

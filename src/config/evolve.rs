@@ -5,7 +5,7 @@
 use anyhow::{bail, Result};
 use serde::{Deserialize, Serialize};
 
-/// A class of readings (SPEC §2; src/sense.rs), as named in a config.
+/// A class of readings (docs/DESIGN.md, "Sensing"; src/sense.rs), as named in a config.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum SensorClass {
@@ -29,7 +29,7 @@ impl SensorClass {
     }
 }
 
-/// The evolutionary run (SPEC §4).
+/// The evolutionary run (docs/DESIGN.md, "Fitness and evolution").
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct EvolveConfig {

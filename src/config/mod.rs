@@ -1,4 +1,4 @@
-//! The one configuration of every game and network parameter (SPEC §7), loadable from TOML.
+//! The one configuration of every game and network parameter (docs/USAGE.md), loadable from TOML.
 //!
 //! Unknown keys and out-of-range values are errors that name the key. [`Config::step_params`] turns
 //! the float settings into the integer parameters that the step uses on every backend.
@@ -69,7 +69,7 @@ impl Default for SenseConfig {
     }
 }
 
-/// Mutation probabilities (SPEC §3), applied once per offspring in this order.
+/// Mutation probabilities (docs/DESIGN.md, "Networks"), applied once per offspring in this order.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct MutationConfig {
@@ -219,7 +219,12 @@ impl Config {
         check("game.stuck_window", g.stuck_window as f64, 1.0, 10_000.0)?;
         check("game.stuck_distance", g.stuck_distance, 0.0, 16.0)?;
         check("sense.range", self.sense.range, 1.0, 30.0)?;
-        check("sense.rays_per_sector", self.sense.rays_per_sector as f64, 1.0, 4.0)?;
+        check(
+            "sense.rays_per_sector",
+            self.sense.rays_per_sector as f64,
+            1.0,
+            crate::layout::MAX_RAYS_PER_SECTOR as f64,
+        )?;
         check("net.max_hidden", self.net.max_hidden as f64, 0.0, crate::net::MAX_HIDDEN as f64)?;
         check("net.max_connections", self.net.max_connections as f64, 1.0, crate::net::MAX_CONNECTIONS as f64)?;
         let m = &self.mutation;

@@ -151,9 +151,9 @@ pub fn from_json(text: &str, cfg: &ValidConfig, worlds: Vec<crate::world::World>
         .into_iter()
         .map(|h| hall::HallEntry::from_file(h, &cfg.net))
         .collect::<Result<Vec<_>, _>>()
-        .map_err(|e| anyhow::anyhow!("corrupt checkpoint: hall of fame: {e}"))?;
+        .map_err(|e| anyhow::anyhow!("corrupt checkpoint: hall of fame: {e:#}"))?;
     hall::check_order(&hall, (!hall.is_empty()).then_some(f.generation))
-        .map_err(|e| anyhow::anyhow!("corrupt checkpoint: hall of fame: {e}"))?;
+        .map_err(|e| anyhow::anyhow!("corrupt checkpoint: hall of fame: {e:#}"))?;
     let best = match f.best {
         Some(b) if b.world >= worlds.len() || b.generation == 0 || b.generation > f.generation => bail!(
             "corrupt checkpoint: best from generation {} in world {} (the run is at generation {}, {} worlds)",

@@ -7,7 +7,7 @@
 
 use crate::config::NetConfig;
 use crate::net::Genome;
-use anyhow::{bail, Result};
+use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -41,25 +41,25 @@ impl HallEntry {
         }
     }
 
-    pub(crate) fn from_file(f: EntryFile, caps: &NetConfig) -> Result<HallEntry, String> {
+    pub(crate) fn from_file(f: EntryFile, caps: &NetConfig) -> Result<HallEntry> {
         if !f.fitness.is_finite() {
-            return Err(format!("generation {}: fitness {} is not a number", f.generation, f.fitness));
+            bail!("generation {}: fitness {} is not a number", f.generation, f.fitness);
         }
-        let genome = Genome::from_value(f.genome, caps).map_err(|e| format!("generation {}: {e}", f.generation))?;
+        let genome = Genome::from_value(f.genome, caps).with_context(|| format!("generation {}", f.generation))?;
         Ok(HallEntry { generation: f.generation, world: f.world, fitness: f.fitness, genome: Arc::new(genome) })
     }
 }
 
 /// Check that a hall holds consecutive generations ending at `last` (a run resumed from a checkpoint
 /// of the first version has no entries for the generations before it).
-pub(crate) fn check_order(hall: &[HallEntry], last: Option<u32>) -> Result<(), String> {
+pub(crate) fn check_order(hall: &[HallEntry], last: Option<u32>) -> Result<()> {
     let Some(first) = hall.first().map(|h| h.generation) else { return Ok(()) };
     if let Some((i, h)) = hall.iter().enumerate().find(|(i, h)| h.generation as u64 != first as u64 + *i as u64) {
-        return Err(format!("entry {} is generation {}, expected {}", i + 1, h.generation, first as u64 + i as u64));
+        bail!("entry {} is generation {}, expected {}", i + 1, h.generation, first as u64 + i as u64);
     }
     match last {
-        Some(g) if hall.last().map(|h| h.generation) != Some(g) => Err(format!("the last entry is not generation {g}")),
-        _ if first == 0 => Err("generation 0 has no champion".into()),
+        Some(g) if hall.last().map(|h| h.generation) != Some(g) => bail!("the last entry is not generation {g}"),
+        _ if first == 0 => bail!("generation 0 has no champion"),
         _ => Ok(()),
     }
 }
@@ -76,9 +76,9 @@ pub fn parse(text: &str, name: &str, caps: &NetConfig) -> Result<Vec<HallEntry>>
     for (i, line) in text.lines().enumerate() {
         let f: EntryFile = serde_json::from_str(line)
             .map_err(|e| anyhow::anyhow!("{name}:{}: not a hall-of-fame entry: {e}", i + 1))?;
-        hall.push(HallEntry::from_file(f, caps).map_err(|e| anyhow::anyhow!("{name}:{}: {e}", i + 1))?);
+        hall.push(HallEntry::from_file(f, caps).map_err(|e| anyhow::anyhow!("{name}:{}: {e:#}", i + 1))?);
     }
-    check_order(&hall, None).map_err(|e| anyhow::anyhow!("{name}: {e}"))?;
+    check_order(&hall, None).map_err(|e| anyhow::anyhow!("{name}: {e:#}"))?;
     if hall.is_empty() {
         bail!("{name}: the hall of fame is empty (the run has not finished a generation)");
     }

@@ -3,7 +3,8 @@
 
 use crate::backend::Backend;
 use crate::config::ValidConfig;
-use crate::game::{Batch, Controller, GameSpec, GREEN_WINS, RED_WINS};
+use crate::game::{Batch, Controller, GameSpec};
+use crate::result::Winner;
 use crate::world::World;
 use anyhow::Result;
 
@@ -39,11 +40,11 @@ pub fn play(cfg: &ValidConfig, worlds: &[World], matches: &[Match], backend: &dy
         let outcomes = backend.play_outcomes(Batch::new(cfg, worlds, &specs)?)?;
         for pair in outcomes.chunks(2) {
             let mut r = [0u32; 3];
-            for (o, a_wins) in [(&pair[0], RED_WINS), (&pair[1], GREEN_WINS)] {
-                match o.outcome {
-                    x if x == a_wins => r[0] += 1,
-                    RED_WINS | GREEN_WINS => r[1] += 1,
-                    _ => r[2] += 1,
+            for (o, a_wins) in [(&pair[0], Winner::Red), (&pair[1], Winner::Green)] {
+                match o.winner() {
+                    Winner::Draw => r[2] += 1,
+                    w if w == a_wins => r[0] += 1,
+                    _ => r[1] += 1,
                 }
             }
             out.push(r);

@@ -1,4 +1,4 @@
-//! Evolution (SPEC §4, the paper's §3): each generation the population is paired at random, each pair
+//! Evolution (docs/DESIGN.md, "Fitness and evolution"; the paper's §3): each generation the population is paired at random, each pair
 //! plays a reciprocal pair of games (same start, colours swapped) — all games of a generation in one
 //! batch through the [`Backend`] — then the bimodal fitness ranks it, the fittest half survives and each
 //! survivor's mutated offspring replaces one of the least-fit half.
@@ -20,11 +20,13 @@ pub mod matches;
 pub mod mutate;
 pub mod pairing;
 pub mod panel;
+pub mod run;
 
 use crate::backend::Backend;
 use crate::config::{Config, Method, ValidConfig};
 use crate::game::{Batch, GameSpec, Outcome};
 use crate::net::Genome;
+use crate::result::Winner;
 use crate::result::{GREEN, RED};
 use crate::rng::{derive, Rng};
 use crate::world::World;
@@ -254,7 +256,7 @@ impl Evolution {
                 pairs[b].push(PairRecord { opponent: a, games: rec(1) });
             }
         }
-        let draws = outcomes.iter().filter(|o| o.outcome == crate::game::DRAW).count() as u32;
+        let draws = outcomes.iter().filter(|o| o.winner() == Winner::Draw).count() as u32;
         // D is the same in every world of a stage (all of world 7's layouts and generated mazes are 24 × 18)
         let d_min = self.worlds[self.world].min_competence_distance();
         let (f, c) = (&self.cfg.fitness, &self.cfg.coevolution);
@@ -275,7 +277,7 @@ impl Evolution {
         for (o, &(red, green)) in outcomes.iter().zip(who) {
             records[red].push(o.team(RED));
             records[green].push(o.team(GREEN));
-            if o.outcome == crate::game::DRAW {
+            if o.winner() == Winner::Draw {
                 draws += 1;
             } else {
                 wins += 1;
@@ -375,74 +377,6 @@ impl Evolution {
             progress: None,
         }
     }
-}
-
-/// Where the time of [`step_together`] went: building batches and scoring, selecting and mutating on
-/// the host, and playing the games on the backend.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct StepTiming {
-    pub host_s: f64,
-    pub play_s: f64,
-}
-
-/// Play the next generation of several evolutions in shared batches — one per game configuration, so
-/// a GPU plays all their games in the same dispatches — and advance each. Every evolution gets exactly
-/// the games and results it would get alone (a game's result does not depend on its batch).
-pub fn step_together(evos: &mut [&mut Evolution], backend: &dyn Backend) -> Result<(Vec<GenerationStats>, StepTiming)> {
-    let t0 = Instant::now();
-    let games: Vec<Pairing> = evos.par_iter().map(|e| e.pairing()).collect();
-    let mut outcomes: Vec<Vec<Outcome>> = vec![Vec::new(); evos.len()];
-    // evolutions that play the same game (team size, rules, sensing, network caps) share a batch
-    let key =
-        |e: &Evolution| serde_json::to_string(&(&e.cfg.game, &e.cfg.sense, &e.cfg.net)).expect("configs serialize");
-    let mut groups: Vec<(String, Vec<usize>)> = Vec::new();
-    for (i, e) in evos.iter().enumerate() {
-        let k = key(e);
-        match groups.iter_mut().find(|g| g.0 == k) {
-            Some(g) => g.1.push(i),
-            None => groups.push((k, vec![i])),
-        }
-    }
-    let mut timing = StepTiming::default();
-    for (_, members) in &groups {
-        let mut worlds: Vec<World> = Vec::new();
-        let mut specs: Vec<GameSpec> = Vec::new();
-        let mut ranges = Vec::new();
-        for &i in members {
-            let map: Vec<usize> = evos[i]
-                .stage_worlds()
-                .iter()
-                .map(|w| match worlds.iter().position(|x| x.name == w.name) {
-                    Some(j) => j,
-                    None => {
-                        worlds.push(w.clone());
-                        worlds.len() - 1
-                    }
-                })
-                .collect();
-            let start = specs.len();
-            specs.extend(games[i].0.iter().map(|s| GameSpec { world: map[s.world], ..s.clone() }));
-            ranges.push((i, start..specs.len()));
-        }
-        let batch = Batch::new(&evos[members[0]].cfg, &worlds, &specs)?;
-        let t_play = Instant::now();
-        let out = backend.play_outcomes(batch)?;
-        timing.play_s += t_play.elapsed().as_secs_f64();
-        for (i, r) in ranges {
-            outcomes[i] = out[r].to_vec();
-        }
-    }
-    let stats = evos
-        .par_iter_mut()
-        .zip(games.par_iter())
-        .zip(outcomes.par_iter())
-        .map(|((e, (specs, who)), out)| {
-            let ev = e.score(specs, who, out);
-            e.advance(ev, t0)
-        })
-        .collect();
-    timing.host_s = t0.elapsed().as_secs_f64() - timing.play_s;
-    Ok((stats, timing))
 }
 
 /// Whether a run makes its networks by sector-coherent mutations alone (`coevolution.variation`).

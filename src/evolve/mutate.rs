@@ -1,4 +1,4 @@
-//! Mutation-only reproduction (SPEC §3): weight perturbation, add/remove a connection, add a neuron by
+//! Mutation-only reproduction (docs/DESIGN.md, "Networks"): weight perturbation, add/remove a connection, add a neuron by
 //! splitting a connection, remove a neuron — always within the caps, always leaving a valid genome.
 //!
 //! Randomness is host-side and uses only `+ - * /` on f64 (exact IEEE operations) and the seeded PCG

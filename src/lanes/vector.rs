@@ -1,7 +1,7 @@
 //! The lane type the kernels are written over: `N` i32 lanes and their masks, with the handful of
 //! operations the sensing needs. Three implementations: [`Portable`] (plain arrays, any width: what
-//! the tests run the kernels on at widths this machine has no instructions for), [`x86::Avx2`]
-//! (8 lanes) and [`x86::Avx512`] (16 lanes). Every operation is exact integer arithmetic, wrapping
+//! the tests run the kernels on at widths this machine has no instructions for), `x86::Avx2`
+//! (8 lanes) and `x86::Avx512` (16 lanes). Every operation is exact integer arithmetic, wrapping
 //! as the reference's release build does; the two float helpers are exact for the inputs the
 //! kernels give them (src/lanes/sense.rs).
 
@@ -249,5 +249,7 @@ impl<V: I32s> I32s for Pair<V> {
 }
 
 #[cfg(target_arch = "x86_64")]
+// crate-private: a value of these types made outside `dispatch`'s detected paths would run
+// instructions the machine may lack (x86.rs)
 #[allow(unsafe_code)]
-pub mod x86;
+pub(crate) mod x86;

@@ -4,6 +4,7 @@
 
 use super::Replay;
 use anyhow::{bail, Result};
+use glam::DVec2;
 
 /// How the GIF is drawn.
 #[derive(Debug, Clone, Copy)]
@@ -74,11 +75,11 @@ impl Canvas {
         }
     }
 
-    fn disc(&mut self, cx: f64, cy: f64, r: f64, c: u8) {
-        for y in (cy - r).floor() as i64..=(cy + r).ceil() as i64 {
-            for x in (cx - r).floor() as i64..=(cx + r).ceil() as i64 {
-                let (dx, dy) = (x as f64 + 0.5 - cx, y as f64 + 0.5 - cy);
-                if dx * dx + dy * dy <= r * r {
+    /// The pixels whose centres are within `r` of `centre`.
+    fn disc(&mut self, centre: DVec2, r: f64, c: u8) {
+        for y in (centre.y - r).floor() as i64..=(centre.y + r).ceil() as i64 {
+            for x in (centre.x - r).floor() as i64..=(centre.x + r).ceil() as i64 {
+                if (DVec2::new(x as f64 + 0.5, y as f64 + 0.5) - centre).length_squared() <= r * r {
                     self.set(x, y, c);
                 }
             }
@@ -86,11 +87,11 @@ impl Canvas {
     }
 
     /// A line `width` pixels wide, stamped as discs every half pixel.
-    fn line(&mut self, a: (f64, f64), b: (f64, f64), width: f64, c: u8) {
-        let n = ((b.0 - a.0).hypot(b.1 - a.1) * 2.0).ceil().max(1.0) as usize;
+    fn line(&mut self, a: DVec2, b: DVec2, width: f64, c: u8) {
+        let along = b - a;
+        let n = (along.x.hypot(along.y) * 2.0).ceil().max(1.0) as usize;
         for i in 0..=n {
-            let t = i as f64 / n as f64;
-            self.disc(a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t, width / 2.0, c);
+            self.disc(a + along * (i as f64 / n as f64), width / 2.0, c);
         }
     }
 }
@@ -136,14 +137,15 @@ impl Replay {
                     let t = i / k;
                     for step in f.saturating_sub(o.trail).max(1)..=f {
                         let (a, b) = (g.poses[step - 1][i], g.poses[step][i]);
-                        c.line((a[0] * s, a[1] * s), (b[0] * s, b[1] * s), (s / 6.0).max(1.5), TRAIL[t]);
+                        c.line(DVec2::new(a[0], a[1]) * s, DVec2::new(b[0], b[1]) * s, (s / 6.0).max(1.5), TRAIL[t]);
                     }
                 }
                 for (i, p) in g.poses[f].iter().enumerate() {
-                    let (x, y, r, a) = (p[0] * s, p[1] * s, self.robot_radius * s, p[2].to_radians());
-                    c.disc(x, y, r + 1.0, BLACK);
-                    c.disc(x, y, r, TEAM[i / k]);
-                    c.line((x, y), (x + a.cos() * r * 1.4, y + a.sin() * r * 1.4), (s / 6.0).max(1.5), BLACK);
+                    let (at, r) = (DVec2::new(p[0], p[1]) * s, self.robot_radius * s);
+                    c.disc(at, r + 1.0, BLACK);
+                    c.disc(at, r, TEAM[i / k]);
+                    let heading = DVec2::from_angle(p[2].to_radians());
+                    c.line(at, at + heading * r * 1.4, (s / 6.0).max(1.5), BLACK);
                 }
                 let done = (w as f64 * f as f64 / last.max(1) as f64).round();
                 c.rect(0.0, (wh * o.scale + 1) as f64, done, (h - 1) as f64, BACKGROUND);

@@ -11,11 +11,11 @@ pub mod gif;
 pub mod html;
 pub mod svg;
 
-use crate::backend::cpu::{self, RobotTrace};
 use crate::config::ValidConfig;
 use crate::fixed::{pos_to_f64, ANGLE_ONE_TURN, VAL_ONE};
-use crate::game::{Batch, GameSpec, Robot, RUNNING};
+use crate::game::{Batch, GameSpec, Robot};
 use crate::sense::{CLASSES, SECTORS};
+use crate::step::{self, RobotTrace};
 use crate::world::World;
 use anyhow::{bail, Context, Result};
 use serde::{Deserialize, Serialize};
@@ -169,12 +169,12 @@ pub fn record(
             }
         })
         .collect();
-    let (sh, mut parts) = cpu::split_games(&mut batch, None);
+    let (sh, mut parts) = step::split_games(&mut batch, None);
     let mut trace: Vec<RobotTrace> = Vec::with_capacity(per);
     for (rec, (g, r, a)) in games.iter_mut().zip(parts.iter_mut()) {
-        while g.outcome == RUNNING {
+        while g.running() {
             trace.clear();
-            cpu::step_game(&sh, g, r, a, Some(&mut trace));
+            step::step_game(&sh, g, r, a, Some(&mut trace));
             rec.poses.push(frame(r));
             rec.commands
                 .push(trace.iter().map(|t| [t.motors.0, t.motors.1].map(|m| m as f64 / VAL_ONE as f64)).collect());

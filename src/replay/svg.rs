@@ -2,6 +2,7 @@
 //! paper's Figure 2b).
 
 use super::Replay;
+use glam::DVec2;
 use std::fmt::Write as _;
 
 impl Replay {
@@ -72,8 +73,9 @@ impl Replay {
             );
         }
         let pose = |s: &mut String, p: &[f64; 3], t: usize, filled: bool| {
-            let (cx, cy, r) = (p[0] * S, p[1] * S, self.robot_radius * S);
-            let a = p[2].to_radians();
+            let (centre, r) = (DVec2::new(p[0], p[1]) * S, self.robot_radius * S);
+            let (cx, cy) = (centre.x, centre.y);
+            let tip = centre + DVec2::from_angle(p[2].to_radians()) * r * 1.4;
             let fill = if filled { colors[t] } else { light[t] };
             let _ = writeln!(
                 s,
@@ -82,8 +84,7 @@ impl Replay {
             let _ = writeln!(
                 s,
                 r##"<line x1="{cx:.1}" y1="{cy:.1}" x2="{:.1}" y2="{:.1}" stroke="#000" stroke-width="2"/>"##,
-                cx + a.cos() * r * 1.4,
-                cy + a.sin() * r * 1.4
+                tip.x, tip.y
             );
         };
         for i in 0..n {

@@ -1,5 +1,5 @@
 //! Sweeps: many evolutions at once, every cell of seeds × modes × population sizes × team sizes, their
-//! generations played in shared batches ([`crate::rundir::run_together`]), each cell in its own
+//! generations played in shared batches ([`crate::evolve::run::run_together`]), each cell in its own
 //! run directory (`cells/<name>/`, as `ctf evolve` writes it), then one tournament of every cell's best
 //! against the knowledge-based controller and a `summary.csv` / `summary.png` comparing the cells.
 //!
@@ -197,7 +197,8 @@ pub fn run(
     interrupt: &std::sync::atomic::AtomicBool,
     backend: &dyn crate::backend::Backend,
 ) -> Result<SweepOutcome> {
-    use crate::rundir::{run_together, Open, RunDir};
+    use crate::evolve::run::run_together;
+    use crate::rundir::{Open, RunDir};
     let cells: Vec<Cell> = sweep.cells()?.into_iter().filter(|c| shard.is_none_or(|s| s.keeps(c.index))).collect();
     if cells.is_empty() {
         bail!(

@@ -6,7 +6,7 @@
 mod run;
 // not every test file uses each of them
 #[allow(unused_imports)]
-pub use run::{ctf, ok, run_ok, tmp_dir, tmp_file};
+pub use run::{csv_without_seconds, ctf, evolve_quick, evolve_small, ok, run_ok, tmp_dir, tmp_file, QUICK_FLAGS};
 
 use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
 use ctf_evo::config::Config;

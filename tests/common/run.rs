@@ -1,7 +1,7 @@
 //! Running the `ctf` binary of this build and the scratch paths its tests write to. Compiled into each
 //! test crate, so `CARGO_CRATE_NAME` (the test file's name) keeps the suites' paths apart.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 /// The `ctf` binary of this build, run with `args` to its end.
@@ -37,4 +37,36 @@ pub fn tmp_file(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("ctf-{}-{}", env!("CARGO_CRATE_NAME"), std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d.join(name)
+}
+
+/// The flags of [`evolve_quick`] and [`evolve_small`]: population 8, games of 150 steps, on the CPU,
+/// no progress bar.
+pub const QUICK_FLAGS: [&str; 7] = ["--pop", "8", "--max-steps", "150", "--quiet", "--backend", "cpu"];
+
+/// A small, quick evolution into `out` with the quick config (tests/quick.toml): population 8,
+/// games of 150 steps, on the CPU, no progress bar; `extra` flags after those.
+pub fn evolve_quick(out: &Path, extra: &[&str]) -> Output {
+    let quick = super::quick_config();
+    let mut args = vec!["evolve", "--out", out.to_str().unwrap(), "--config", quick.to_str().unwrap()];
+    args.extend_from_slice(&QUICK_FLAGS);
+    args.extend_from_slice(extra);
+    ctf(&args)
+}
+
+/// `ctf evolve` into `out` on the defaults but population 8 and games of 150 steps, on the CPU, no
+/// progress bar; `extra` flags after those.
+pub fn evolve_small(out: &Path, extra: &[&str]) -> Output {
+    let mut args = vec!["evolve", "--out", out.to_str().unwrap()];
+    args.extend_from_slice(&QUICK_FLAGS);
+    args.extend_from_slice(extra);
+    ctf(&args)
+}
+
+/// A run's generations.csv without the wall-clock `seconds` column.
+pub fn csv_without_seconds(dir: &Path) -> String {
+    std::fs::read_to_string(dir.join("generations.csv"))
+        .unwrap()
+        .lines()
+        .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
+        .collect()
 }

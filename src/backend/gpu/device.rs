@@ -5,6 +5,7 @@ use super::faults;
 use super::pack::lookup_tables;
 use super::shader::{storage_buffers, uniform_buffers, ShaderPath, UNIFORM_BLOCKS, WORKGROUP};
 use super::{GpuBackend, LookupMemory, SenseLayout};
+use crate::layout::WgslHeader;
 use anyhow::{bail, Context, Result};
 use std::sync::{Arc, Mutex};
 use wgpu::util::DeviceExt;
@@ -146,6 +147,7 @@ impl GpuBackend {
             lookups,
             uniform_blocks: UNIFORM_BLOCKS,
             layout_of_sensing: SenseLayout::Robot,
+            header: WgslHeader::default(),
             lost,
             info,
             limits,

@@ -2,7 +2,8 @@
 //! device must refuse, a smaller binding limit than the device's (also from the command line,
 //! `CTF_GPU_MAX_BINDING=BYTES`, so that binary-level tests can force a failure mid-run).
 
-use super::*;
+use super::GpuBackend;
+use anyhow::Result;
 
 impl GpuBackend {
     /// Destroy the device, as a driver reset or a lost GPU would: every later call must fail clearly

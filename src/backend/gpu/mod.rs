@@ -8,10 +8,9 @@
 //! for each batch shape (team size and rays, `specialise`) when a batch of that shape first comes.
 
 use super::Backend;
-use crate::fixed::tables;
 use crate::game::{Batch, Outcome, RUNNING};
-use crate::layout::{Dispatch, WorldHeader};
-use anyhow::{bail, Context, Result};
+use crate::layout::WgslHeader;
+use anyhow::Result;
 use std::sync::{Arc, Mutex};
 
 mod device;
@@ -22,10 +21,9 @@ pub mod port;
 mod shader;
 mod spirv;
 
-use crate::blocks::{block_words, cell_blocks};
-use pack::*;
-use play::*;
-use shader::*;
+use crate::blocks::block_words;
+use play::Readback;
+use shader::{build, Shape, StepSlot};
 pub use shader::{ShaderPath, LOOKUP_STORAGE, LOOKUP_UNIFORM, SHADER_FILES, UNIFORM_BLOCKS};
 
 /// The compiled step for one way of binding the lookups (cells and tables) and one shape.
@@ -58,6 +56,8 @@ pub struct GpuBackend {
     /// Cell blocks at most in the uniform buffer (UNIFORM_BLOCKS; less in tests of the fallback).
     uniform_blocks: usize,
     layout_of_sensing: SenseLayout,
+    /// The bounds the step is generated for (src/layout.rs's own but in tests of other bounds).
+    header: WgslHeader,
     /// Set by the device-lost callback: why the device was lost.
     lost: Arc<Mutex<Option<String>>>,
     info: wgpu::AdapterInfo,
@@ -91,13 +91,6 @@ pub enum SenseLayout {
 pub enum LookupMemory {
     Storage,
     Uniform,
-}
-
-/// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
-fn grid(n: u32, max_per_dim: u32) -> (u32, u32, u32) {
-    let groups = n.div_ceil(WORKGROUP).max(1);
-    let x = groups.min(max_per_dim);
-    (x, groups.div_ceil(x), x * WORKGROUP)
 }
 
 impl GpuBackend {
@@ -157,6 +150,20 @@ impl GpuBackend {
         out
     }
 
+    /// Sense per robot inside `think`, or per (robot, sector) in a pass of its own.
+    pub fn with_sense_layout(mut self, layout: SenseLayout) -> GpuBackend {
+        self.layout_of_sensing = layout;
+        self
+    }
+
+    /// Generate the step for other bounds of a game's arrays than src/layout.rs's (tests that the
+    /// shaders hold no size of their own: the games must come out the same). Batches beyond the bounds
+    /// are refused.
+    pub fn with_header(mut self, header: WgslHeader) -> GpuBackend {
+        self.header = header;
+        self
+    }
+
     /// Pretend the uniform buffer holds at most `n` cell blocks (tests of the fallback to storage).
     pub fn with_uniform_blocks(mut self, n: usize) -> GpuBackend {
         self.uniform_blocks = n.min(UNIFORM_BLOCKS);
@@ -178,8 +185,11 @@ impl GpuBackend {
     /// known before any batch is played (`--backend auto` then takes the CPU instead).
     pub fn check_step_builds(&self) -> Result<()> {
         let _turn = self.turn();
-        self.pipelines(self.lookups, Shape::of(&crate::config::Config::default().step_params(), self.layout_of_sensing))
-            .map(drop)
+        self.pipelines(
+            self.lookups,
+            Shape::of(&crate::config::Config::default().step_params(), self.layout_of_sensing, self.header),
+        )
+        .map(drop)
     }
 
     /// This thread's turn on the device, where calls must take turns (see `turns`).
@@ -189,7 +199,7 @@ impl GpuBackend {
 
     fn pipelines_for(&self, batch: &Batch) -> Result<(Arc<Pipelines>, LookupMemory)> {
         let lookups = self.lookups_for(batch);
-        Ok((self.pipelines(lookups, Shape::of(&batch.params, self.layout_of_sensing))?, lookups))
+        Ok((self.pipelines(lookups, Shape::of(&batch.params, self.layout_of_sensing, self.header))?, lookups))
     }
 
     fn pipelines(&self, lookups: LookupMemory, shape: Shape) -> Result<Arc<Pipelines>> {
@@ -202,69 +212,6 @@ impl GpuBackend {
             *slot = Some(Arc::new(build(&self.device, &self.info, key.0, key.1, key.2)?));
         }
         Ok(slot.as_ref().expect("just built").clone())
-    }
-
-    /// A buffer for `contents` (zeroed: an empty array still gets 16 bytes to bind), not yet written.
-    fn buffer_for(&self, label: &str, contents: &Contents, usage: wgpu::BufferUsages) -> wgpu::Buffer {
-        let size = contents.len().max(16) as u64;
-        self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some(label),
-            size,
-            usage: usage | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        })
-    }
-
-    /// Write `contents` into `buf` through the queue (rather than mapped at creation: on a lost device
-    /// wgpu's `create_buffer_init` panics, this reports an error). wgpu loses the device when it cannot
-    /// get the staging memory of a write, so [`GpuBackend::play_part`] makes every buffer first.
-    fn fill(&self, buf: &wgpu::Buffer, contents: &Contents) {
-        match contents {
-            Contents::Bytes([]) | Contents::Zeroed(_) => {}
-            Contents::Bytes(bytes) => self.queue.write_buffer(buf, 0, bytes),
-            Contents::WorldsAndNets(w) => {
-                if let Some(mut view) =
-                    wgpu::BufferSize::new(contents.len() as u64).and_then(|n| self.queue.write_buffer_with(buf, 0, n))
-                {
-                    view.slice(..).write_iter(w.words().flat_map(i32::to_le_bytes));
-                }
-            }
-        }
-    }
-
-    /// Copy several buffers (`(buffer, bytes)`, sizes multiples of 4) into one staging buffer with one
-    /// submission and one map, and return each one's bytes.
-    fn read(&self, srcs: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>> {
-        let total: u64 = srcs.iter().map(|s| s.1).sum();
-        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("readback"),
-            size: total,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
-        let mut at = 0;
-        for &(src, len) in srcs {
-            enc.copy_buffer_to_buffer(src, 0, &staging, at, len);
-            at += len;
-        }
-        self.queue.submit([enc.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
-            let _ = tx.send(r);
-        });
-        self.device
-            .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| anyhow::anyhow!("GPU failed while finishing the batch: {e}"))?;
-        rx.recv().context("GPU readback was dropped")?.map_err(|e| anyhow::anyhow!("GPU readback failed: {e}"))?;
-        let view = staging.slice(..).get_mapped_range().map_err(|e| anyhow::anyhow!("GPU readback failed: {e:?}"))?;
-        let mut out = Vec::with_capacity(srcs.len());
-        let mut at = 0usize;
-        for &(_, len) in srcs {
-            out.push(view[at..at + len as usize].to_vec());
-            at += len as usize;
-        }
-        Ok(out)
     }
 }
 

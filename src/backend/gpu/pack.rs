@@ -2,7 +2,8 @@
 //! (connections four to a load), and the buffers' contents. (The cells as 5 × 5 blocks in four
 //! quadrant tables: src/blocks.rs.)
 
-use super::*;
+use crate::fixed::tables;
+use crate::layout::{WorldHeader, SOURCE_BITS};
 
 /// src/fixed.rs's tables as the shaders read them (layout.wgsl `dir`, `squash`): each direction's cosine
 /// and sine in one word (low and high 16 bits; both are within ±2^14), so that a ray direction is one
@@ -83,7 +84,7 @@ impl WorldsAndNets<'_> {
             (0..conns.len().next_multiple_of(4)).map(move |k| {
                 conns.get(k).map_or(0, |c| {
                     debug_assert!(c.src < 512 && c.weight.abs() <= 1 << 15);
-                    (c.weight << 9) | c.src as i32
+                    (c.weight << SOURCE_BITS) | c.src as i32
                 })
             })
         });
@@ -120,6 +121,8 @@ impl Contents<'_> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::backend::gpu::UNIFORM_BLOCKS;
+    use crate::blocks::block_words;
 
     #[test]
     fn the_packed_directions_unpack_to_the_cpu_tables() {

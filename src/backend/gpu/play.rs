@@ -1,6 +1,12 @@
 //! Playing a batch on the device: splitting it to fit the bindings, uploading, stepping, reading back.
 
-use super::*;
+use super::pack::{genome_bytes, Contents, WorldsAndNets};
+use super::shader::{binding, Access, BINDINGS, STEPS_PER_SUBMIT, UNIFORM_BLOCKS, WORKGROUP};
+use super::{GpuBackend, LookupMemory, SenseLayout};
+use crate::blocks::{block_words, cell_blocks};
+use crate::game::{Batch, Outcome, RUNNING};
+use crate::layout::Dispatch;
+use anyhow::{bail, Context, Result};
 
 /// What [`GpuBackend::play_part`] copies back from the device.
 #[derive(Clone, Copy, PartialEq)]
@@ -9,6 +15,13 @@ pub(super) enum Readback {
     State,
     /// Only the 32-byte outcome record of each game; the batch is left as it was.
     Outcomes,
+}
+
+/// A 2-D grid of workgroups covering `n` invocations: (x, y) and invocations per row.
+fn grid(n: u32, max_per_dim: u32) -> (u32, u32, u32) {
+    let groups = n.div_ceil(WORKGROUP).max(1);
+    let x = groups.min(max_per_dim);
+    (x, groups.div_ceil(x), x * WORKGROUP)
 }
 
 impl GpuBackend {
@@ -26,12 +39,6 @@ impl GpuBackend {
             );
         }
         self.split(batch)
-    }
-
-    /// Sense per robot inside `think`, or per (robot, sector) in a pass of its own.
-    pub fn with_sense_layout(mut self, layout: SenseLayout) -> GpuBackend {
-        self.layout_of_sensing = layout;
-        self
     }
 
     pub(super) fn max_binding(&self) -> u64 {
@@ -98,6 +105,17 @@ impl GpuBackend {
     pub(super) fn play_part(&self, batch: &mut Batch, steps: u32, want: Readback) -> Result<Vec<Outcome>> {
         let _turn = self.turn();
         self.check_device()?;
+        // the step's arrays hold this many robots and values (src/layout.rs `WgslHeader`)
+        let h = self.header;
+        let hidden = batch.nets.headers.iter().map(|n| n.hidden).max().unwrap_or(0);
+        if batch.params.team_size > h.max_team_size || hidden > h.max_hidden {
+            bail!(
+                "teams of {} and networks of {hidden} hidden neurons; this step holds teams of {} and {} hidden neurons at most",
+                batch.params.team_size,
+                h.max_team_size,
+                h.max_hidden
+            );
+        }
         let n = batch.games.len() as u32;
         let remaining = batch
             .games
@@ -267,5 +285,68 @@ impl GpuBackend {
         let al = std::mem::size_of_val(batch.activations.as_slice());
         batch.activations.copy_from_slice(bytemuck::cast_slice(&acts[..al]));
         Ok(Vec::new())
+    }
+
+    /// A buffer for `contents` (zeroed: an empty array still gets 16 bytes to bind), not yet written.
+    fn buffer_for(&self, label: &str, contents: &Contents, usage: wgpu::BufferUsages) -> wgpu::Buffer {
+        let size = contents.len().max(16) as u64;
+        self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some(label),
+            size,
+            usage: usage | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        })
+    }
+
+    /// Write `contents` into `buf` through the queue (rather than mapped at creation: on a lost device
+    /// wgpu's `create_buffer_init` panics, this reports an error). wgpu loses the device when it cannot
+    /// get the staging memory of a write, so [`GpuBackend::play_part`] makes every buffer first.
+    fn fill(&self, buf: &wgpu::Buffer, contents: &Contents) {
+        match contents {
+            Contents::Bytes([]) | Contents::Zeroed(_) => {}
+            Contents::Bytes(bytes) => self.queue.write_buffer(buf, 0, bytes),
+            Contents::WorldsAndNets(w) => {
+                if let Some(mut view) =
+                    wgpu::BufferSize::new(contents.len() as u64).and_then(|n| self.queue.write_buffer_with(buf, 0, n))
+                {
+                    view.slice(..).write_iter(w.words().flat_map(i32::to_le_bytes));
+                }
+            }
+        }
+    }
+
+    /// Copy several buffers (`(buffer, bytes)`, sizes multiples of 4) into one staging buffer with one
+    /// submission and one map, and return each one's bytes.
+    fn read(&self, srcs: &[(&wgpu::Buffer, u64)]) -> Result<Vec<Vec<u8>>> {
+        let total: u64 = srcs.iter().map(|s| s.1).sum();
+        let staging = self.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: total,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let mut enc = self.device.create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        let mut at = 0;
+        for &(src, len) in srcs {
+            enc.copy_buffer_to_buffer(src, 0, &staging, at, len);
+            at += len;
+        }
+        self.queue.submit([enc.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        staging.slice(..).map_async(wgpu::MapMode::Read, move |r| {
+            let _ = tx.send(r);
+        });
+        self.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| anyhow::anyhow!("GPU failed while finishing the batch: {e}"))?;
+        rx.recv().context("GPU readback was dropped")?.map_err(|e| anyhow::anyhow!("GPU readback failed: {e}"))?;
+        let view = staging.slice(..).get_mapped_range().map_err(|e| anyhow::anyhow!("GPU readback failed: {e:?}"))?;
+        let mut out = Vec::with_capacity(srcs.len());
+        let mut at = 0usize;
+        for &(_, len) in srcs {
+            out.push(view[at..at + len as usize].to_vec());
+            at += len as usize;
+        }
+        Ok(out)
     }
 }

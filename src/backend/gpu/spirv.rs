@@ -175,7 +175,8 @@ mod tests {
             cfg.sense.rays_per_sector = rps;
             for lookups in [LookupMemory::Storage, LookupMemory::Uniform] {
                 for sensing in [SenseLayout::Robot, SenseLayout::Sector] {
-                    let source = step_source(lookups, Shape::of(&cfg.step_params(), sensing));
+                    let source =
+                        step_source(lookups, Shape::of(&cfg.step_params(), sensing, Default::default())).unwrap();
                     let what = format!("team {team}, {rps} rays a sector, {lookups:?}, {sensing:?}");
                     let raw = nagas(&source);
                     // naga's own has them (this test would pass without the removal otherwise) ...

@@ -1,21 +1,6 @@
-//! CPU ports of the shader algorithms that differ from the CPU reference, one ray or lane at a time, so
-//! that where the GPU disagrees with the CPU the algorithm can be checked without a GPU: each is tested
-//! here equal to the reference it replaces.
-//!
-//! - [`march_blocks`]: shaders/sense.wgsl `march4` (one of its four rays), the grid walk by 5 × 5 blocks
-//!   of cells from the quadrant tables of [`crate::blocks::cell_blocks`], with the range as a count of crossings and
-//!   the running difference `e`, against src/sense.rs `march`.
-//! - [`exact_div`] and [`root_from_sum`]: the two steps of shaders/sense.wgsl that take an f32 result
-//!   (a quotient, a square root), given that result, so that every result WGSL allows can be tried.
-//! - [`eval_packed`]: shaders/net.wgsl `eval_net` with layout.wgsl `val_at` and fixed.wgsl `squash`: the
-//!   connections four to an element as `weight << 9 | source` (src/backend/gpu/pack.rs `WorldsAndNets`), the
-//!   readings two to a word, the squash table read from the shaders' lookup table, against src/net.rs
-//!   `eval`.
+//! shaders/sense.wgsl on the CPU: `march4` for one ray, `exact_div` and `circle_hit4`'s root.
 
-use crate::layout::{WorldHeader, N_READINGS, PACKED_READINGS};
-
-/// Words of a robot's values in `think` (shaders/step.wgsl `vals`).
-pub const VALS: usize = 334;
+use crate::layout::WorldHeader;
 
 /// shaders/sense.wgsl `march4` for one ray, operation for operation (`words` and `w` from
 /// [`crate::blocks::cell_blocks`]): the distance (Q10) to the first wall along (dx, dy) from (px, py), or `range`.
@@ -105,51 +90,6 @@ pub fn root_from_sum(sum: f32, v: i32) -> i32 {
         q += 1;
     }
     q
-}
-
-/// shaders/layout.wgsl `val_at`.
-fn val_at(vals: &[i32; VALS], i: u32) -> i32 {
-    if i < N_READINGS {
-        (vals[(i >> 1) as usize] >> ((i & 1) << 4)) & 0xffff
-    } else {
-        vals[(i - PACKED_READINGS) as usize]
-    }
-}
-
-/// shaders/fixed.wgsl `squash`, reading the squash table at `SQUASH_AT` of the shaders' lookup table.
-fn squash(sum: i32, lookup: &[i32]) -> i32 {
-    const SQUASH_AT: usize = 4096;
-    let s = sum.clamp(-32768, 32767);
-    let i = ((s >> 4) + 2048) as usize;
-    let frac = s & 15;
-    let (lo, hi) = (lookup[SQUASH_AT + i], lookup[SQUASH_AT + i + 1]);
-    lo + (((hi - lo) * frac) >> 4)
-}
-
-/// shaders/net.wgsl `eval_net` for one robot: `words` the step's array of worlds and networks
-/// (src/backend/gpu/pack.rs `WorldsAndNets`: connections four to an element), `nets_at` its first
-/// genome's element, `vals` in the shaders' layout (readings two to a word, then the bias, hidden and
-/// output neurons), `lookup` the shaders' lookup table. Returns (left, right, saturated).
-pub fn eval_packed(words: &[i32], nets_at: u32, idx: u32, vals: &mut [i32; VALS], lookup: &[i32]) -> (i32, i32, bool) {
-    let elem = |e: i32| &words[4 * e as usize..4 * e as usize + 4];
-    let neurons_at = (crate::layout::N_INPUTS - PACKED_READINGS) as usize;
-    let h = elem((nets_at + idx) as i32);
-    let hidden = h[1] as usize;
-    let mut sat = false;
-    for n in 0..hidden + 2 {
-        let range = elem(h[0] + n as i32);
-        let mut sum = 0i32;
-        for q in &words[4 * range[0] as usize..4 * range[1] as usize] {
-            sum += ((q >> 9) * val_at(vals, (*q as u32) & 511)) >> 12;
-        }
-        vals[neurons_at + n] = if n < hidden {
-            squash(sum, lookup)
-        } else {
-            sat |= sum.abs() > 4096;
-            sum.clamp(-4096, 4096)
-        };
-    }
-    (vals[neurons_at + hidden], vals[neurons_at + hidden + 1], sat)
 }
 
 #[cfg(test)]
@@ -251,46 +191,6 @@ mod tests {
                 for rounded in [sum.floor() as f32, sum.ceil() as f32] {
                     assert_eq!(root_from_sum(rounded, v), want, "v {v}, root {r}, sum {rounded}");
                 }
-            }
-        }
-    }
-
-    #[test]
-    fn the_packed_network_gives_the_reference_networks_values_step_after_step() {
-        use crate::net::{Genome, PackedNets, N_INPUTS};
-        let mut rng = Rng::new(11, 0x4e455453);
-        let mut nets = PackedNets::default();
-        // from two connections to the caps (256 hidden neurons, 2048 connections), recurrent loops included
-        let sizes = [(0, 2), (2, 20), (4, 50), (16, 300), (64, 1000), (256, 2048), (256, 600), (1, 2048)];
-        let genomes: Vec<Genome> = sizes.iter().map(|&(h, c)| Genome::random(&mut rng, h, c)).collect();
-        for g in &genomes {
-            nets.push(g);
-        }
-        assert!(nets.conns.len() >= 2048 + 2048, "the caps are reached");
-        let packed = super::super::WorldsAndNets::of(&[], &nets);
-        let words: Vec<i32> = packed.words().collect();
-        let lookup = super::super::lookup_tables();
-        let squash_table = &tables().squash;
-        for (i, g) in genomes.iter().enumerate() {
-            let mut reference = vec![0i32; N_INPUTS + g.hidden + 2];
-            let mut shader = [0i32; VALS];
-            for step in 0..20 {
-                let readings: Vec<i32> = (0..150).map(|_| rng.below(4097) as i32).collect();
-                reference[..150].copy_from_slice(&readings);
-                reference[150] = 4096;
-                for p in 0..PACKED_READINGS as usize {
-                    shader[p] = readings[2 * p] | (readings[2 * p + 1] << 16);
-                }
-                shader[N_READINGS as usize - PACKED_READINGS as usize] = 4096;
-                let want = crate::net::eval(&nets, i as u32, &mut reference, squash_table);
-                let got = eval_packed(&words, packed.nets_at(), i as u32, &mut shader, &lookup);
-                assert_eq!(got, want, "genome {i} ({sizes:?}), step {step}", sizes = sizes[i]);
-                let neurons_at = (N_INPUTS as u32 - PACKED_READINGS) as usize;
-                assert_eq!(
-                    &shader[neurons_at..neurons_at + g.hidden + 2],
-                    &reference[N_INPUTS..],
-                    "genome {i}, step {step}"
-                );
             }
         }
     }

@@ -1,0 +1,76 @@
+//! What the commands share: the config and backend options every command takes ([`Common`]), the
+//! interrupt flag that Ctrl-C sets, the seed of the tournament's starts, and the median.
+
+use anyhow::{Context, Result};
+use clap::Args;
+use ctf_evo::backend::{self, Backend};
+use ctf_evo::config::{Config, ValidConfig};
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+
+/// The seed of `ctf tournament`'s starts (its default), and of the champion's recorded games.
+pub const TOURNAMENT_SEED: u64 = 240;
+
+/// Set by the Ctrl-C handler of `ctf evolve` and `ctf sweep`: stop after the current generation,
+/// checkpointing first.
+pub static INTERRUPT: AtomicBool = AtomicBool::new(false);
+
+#[derive(Args, Clone)]
+pub struct Common {
+    /// A TOML config with game and network parameters (defaults for anything it leaves out).
+    #[arg(long)]
+    pub config: Option<PathBuf>,
+    /// Robots per team (1 to 8); overrides the config.
+    #[arg(long)]
+    pub team_size: Option<u32>,
+    /// Steps after which a game is a draw; overrides the config.
+    #[arg(long)]
+    pub max_steps: Option<u32>,
+    /// cpu, gpu or auto.
+    #[arg(long, default_value = "auto")]
+    pub backend: String,
+    /// CPU threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+}
+
+impl Common {
+    /// The config file (or the defaults) with the command line's values applied, checked once.
+    pub fn config(&self) -> Result<ValidConfig> {
+        self.config_with(|_| Ok(()))
+    }
+
+    /// As [`Common::config`], with a command's own values applied by `edit` before the check.
+    pub fn config_with(&self, edit: impl FnOnce(&mut Config) -> Result<()>) -> Result<ValidConfig> {
+        let mut cfg = match &self.config {
+            Some(p) => Config::read(p)?,
+            None => Config::default(),
+        };
+        if let Some(k) = self.team_size {
+            cfg.game.team_size = k;
+        }
+        if let Some(m) = self.max_steps {
+            cfg.game.max_steps = m;
+        }
+        edit(&mut cfg)?;
+        cfg.validated().with_context(|| match &self.config {
+            Some(p) => format!("{}: invalid config (with the command line's values)", p.display()),
+            None => "invalid parameters".to_string(),
+        })
+    }
+
+    pub fn backend(&self) -> Result<Box<dyn Backend>> {
+        backend::select(&self.backend, self.threads)
+    }
+}
+
+/// The median of `v` (sorted in place); NaN-free input.
+pub fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(|a, b| a.total_cmp(b));
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        (v[n / 2 - 1] + v[n / 2]) / 2.0
+    }
+}

@@ -1,0 +1,107 @@
+//! `ctf tournament`: controllers against an opponent on a fixed set of starts, with 95 % intervals,
+//! the Figure 6 chart and, in JSON, what each controller does.
+
+use super::common::{Common, TOURNAMENT_SEED};
+use super::render::ReplayArgs;
+use anyhow::{bail, Result};
+use clap::Args;
+use ctf_evo::{player, report, world};
+use std::path::PathBuf;
+
+#[derive(Args)]
+pub struct TournamentArgs {
+    /// Controllers to evaluate: kb, idle, random:SEED or genome files (e.g. runs/incremental-1/best.json).
+    #[arg(long, num_args = 1.., required = true)]
+    pub controller: Vec<String>,
+    /// The opponent.
+    #[arg(long, default_value = "kb")]
+    pub vs: String,
+    #[arg(long, default_value_t = 240)]
+    pub games: usize,
+    /// The tournament world (default: the evaluation world).
+    #[arg(long, default_value = "eval")]
+    pub world: String,
+    /// Seed of the fixed set of starts.
+    #[arg(long, default_value_t = TOURNAMENT_SEED)]
+    pub seed: u64,
+    #[arg(long)]
+    pub json: bool,
+    /// Write the Figure 6 chart, .svg or .png.
+    #[arg(long)]
+    pub plot: Option<PathBuf>,
+    // `--replay-games` numbers the games of every controller in turn: controller c's game i is
+    // c × games + i (the controller plays red in its even games)
+    #[command(flatten)]
+    pub replay: ReplayArgs,
+    #[command(flatten)]
+    pub common: Common,
+}
+
+pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
+    let cfg = a.common.config()?;
+    if a.games == 0 {
+        bail!("--games must be at least 1");
+    }
+    let w = world::resolve(&a.world)?;
+    let opponent = player::parse(&a.vs, &cfg.net)?;
+    let controllers =
+        a.controller.iter().map(|c| Ok((c.clone(), player::parse(c, &cfg.net)?))).collect::<Result<Vec<_>>>()?;
+    let backend = a.common.backend()?;
+    let records = ctf_evo::eval::tournament(&cfg, &w, &controllers, &opponent, a.games, a.seed, backend.as_ref())?;
+    let vs = (a.vs.clone(), opponent);
+    let (specs, labels) = super::render::tournament_games(&controllers, &vs, a.games, a.seed);
+    if let Some(file) = &a.replay.replay {
+        let n = a.replay.record(&cfg, &w, &specs, &labels)?;
+        eprintln!("replay of {n} game(s) written to {}", file.display());
+    }
+    if let Some(p) = &a.plot {
+        let title = format!("{} games against {} in {}", a.games, a.vs, w.name);
+        report::write_picture(p, &ctf_evo::plot::tournament_svg(&title, &a.vs, &records))?;
+    }
+    if a.json {
+        // what the controllers do, from the same games replayed on the CPU (outside the hashed state)
+        let team_of: Vec<usize> = (0..specs.len()).map(|i| (i % a.games) % 2).collect();
+        let group: Vec<usize> = (0..specs.len()).map(|i| i / a.games).collect();
+        let behaviour =
+            ctf_evo::behaviour::measure(&cfg, std::slice::from_ref(&w), &specs, &team_of, &group, controllers.len())?;
+        let records: Vec<serde_json::Value> = records
+            .iter()
+            .zip(&behaviour)
+            .map(|(r, (mine, theirs))| {
+                let mut v = serde_json::to_value(r).expect("records serialise");
+                v["behaviour"] = serde_json::to_value(mine).expect("serialises");
+                v["opponent_behaviour"] = serde_json::to_value(theirs).expect("serialises");
+                v
+            })
+            .collect();
+        let out = serde_json::json!({
+            "world": w.name, "games": a.games, "seed": a.seed, "opponent": a.vs, "backend": backend.name(),
+            "records": records, "config": cfg,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!(
+            "{} games per controller against {} in {} (seed {}), backend {}",
+            a.games,
+            a.vs,
+            w.name,
+            a.seed,
+            backend.name()
+        );
+        println!("{:<36} {:>18} {:>18} {:>18}", "controller", "wins [95% CI]", "losses [95% CI]", "draws [95% CI]");
+        let cell = |k: u32, ci: (f64, f64)| format!("{k:>3} [{:>3.0}%–{:>3.0}%]", ci.0 * 100.0, ci.1 * 100.0);
+        for r in &records {
+            println!(
+                "{:<36} {:>18} {:>18} {:>18}",
+                r.label,
+                cell(r.wins, r.wins_ci),
+                cell(r.losses, r.losses_ci),
+                cell(r.draws, r.draws_ci)
+            );
+        }
+        if let Some(p) = &a.plot {
+            println!("chart written to {}", p.display());
+        }
+    }
+    Ok(())
+}
