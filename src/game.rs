@@ -14,7 +14,8 @@ use bytemuck::Zeroable;
 use std::sync::Arc;
 
 pub use crate::layout::{
-    Game, Outcome, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, DRAW, GREEN_WINS, RED_WINS, RUNNING,
+    Game, Outcome, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, DRAW, GREEN_WINS, MAX_ROBOTS,
+    RED_WINS, RUNNING,
 };
 
 /// Append a world's cells, with their wall border, to a packed cell array.
@@ -325,7 +326,7 @@ pub fn resolve_step(
     let r = p.robot_radius;
     let two_r = 2 * r;
     let goal_clear = r + p.goal_radius;
-    let mut accept = [false; 16];
+    let mut accept = [false; MAX_ROBOTS as usize];
     for i in 0..n {
         let (nx, ny) = (proposals[i].0 >> 6, proposals[i].1 >> 6);
         let mut ok = !circle_hits_wall(cells, world, nx, ny, r);

@@ -16,6 +16,9 @@ pub const BIAS: usize = N_READINGS;
 pub const N_INPUTS: usize = crate::layout::N_INPUTS as usize;
 pub const N_OUTPUTS: usize = crate::layout::N_OUTPUTS as usize;
 pub const MAX_HIDDEN: usize = crate::layout::MAX_HIDDEN as usize;
+/// Values a network evaluation works on at most: the inputs (readings and bias), then hidden neurons
+/// and outputs (`vals` of [`eval`]).
+pub const NET_VALUES: usize = crate::layout::NET_VALUES as usize;
 /// With weights at most 8 (32768 in Q12), each shifted product is at most 2^15 in magnitude, and 2048 of
 /// them sum to at most 2^26: no i32 overflow (docs/NUMERICS.md).
 pub const MAX_CONNECTIONS: usize = 2048;

@@ -8,8 +8,8 @@ use crate::fixed::{tables, VAL_ONE};
 use crate::game::{self, Batch, Game, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET};
 use crate::lanes::vector::{I32s, Portable};
 use crate::lanes::{self, LaneTables};
-use crate::layout::{MAX_ROBOTS, NET_VALUES};
-use crate::net::{self, PackedNets, N_INPUTS, N_READINGS};
+use crate::layout::MAX_ROBOTS;
+use crate::net::{self, PackedNets, NET_VALUES, N_INPUTS, N_READINGS};
 use crate::sense;
 
 /// The read-only part of a batch that every game step needs.
@@ -55,7 +55,7 @@ pub fn step_game_lanes<V: I32s>(
 ) {
     let mut proposals = [(0i32, 0i32, 0i32); MAX_ROBOTS as usize];
     let mut saturated = [false; MAX_ROBOTS as usize];
-    let mut vals = [0i32; VALS];
+    let mut vals = [0i32; NET_VALUES];
     for i in 0..robots.len() {
         let (p, sat) = think::<V>(sh, game, robots, i, acts, &mut vals, trace.as_deref_mut());
         proposals[i] = p;
@@ -63,9 +63,6 @@ pub fn step_game_lanes<V: I32s>(
     }
     resolve(sh, game, robots, &proposals[..robots.len()], &saturated[..robots.len()]);
 }
-
-/// Values a network evaluation works on: the inputs (readings and bias), then hidden neurons and outputs.
-pub const VALS: usize = NET_VALUES as usize;
 
 /// Mirrors `think` in shaders/step.wgsl: robot `i` senses, its controller computes its wheel commands
 /// (a network reads and writes its slice of `acts`: red's robots first, then green's), and it proposes
@@ -79,7 +76,7 @@ pub fn think<V: I32s>(
     robots: &[Robot],
     i: usize,
     acts: &mut [i32],
-    vals: &mut [i32; VALS],
+    vals: &mut [i32; NET_VALUES],
     trace: Option<&mut Vec<RobotTrace>>,
 ) -> ((i32, i32, i32), bool) {
     let p = sh.params;

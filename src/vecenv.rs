@@ -14,11 +14,12 @@ use crate::game::{self, closer_than, Batch, Controller, Game, GameSpec, Robot};
 use crate::lanes::vector::I32s;
 use crate::lanes::{self, LaneTables, LaneWork, SimdPath};
 use crate::layout::MAX_ROBOTS;
+use crate::net::NET_VALUES;
 use crate::net::N_READINGS;
 use crate::result::Winner;
 use crate::result::{GameResult, TeamRecord};
 use crate::rng::derive;
-use crate::step::{self, GamePart, Shared, VALS};
+use crate::step::{self, GamePart, Shared};
 use crate::world::World;
 use crate::{evolve::fitness, sense};
 use anyhow::{bail, ensure, Result};
@@ -383,7 +384,7 @@ impl LaneWork for GameStep<'_, '_, '_> {
         let GameStep { sh, part: (g, robots, acts), driven, actions, mut obs, start } = self;
         let p = sh.params;
         let k = p.team_size as usize;
-        let mut vals = [0i32; VALS];
+        let mut vals = [0i32; NET_VALUES];
         let (mut terminated, mut truncated, mut restarted) = (false, false, false);
         if let Some(s) = &start {
             crate::start::restart_game(g, robots, acts, s);

@@ -4,23 +4,13 @@
 
 mod common;
 
-use common::{ctf, evolve_quick as evolve, ok, tmp_dir as tmp};
+use common::{ctf, evolve_quick as evolve, ok, paper_config as small_cfg, tmp_dir as tmp};
 use ctf_evo::backend::cpu::CpuBackend;
-use ctf_evo::config::Config;
 use ctf_evo::evolve::Evolution;
 use ctf_evo::game::Controller;
 use ctf_evo::world;
 use serde_json::Value;
 use std::path::Path;
-
-/// A small paper-method run (the tests of the paper's pairing and kb-validated champion).
-fn small_cfg() -> Config {
-    let mut cfg = Config::default();
-    cfg.evolve.method = ctf_evo::config::Method::Paper;
-    cfg.evolve.population = 10;
-    cfg.game.max_steps = 150;
-    cfg
-}
 
 #[test]
 fn tournament_reports_records_with_intervals_and_plots() {

@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{evolve_small as evolve, ok, tmp_dir as tmp};
+use common::{coevolution_config as small, evolve_small as evolve, ok, tmp_dir as tmp};
 use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::backend::Backend;
 use ctf_evo::config::{ChampionRule, Config, Method};
@@ -15,15 +15,6 @@ use serde_json::Value;
 use std::collections::HashSet;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Arc;
-
-fn small() -> Config {
-    let mut cfg = Config::default();
-    cfg.evolve.population = 10;
-    cfg.game.max_steps = 150;
-    cfg.coevolution.peers = 3;
-    cfg.coevolution.hall_opponents = 2;
-    cfg
-}
 
 /// The CPU backend, counting the games that a kb team played.
 struct Spy {

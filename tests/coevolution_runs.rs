@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{ctf, evolve_small as evolve, ok, tmp_dir as tmp};
+use common::{coevolution_config as small, ctf, evolve_small as evolve, ok, tmp_dir as tmp};
 use ctf_evo::backend::cpu::CpuBackend;
 use ctf_evo::config::{Config, Method};
 use ctf_evo::evolve::Evolution;
@@ -13,15 +13,6 @@ use ctf_evo::world;
 use serde_json::Value;
 use std::collections::HashSet;
 use std::path::Path;
-
-fn small() -> Config {
-    let mut cfg = Config::default();
-    cfg.evolve.population = 10;
-    cfg.game.max_steps = 150;
-    cfg.coevolution.peers = 3;
-    cfg.coevolution.hall_opponents = 2;
-    cfg
-}
 
 #[test]
 fn the_hall_of_fame_progress_and_diversity_are_in_the_run_directory() {

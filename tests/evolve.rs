@@ -4,22 +4,12 @@
 
 mod common;
 
-use common::{ctf, tmp_dir as tmp};
+use common::{ctf, paper_config as small_cfg, tmp_dir as tmp};
 use ctf_evo::backend::cpu::CpuBackend;
-use ctf_evo::config::Config;
 use ctf_evo::evolve::Evolution;
 use ctf_evo::game::Controller;
 use ctf_evo::world;
 use std::sync::Arc;
-
-/// A small paper-method run (the tests of the paper's pairing and kb-validated champion).
-fn small_cfg() -> Config {
-    let mut cfg = Config::default();
-    cfg.evolve.method = ctf_evo::config::Method::Paper;
-    cfg.evolve.population = 10;
-    cfg.game.max_steps = 150;
-    cfg
-}
 
 #[test]
 fn pairs_are_reciprocal_and_cover_everyone_once() {

@@ -5,7 +5,7 @@
 
 mod common;
 
-use common::{ok, tmp_dir as tmp};
+use common::{ok, tmp_dir as tmp, RUN_FILES};
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
@@ -51,8 +51,6 @@ fn kill_when(args: &[String], ready: impl Fn() -> bool) {
     child.kill().unwrap(); // SIGKILL
     child.wait().unwrap();
 }
-
-const RUN_FILES: [&str; 6] = ["checkpoint.json", "best.json", "hall.jsonl", "champion.json", "config.toml", "run.json"];
 
 #[test]
 fn evolve_killed_again_and_again_resumes_to_the_uninterrupted_files() {

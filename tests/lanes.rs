@@ -11,11 +11,10 @@ use ctf_evo::backend::Backend;
 use ctf_evo::game::{Batch, RUNNING};
 use ctf_evo::lanes::vector::{I32s, Portable};
 use ctf_evo::lanes::{dispatch, LaneTables, LaneWork, SimdPath};
-use ctf_evo::net::{Genome, PackedNets, NO_DENSE, N_READINGS};
+use ctf_evo::net::{Genome, PackedNets, NET_VALUES, NO_DENSE, N_READINGS};
 use ctf_evo::rng::Rng;
 use ctf_evo::sense;
 use ctf_evo::step::split_games;
-use ctf_evo::step::VALS;
 use std::process::Command;
 
 fn paths() -> Vec<SimdPath> {
@@ -164,11 +163,11 @@ fn an_unavailable_or_unknown_path_is_refused() {
 /// One network evaluation by the lane kernel of type `V` (by the reference where `V` has one lane).
 struct Eval<'a> {
     nets: &'a PackedNets,
-    vals: [i32; VALS],
+    vals: [i32; NET_VALUES],
 }
 
 impl LaneWork for Eval<'_> {
-    type Output = ((i32, i32, bool), [i32; VALS]);
+    type Output = ((i32, i32, bool), [i32; NET_VALUES]);
     #[inline(always)]
     fn run<V: I32s>(mut self) -> Self::Output {
         let squash = &ctf_evo::fixed::tables().squash;
@@ -191,7 +190,7 @@ fn lane_networks_equal_the_reference() {
         nets.push(&g);
         dense += nets.lane_rows.iter().filter(|r| r.dense != NO_DENSE).count();
         sparse += nets.lane_rows.iter().filter(|r| r.dense == NO_DENSE).count();
-        let mut vals = [0i32; VALS];
+        let mut vals = [0i32; NET_VALUES];
         for step in 0..30 {
             for v in &mut vals[..N_READINGS] {
                 *v = rng.below(4097) as i32;

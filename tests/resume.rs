@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{csv_without_seconds, ctf, evolve_quick as evolve, ok, tmp_dir as tmp};
+use common::{assert_same_run, csv_without_seconds, ctf, evolve_quick as evolve, ok, tmp_dir as tmp};
 use serde_json::Value;
 use std::path::Path;
 use std::process::Command;
@@ -75,10 +75,7 @@ fn ctrl_c_checkpoints_and_resume_continues_identically() {
     let ck: Value = serde_json::from_str(&std::fs::read_to_string(b.join("checkpoint.json")).unwrap()).unwrap();
     assert_eq!(ck["generation"].as_u64().unwrap() as usize, rows);
     ok(&evolve(&b, &["--generations", "300", "--checkpoint-every", "100", "--resume"]));
-    assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
-    for f in ["checkpoint.json", "best.json", "hall.jsonl", "champion.json", "config.toml", "run.json"] {
-        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
-    }
+    assert_same_run(&a, &b, "interrupted and resumed");
     std::fs::remove_dir_all(a).ok();
     std::fs::remove_dir_all(b).ok();
 }

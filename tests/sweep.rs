@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{ctf, ok, tmp_dir as tmp};
+use common::{assert_same_run, csv_without_seconds, ctf, ok, tmp_dir as tmp};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -30,10 +30,6 @@ fn sweep(out: &Path, extra: &[&str]) -> Output {
     args.extend_from_slice(SMALL);
     args.extend_from_slice(extra);
     ctf(&args)
-}
-
-fn without_seconds(csv: &Path) -> String {
-    std::fs::read_to_string(csv).unwrap().lines().map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n").collect()
 }
 
 const CELLS: [&str; 8] = [
@@ -87,11 +83,7 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
             common::quick_config().to_str().unwrap(),
         ]));
         let cell = d.join("cells").join(format!("{mode}-p{pop}-t3-s{seed}"));
-        assert_eq!(
-            without_seconds(&cell.join("generations.csv")),
-            without_seconds(&alone.join("generations.csv")),
-            "{mode} p{pop} s{seed}"
-        );
+        assert_eq!(csv_without_seconds(&cell), csv_without_seconds(&alone), "{mode} p{pop} s{seed}");
         for f in ["best.json", "checkpoint.json", "champion.json", "hall.jsonl"] {
             assert_eq!(
                 std::fs::read(cell.join(f)).unwrap(),
@@ -152,10 +144,7 @@ fn ctrl_c_checkpoints_every_cell_and_resume_ends_as_an_uninterrupted_sweep() {
     assert_eq!(std::fs::read(a.join("summary.csv")).unwrap(), std::fs::read(b.join("summary.csv")).unwrap());
     for c in CELLS {
         let (x, y) = (a.join("cells").join(c), b.join("cells").join(c));
-        assert_eq!(without_seconds(&x.join("generations.csv")), without_seconds(&y.join("generations.csv")), "{c}");
-        for f in ["checkpoint.json", "best.json", "hall.jsonl", "champion.json", "config.toml", "run.json"] {
-            assert_eq!(std::fs::read(x.join(f)).unwrap(), std::fs::read(y.join(f)).unwrap(), "{c}: {f} differs");
-        }
+        assert_same_run(&x, &y, c);
     }
     std::fs::remove_dir_all(a).ok();
     std::fs::remove_dir_all(b).ok();
@@ -277,11 +266,7 @@ fn cells_of_different_team_sizes_each_play_their_own_game() {
             common::quick_config().to_str().unwrap(),
         ]));
         let cell = d.join("cells").join(format!("all-in-one-p4-t{k}-s1"));
-        assert_eq!(
-            without_seconds(&cell.join("generations.csv")),
-            without_seconds(&alone.join("generations.csv")),
-            "team size {k}"
-        );
+        assert_eq!(csv_without_seconds(&cell), csv_without_seconds(&alone), "team size {k}");
         assert_eq!(
             std::fs::read(cell.join("checkpoint.json")).unwrap(),
             std::fs::read(alone.join("checkpoint.json")).unwrap(),

@@ -145,7 +145,7 @@ impl LaneWork for NetRuns<'_> {
     #[inline(always)]
     fn run<V: I32s>(self) -> i64 {
         let squash = &tables().squash;
-        let mut vals = [0i32; crate::step::VALS];
+        let mut vals = [0i32; net::NET_VALUES];
         for (i, v) in vals[..N_INPUTS].iter_mut().enumerate() {
             *v = ((i * 2654435761) % 4097) as i32;
         }

@@ -6,7 +6,10 @@
 mod run;
 // not every test file uses each of them
 #[allow(unused_imports)]
-pub use run::{csv_without_seconds, ctf, evolve_quick, evolve_small, ok, run_ok, tmp_dir, tmp_file, QUICK_FLAGS};
+pub use run::{
+    assert_same_run, csv_without_seconds, ctf, evolve_quick, evolve_small, ok, run_ok, tmp_dir, tmp_file, QUICK_FLAGS,
+    RUN_FILES,
+};
 
 use ctf_evo::backend::{cpu::CpuBackend, gpu::GpuBackend, Backend};
 use ctf_evo::config::Config;
@@ -189,4 +192,23 @@ pub fn quick_config() -> std::path::PathBuf {
         std::fs::rename(&tmp, &p).unwrap();
     }
     p
+}
+
+/// A small paper-method run: population 10, games of 150 steps.
+pub fn paper_config() -> Config {
+    let mut cfg = Config::default();
+    cfg.evolve.method = ctf_evo::config::Method::Paper;
+    cfg.evolve.population = 10;
+    cfg.game.max_steps = 150;
+    cfg
+}
+
+/// A small coevolution run: population 10, games of 150 steps, 3 peers, 2 hall-of-fame opponents.
+pub fn coevolution_config() -> Config {
+    let mut cfg = Config::default();
+    cfg.evolve.population = 10;
+    cfg.game.max_steps = 150;
+    cfg.coevolution.peers = 3;
+    cfg.coevolution.hall_opponents = 2;
+    cfg
 }

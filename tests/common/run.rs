@@ -70,3 +70,17 @@ pub fn csv_without_seconds(dir: &Path) -> String {
         .map(|l| l.rsplit_once(',').unwrap().0.to_string() + "\n")
         .collect()
 }
+
+/// The files of a run directory that must be byte-identical between two runs of the same config
+/// (generations.csv too, its `seconds` column aside: [`csv_without_seconds`]).
+pub const RUN_FILES: [&str; 6] =
+    ["checkpoint.json", "best.json", "hall.jsonl", "champion.json", "config.toml", "run.json"];
+
+/// Two run directories hold the same run: every file of [`RUN_FILES`], and generations.csv but for
+/// the clock.
+pub fn assert_same_run(a: &Path, b: &Path, what: &str) {
+    assert_eq!(csv_without_seconds(a), csv_without_seconds(b), "{what}: generations.csv differs");
+    for f in RUN_FILES {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{what}: {f} differs");
+    }
+}

@@ -80,7 +80,7 @@ pub enum SenseLayout {
     Sector,
 }
 
-/// Where the shaders read the read-only lookups, the worlds' cell blocks (binding 2, [`cell_blocks`]) and
+/// Where the shaders read the read-only lookups, the worlds' cell blocks (binding 2, [`crate::blocks::cell_blocks`]) and
 /// the trig and squash tables (binding 7). `Storage`: storage buffers, for hardware GPUs (lanes reading
 /// different addresses of a uniform buffer wait for each other on many of them). `Uniform`: uniform
 /// buffers of 64 KiB, for software adapters: on llvmpipe a storage load is a loop over the SIMD lanes and

@@ -20,7 +20,7 @@ pub const SHADER_FILES: [(&str, &str); 7] = [
 /// The two ways of binding the read-only lookups (cells, binding 2; tables, binding 10), see [`LookupMemory`].
 pub const LOOKUP_STORAGE: (&str, &str) = ("lookup_storage.wgsl", include_str!("../../../shaders/lookup_storage.wgsl"));
 pub const LOOKUP_UNIFORM: (&str, &str) = ("lookup_uniform.wgsl", include_str!("../../../shaders/lookup_uniform.wgsl"));
-/// Cell blocks ([`cell_blocks`]) the uniform buffer of lookup_uniform.wgsl holds: 4096 elements of 16
+/// Cell blocks ([`crate::blocks::cell_blocks`]) the uniform buffer of lookup_uniform.wgsl holds: 4096 elements of 16
 /// bytes, four words each (the eight worlds of a run, 24 × 18 cells, take 15,200).
 pub const UNIFORM_BLOCKS: usize = 4096 * 4;
 
