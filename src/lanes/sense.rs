@@ -26,7 +26,7 @@ pub const SLOTS: usize = MAX_RAYS.div_ceil(32) * 32;
 /// four steps instead of once a step (and the lanes that stopped wait for the chunk's longest walk);
 /// it counts crossings down instead of comparing distances with
 /// the range, and keeps `e = sx·|dy| - sy·|dx|` as a running difference (docs/NUMERICS.md, and
-/// src/backend/gpu/port.rs `march_blocks`, its one-ray port, tested against the reference).
+/// src/backend/gpu/port/sense.rs `march_blocks`, its one-ray port, tested against the reference).
 #[inline(always)]
 pub fn march_blocks<V: I32s>(blocks: &[i32], w: &WorldHeader, px: i32, py: i32, dx: V, dy: V, range: i32) -> V {
     let (cx, cy) = (px >> GEO_SHIFT, py >> GEO_SHIFT);
