@@ -175,6 +175,7 @@ fn bad_input_is_a_clear_error() {
         (vec!["play", "--backend", "quantum"], "unknown backend"),
         (vec!["play", "--threads", "0", "--backend", "cpu"], "--threads must be at least 1"),
         (vec!["render", "/nonexistent/replay.json", "-o", "x.svg"], "/nonexistent/replay.json"),
+        (vec!["bench", "--peers", "/nonexistent"], "/nonexistent: not a peers' folder"),
     ];
     for (args, want) in cases {
         let out = ctf(&args);

@@ -101,3 +101,34 @@ pub fn cmd_peers(dir: &Path, json: bool) -> Result<()> {
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn figure(workload: &str, name: &str, value: f64) -> Figure {
+        Figure { workload: workload.into(), name: name.into(), value, unit: "M rays/s" }
+    }
+
+    #[test]
+    fn a_peers_figures_are_read_from_its_lines_and_divided_into_the_fastest_path() {
+        let script = "echo '# context'; echo 'parry2d rays/s (open): 4000000'; echo 'parry2d rays/s (maze): 2000000'";
+        let peers = run_peer("parry2d", Command::new("sh").args(["-c", script])).unwrap();
+        assert_eq!(peers.len(), 2);
+        assert_eq!((peers[0].workload.as_str(), peers[0].per_s), ("open", 4e6));
+        let ours = [
+            figure("open", "open, scalar", 20.0),
+            figure("open", "open, avx2", 60.0),
+            figure("maze", "maze, scalar", 80.0),
+        ];
+        let r = ratios(&ours, &peers).unwrap();
+        assert_eq!((r[0]["ratio"].as_f64(), r[0]["ctf_evo"].as_str()), (Some(15.0), Some("open, avx2")));
+        assert_eq!(r[1]["ratio"].as_f64(), Some(40.0));
+        // a workload ctf-evo did not measure, a line that is no figure, a failing peer: errors
+        let rooms = [PeerFigure { peer: "parry2d", workload: "rooms".into(), per_s: 1.0 }];
+        assert!(ratios(&ours, &rooms).unwrap_err().to_string().contains("\"rooms\""));
+        let bad = run_peer("parry2d", Command::new("sh").args(["-c", "echo 'no figure here'"])).unwrap_err();
+        assert!(bad.to_string().contains("not a figure line"), "{bad}");
+        assert!(run_peer("parry2d", Command::new("sh").args(["-c", "exit 3"])).is_err());
+    }
+}
