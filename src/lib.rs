@@ -17,6 +17,7 @@ pub mod fixed;
 pub mod game;
 pub mod lanes;
 pub mod layout;
+pub mod lock;
 pub mod maze;
 pub mod net;
 pub mod player;

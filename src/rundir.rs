@@ -21,6 +21,7 @@ use crate::config::Method;
 use crate::config::{Config, ValidConfig};
 use crate::evolve::champion::{champion_rule, Champion};
 use crate::evolve::{checkpoint, Evolution, GenerationStats};
+use crate::lock::DirLock;
 use crate::net::Genome;
 use crate::report::{write_atomic, write_picture};
 use anyhow::{bail, Context, Result};
@@ -179,6 +180,8 @@ pub enum Open {
 /// One run directory and the evolution it records.
 pub struct RunDir {
     pub dir: PathBuf,
+    /// Held from [`RunDir::open`] to the drop: one writer at a time.
+    _lock: DirLock,
     p: Paths,
     pub evolution: Evolution,
     rows: Vec<GenerationStats>,
@@ -192,6 +195,11 @@ impl RunDir {
     /// `generations.csv` cut back to the checkpoint's generation).
     pub fn open(cfg: &ValidConfig, dir: &Path, how: Open) -> Result<RunDir> {
         let p = Paths::new(dir);
+        if how == Open::Resume && !dir.is_dir() {
+            bail!("{}: no checkpoint to resume from", p.checkpoint.display());
+        }
+        // before anything is read: another writer's files are never read half-written, nor mixed
+        let lock = DirLock::create(dir)?;
         let worlds = crate::world::training_worlds();
         let resume = match how {
             Open::New => false,
@@ -261,7 +269,7 @@ impl RunDir {
             .append(true)
             .open(&p.csv)
             .with_context(|| format!("{}: cannot append", p.csv.display()))?;
-        Ok(RunDir { dir: dir.to_path_buf(), p, evolution: e, rows, csv, champion })
+        Ok(RunDir { dir: dir.to_path_buf(), _lock: lock, p, evolution: e, rows, csv, champion })
     }
 
     pub fn finished(&self) -> bool {

@@ -75,6 +75,9 @@ pub fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     })?;
     let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode.name(), cfg.evolve.seed)));
     let backend = a.common.backend()?;
+    // held to the end, the champion's recorded games included (the run directory shares it); a
+    // --resume of no directory is refused by the run directory, which makes none
+    let _lock = if a.resume && !out.is_dir() { None } else { Some(ctf_evo::lock::DirLock::create(&out)?) };
     ctrlc::set_handler(|| INTERRUPT.store(true, std::sync::atomic::Ordering::SeqCst))
         .context("cannot install the Ctrl-C handler")?;
     let opts = ctf_evo::evolve::run::RunOptions {

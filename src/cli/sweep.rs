@@ -54,7 +54,7 @@ pub fn cmd_sweep(a: SweepArgs) -> Result<()> {
     use ctf_evo::sweep;
     if let Some(dirs) = &a.merge {
         let (m, rows, missing) = sweep::merge(dirs)?;
-        std::fs::create_dir_all(&a.out).with_context(|| format!("{}: cannot create", a.out.display()))?;
+        let _lock = ctf_evo::lock::DirLock::create(&a.out)?;
         report::write_atomic(&a.out.join("sweep.json"), serde_json::to_string_pretty(&m)?.as_bytes())?;
         let games = rows.first().map_or(0, |r| r.kb_games);
         sweep::write_summary(

@@ -218,6 +218,11 @@ pub fn run(
         cells: cells.iter().map(|c| c.name.clone()).collect(),
         sweep: sweep.clone(),
     };
+    // the sweep's folder, before its manifest is read; each cell takes its own (RunDir::open)
+    if resume && !out.is_dir() {
+        bail!("{}: no sweep to resume", out.join("sweep.json").display());
+    }
+    let _lock = crate::lock::DirLock::create(out)?;
     let mpath = out.join("sweep.json");
     if mpath.exists() {
         if !resume {

@@ -48,10 +48,12 @@ pub fn gpu() -> Option<GpuBackend> {
 }
 
 /// Every file directly in `d` with its bytes, sorted by path: a directory compared before and after.
+/// The lock file is left out: each writer that takes the lock writes its own pid there.
 pub fn snapshot(d: &std::path::Path) -> Vec<(std::path::PathBuf, Vec<u8>)> {
     let mut files: Vec<_> = std::fs::read_dir(d)
         .unwrap()
         .map(|e| e.unwrap().path())
+        .filter(|p| p.file_name().is_none_or(|n| n != ctf_evo::lock::LOCK_FILE))
         .map(|p| (p.clone(), std::fs::read(&p).unwrap()))
         .collect();
     files.sort();
