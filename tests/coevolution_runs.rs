@@ -63,6 +63,14 @@ fn the_hall_of_fame_progress_and_diversity_are_in_the_run_directory() {
 
 /// `ctf evolve` with `args` in run directory `d` is refused, saying each of `needles`, and its checkpoint
 /// is unchanged.
+/// Rewrite a run's config.toml as `edit` says (an older version's run directory had fewer keys).
+fn edit_config(d: &Path, edit: impl FnOnce(&mut toml::Value)) {
+    let p = d.join("config.toml");
+    let mut c: toml::Value = toml::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+    edit(&mut c);
+    std::fs::write(&p, toml::to_string(&c).unwrap()).unwrap();
+}
+
 fn refused_resume(d: &Path, args: &[&str], needles: &[&str]) {
     let path = d.join("checkpoint.json");
     let before = std::fs::read(&path).unwrap();
@@ -84,6 +92,11 @@ fn an_older_run_directory_resumes_as_the_paper_method_only() {
     ck["config"].as_object_mut().unwrap().remove("coevolution");
     ck["config"]["evolve"].as_object_mut().unwrap().remove("method");
     std::fs::write(&path, serde_json::to_string(&ck).unwrap()).unwrap();
+    // and its config.toml, which had neither (a resume reads it)
+    edit_config(&d, |c| {
+        c.as_table_mut().unwrap().remove("coevolution");
+        c["evolve"].as_table_mut().unwrap().remove("method");
+    });
     refused_resume(
         &d,
         &["--generations", "4", "--resume", "--champion-games", "4"],
@@ -117,6 +130,11 @@ fn a_version_2_coevolution_run_resumes_with_the_mutation_variation_only() {
         ck["config"]["coevolution"].as_object_mut().unwrap().remove(k);
     }
     std::fs::write(&path, serde_json::to_string(&ck).unwrap()).unwrap();
+    edit_config(&d, |c| {
+        for k in ["variation", "initial_sector_mutations"] {
+            c["coevolution"].as_table_mut().unwrap().remove(k);
+        }
+    });
     refused_resume(
         &d,
         &["--generations", "3", "--resume"],

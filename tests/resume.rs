@@ -157,3 +157,29 @@ fn a_run_stopped_before_its_first_checkpoint_resumes_by_starting_over() {
     std::fs::remove_dir_all(whole).ok();
     std::fs::remove_dir_all(d).ok();
 }
+
+#[test]
+fn resume_continues_the_runs_own_config_and_refuses_a_flag_that_contradicts_it() {
+    // a run on other values than the defaults (and no quick config), continued with --generations alone
+    let (d, whole) = (tmp("own-config"), tmp("own-config-whole"));
+    let small = ["--pop", "12", "--max-steps", "120", "--seed", "3", "--quiet", "--backend", "cpu"];
+    let run = |dir: &Path, extra: &[&str]| {
+        let mut a = vec!["evolve", "--out", dir.to_str().unwrap()];
+        a.extend(extra);
+        ctf(&a)
+    };
+    ok(&run(&whole, &[&small[..], &["--generations", "4"]].concat()));
+    ok(&run(&d, &[&small[..], &["--generations", "2"]].concat()));
+    ok(&run(&d, &["--resume", "--generations", "4", "--quiet", "--backend", "cpu"]));
+    assert_same_run(&d, &whole, "resumed on its own config");
+    // a flag that differs from the run's is refused naming the key and both values, nothing changed
+    let before = std::fs::read(d.join("checkpoint.json")).unwrap();
+    let o = run(&d, &["--resume", "--generations", "6", "--pop", "20", "--quiet"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("evolve.population = 12 in the checkpoint, 20 now"), "{err}");
+    assert_eq!(std::fs::read(d.join("checkpoint.json")).unwrap(), before);
+    // the same value as the run's is no contradiction
+    ok(&run(&d, &["--resume", "--generations", "5", "--pop", "12", "--quiet", "--backend", "cpu"]));
+    std::fs::remove_dir_all(d).ok();
+    std::fs::remove_dir_all(whole).ok();
+}

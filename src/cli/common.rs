@@ -5,7 +5,7 @@ use anyhow::{Context, Result};
 use clap::Args;
 use ctf_evo::backend::{self, Backend};
 use ctf_evo::config::{Config, ValidConfig};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 
 /// The seed of `ctf tournament`'s starts (its default), and of the champion's recorded games.
@@ -42,7 +42,17 @@ impl Common {
 
     /// As [`Common::config`], with a command's own values applied by `edit` before the check.
     pub fn config_with(&self, edit: impl FnOnce(&mut Config) -> Result<()>) -> Result<ValidConfig> {
-        let mut cfg = match &self.config {
+        self.config_over(None, edit)
+    }
+
+    /// As [`Common::config_with`], on `base` (a run's own config.toml) where no `--config` is given.
+    pub fn config_over(
+        &self,
+        base: Option<&Path>,
+        edit: impl FnOnce(&mut Config) -> Result<()>,
+    ) -> Result<ValidConfig> {
+        let file = self.config.as_deref().or(base);
+        let mut cfg = match file {
             Some(p) => Config::read(p)?,
             None => Config::default(),
         };
@@ -53,7 +63,7 @@ impl Common {
             cfg.game.max_steps = m;
         }
         edit(&mut cfg)?;
-        cfg.validated().with_context(|| match &self.config {
+        cfg.validated().with_context(|| match file {
             Some(p) => format!("{}: invalid config (with the command line's values)", p.display()),
             None => "invalid parameters".to_string(),
         })

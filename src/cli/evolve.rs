@@ -5,6 +5,7 @@ use super::common::{Common, INTERRUPT, TOURNAMENT_SEED};
 use super::render::ReplayArgs;
 use anyhow::{Context, Result};
 use clap::Args;
+use ctf_evo::config::Config;
 use ctf_evo::{player, world};
 use std::path::PathBuf;
 
@@ -49,12 +50,13 @@ pub struct EvolveArgs {
 }
 
 pub fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
-    let cfg = a.common.config_with(|cfg| {
-        if let Some(m) = a.mode {
-            cfg.evolve.mode = ctf_evo::config::Mode::parse(&m)?;
+    // the command line's values, over the config they are given on
+    let flags = |cfg: &mut Config| -> Result<()> {
+        if let Some(m) = &a.mode {
+            cfg.evolve.mode = ctf_evo::config::Mode::parse(m)?;
         }
-        if let Some(m) = a.method {
-            cfg.evolve.method = ctf_evo::config::Method::parse(&m)?;
+        if let Some(m) = &a.method {
+            cfg.evolve.method = ctf_evo::config::Method::parse(m)?;
         }
         if let Some(p) = a.pop {
             cfg.evolve.population = p;
@@ -72,8 +74,18 @@ pub fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
             cfg.evolve.champion_games = c;
         }
         Ok(())
-    })?;
-    let out = a.out.unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode.name(), cfg.evolve.seed)));
+    };
+    let cfg = a.common.config_with(flags)?;
+    let out =
+        a.out.clone().unwrap_or_else(|| PathBuf::from(format!("runs/{}-{}", cfg.evolve.mode.name(), cfg.evolve.seed)));
+    // --resume continues the run's own config (its config.toml) unless --config names another: only
+    // what the command line gives changes, and the checkpoint refuses what may not
+    let own = out.join("config.toml");
+    let cfg = if a.resume && a.common.config.is_none() && own.is_file() {
+        a.common.config_over(Some(&own), flags)?
+    } else {
+        cfg
+    };
     let backend = a.common.backend()?;
     // held to the end, the champion's recorded games included (the run directory shares it); a
     // --resume of no directory is refused by the run directory, which makes none
