@@ -290,8 +290,18 @@ fn vulkan_is_chosen_before_opengl_and_opengl_when_asked_for() {
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    // asked for, it is used where the machine has it (and otherwise none is found)
-    assert!(err.contains("(Gl,") || err.contains("no GPU adapter found"), "{err}");
+    // asked for, it is used where the machine has an OpenGL adapter, and none is found where it has
+    // none: which one, this process asks wgpu itself (CI, CTF_REQUIRE_GPU=1, installs llvmpipe's)
+    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let has_gl = !pollster::block_on(instance.enumerate_adapters(wgpu::Backends::GL)).is_empty();
+    if std::env::var("CTF_REQUIRE_GPU").as_deref() == Ok("1") {
+        assert!(has_gl, "CTF_REQUIRE_GPU=1 but wgpu offers no OpenGL adapter");
+    }
+    if has_gl {
+        assert!(out.status.success() && err.contains("(Gl,"), "{err}");
+    } else {
+        assert!(!out.status.success() && err.contains("no GPU adapter found"), "{err}");
+    }
 }
 
 #[test]

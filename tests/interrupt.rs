@@ -37,19 +37,22 @@ fn evolve_args(out: &Path, resume: bool) -> Vec<String> {
     args("evolve", out, EVOLVE, resume)
 }
 
-/// Start `args`, wait until `ready` holds (or the process ends, or 60 s pass), then SIGKILL it.
+/// Start `args`, wait until `ready` holds, then SIGKILL it; asserts that the kill landed mid-run (the
+/// process still running when `ready` held, and ended by the signal, not by finishing first), so a
+/// test of interruptions cannot pass as a test of resuming a finished run.
 fn kill_when(args: &[String], ready: impl Fn() -> bool) {
+    use std::os::unix::process::ExitStatusExt;
     let mut child =
         Command::new(env!("CARGO_BIN_EXE_ctf")).args(args).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
     let t0 = Instant::now();
-    while !ready() && t0.elapsed() < Duration::from_secs(60) {
-        if child.try_wait().unwrap().is_some() {
-            return;
-        }
+    while !ready() {
+        assert!(child.try_wait().unwrap().is_none(), "{args:?} ended before the point it was to be killed at");
+        assert!(t0.elapsed() < Duration::from_secs(60), "{args:?} never reached the point to kill it at");
         std::thread::sleep(Duration::from_millis(2));
     }
     child.kill().unwrap(); // SIGKILL
-    child.wait().unwrap();
+    let status = child.wait().unwrap();
+    assert_eq!(status.signal(), Some(9), "{args:?} finished before the kill landed ({status})");
 }
 
 #[test]

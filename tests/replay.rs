@@ -167,18 +167,26 @@ fn version_1_replays_still_render_and_bad_replays_are_refused_before_writing() {
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("scale 100"));
 }
 
-/// Headless Chromium, if installed (`CTF_REQUIRE_BROWSER=1`: a missing browser fails the test).
-fn chromium() -> Option<&'static str> {
-    let exe = "/usr/bin/chromium";
-    if Path::new(exe).exists() {
-        return Some(exe);
+/// Headless Chromium (`chromium` or `chromium-browser` on PATH), if installed; else a SKIPPING notice
+/// past the harness's capture, as the GPU tests give (`CTF_REQUIRE_BROWSER=1`: a missing browser fails
+/// the test).
+fn chromium() -> Option<std::path::PathBuf> {
+    let path = std::env::var_os("PATH").unwrap_or_default();
+    let found = std::env::split_paths(&path)
+        .flat_map(|d| ["chromium", "chromium-browser"].map(|n| d.join(n)))
+        .find(|p| p.is_file());
+    if found.is_some() {
+        return found;
     }
-    assert!(std::env::var("CTF_REQUIRE_BROWSER").as_deref() != Ok("1"), "CTF_REQUIRE_BROWSER=1 but {exe} is missing");
-    eprintln!("*** SKIPPING the browser test: no {exe} (apt-get install chromium)");
+    assert!(
+        std::env::var("CTF_REQUIRE_BROWSER").as_deref() != Ok("1"),
+        "CTF_REQUIRE_BROWSER=1 but no chromium on PATH"
+    );
+    common::skip_notice("SKIPPING the browser test: no chromium on PATH (apt-get install chromium)");
     None
 }
 
-fn browse(exe: &str, url: &str, what: &[&str]) -> Output {
+fn browse(exe: &Path, url: &str, what: &[&str]) -> Output {
     let profile = tmp(&format!("profile-{}", what.len()));
     // as root Chromium needs --no-sandbox; the closed network needs the background fetches off
     Command::new(exe)
@@ -204,7 +212,7 @@ fn the_viewer_shows_the_replays_poses_in_a_headless_browser() {
     assert!(!page.contains("http://") && !page.contains("https://") && !page.contains(" src="), "self-contained");
     for (game, frame) in [(0usize, 0usize), (1, 37), (1, 100000)] {
         let url = format!("file://{}#game={game}&frame={frame}&robot=3", html.display());
-        let out = browse(exe, &url, &["--dump-dom"]);
+        let out = browse(&exe, &url, &["--dump-dom"]);
         let dom = String::from_utf8_lossy(&out.stdout);
         let log = String::from_utf8_lossy(&out.stderr);
         assert!(out.status.success(), "{log}");
@@ -227,7 +235,7 @@ fn the_viewer_shows_the_replays_poses_in_a_headless_browser() {
     }
     let shot = tmp("view.png");
     let url = format!("file://{}#game=1&frame=120&robot=0", html.display());
-    let out = browse(exe, &url, &[&format!("--screenshot={}", shot.display())]);
+    let out = browse(&exe, &url, &[&format!("--screenshot={}", shot.display())]);
     assert!(out.status.success());
     let png = std::fs::read(&shot).unwrap();
     assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
