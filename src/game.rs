@@ -44,6 +44,17 @@ pub enum Controller {
     Net(Arc<Genome>),
 }
 
+impl Controller {
+    /// Neuron values a robot of this side keeps between steps (hidden neurons and outputs; 0 for kb
+    /// and idle): what it adds to a batch's activations.
+    pub fn state_size(&self) -> usize {
+        match self {
+            Controller::Net(g) => g.hidden + crate::net::N_OUTPUTS,
+            _ => 0,
+        }
+    }
+}
+
 /// One game to play: a world (index into the batch's worlds), the seed of its start, and the controllers.
 #[derive(Debug, Clone)]
 pub struct GameSpec {
@@ -104,6 +115,11 @@ impl Batch {
     /// Build a batch: seeded starts for every game, genomes packed into CSR arrays.
     pub fn new(cfg: &crate::config::ValidConfig, worlds: &[World], specs: &[GameSpec]) -> Result<Batch> {
         let params = cfg.step_params();
+        // refused before anything is allocated, rather than aborting the process when it fails
+        let k = params.team_size as usize;
+        let state: u128 = specs.iter().map(|s| (s.red.state_size() + s.green.state_size()) as u128).sum();
+        let need = specs.len() as u128 * crate::memory::bytes_per_game(params.team_size, 0) + 4 * (k as u128) * state;
+        crate::memory::ensure_fits(need, &format!("a batch of {} games", specs.len()))?;
         let mut headers = Vec::new();
         let mut cells = Vec::new();
         for w in worlds {
@@ -111,7 +127,6 @@ impl Batch {
         }
         let mut nets = PackedNets::default();
         let mut games = Vec::with_capacity(specs.len());
-        let k = params.team_size as usize;
         let mut robots = Vec::with_capacity(specs.len() * 2 * k);
         let mut act_len = 0usize;
         // genomes shared between games are packed once

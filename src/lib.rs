@@ -19,6 +19,7 @@ pub mod lanes;
 pub mod layout;
 pub mod lock;
 pub mod maze;
+pub mod memory;
 pub mod net;
 pub mod player;
 pub mod plot;

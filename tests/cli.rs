@@ -176,6 +176,10 @@ fn bad_input_is_a_clear_error() {
         (vec!["play", "--threads", "0", "--backend", "cpu"], "--threads must be at least 1"),
         (vec!["render", "/nonexistent/replay.json", "-o", "x.svg"], "/nonexistent/replay.json"),
         (vec!["bench", "--peers", "/nonexistent"], "/nonexistent: not a peers' folder"),
+        // requests beyond the machine: refused with the bytes, never an allocation that aborts
+        (vec!["play", "--world", "07", "--games", "4000000000"], "--games 4000000000 would need"),
+        (vec!["bench", "--games", "99999999999"], "--games 99999999999 would need"),
+        (vec!["tournament", "--controller", "kb", "--games", "3000000000"], "GB available"),
     ];
     for (args, want) in cases {
         let out = ctf(&args);

@@ -90,3 +90,8 @@ def __getattr__(name: str) -> Any:
 
         return CtfParallelEnv
     raise AttributeError(f"module 'ctf_evo' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    # the API only: not the names this module imports for its own use (np, typing's)
+    return sorted(__all__)

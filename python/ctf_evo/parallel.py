@@ -159,7 +159,7 @@ class CtfParallelEnv(ParallelEnv):
     def _observations(self, agents: list[str]) -> dict[str, np.ndarray]:
         return {a: self._obs[self._where[a][0], self._where[a][2]].copy() for a in agents}
 
-    def state_hash(self) -> int:
+    def state_hash(self) -> str:
         """FNV-1a of the games' whole state: equal hashes, equal games."""
         return self.vec.state_hash()
 

@@ -95,6 +95,8 @@ class CtfVectorEnv(VectorEnv):
     ):
         from . import as_world
 
+        if isinstance(num_envs, bool) or not isinstance(num_envs, int) or num_envs < 0:
+            raise ValueError(f"num_envs must be a whole number of games, not {num_envs!r}")
         if side not in ("red", "green"):
             raise ValueError(f"side must be 'red' or 'green', not {side!r}")
         self_play = isinstance(opponent, str) and opponent == "python"
@@ -202,7 +204,7 @@ class CtfVectorEnv(VectorEnv):
         if self.copy:
             self._obs = np.empty_like(self._obs)
 
-    def state_hash(self) -> int:
+    def state_hash(self) -> str:
         """FNV-1a of the games' whole state: equal hashes, equal games."""
         return self.games.state_hash()
 

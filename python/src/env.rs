@@ -2,7 +2,7 @@
 //! into arrays the caller allocated once; and `kb` on readings.
 
 use crate::evaluator::outcome_dict;
-use crate::{config_or_default, controller, err, Config, World};
+use crate::{config_or_default, controller, err, game_count, whole, Config, World};
 use ctf_evo::fixed::VAL_ONE;
 use ctf_evo::lanes::SimdPath;
 use ctf_evo::net::N_READINGS;
@@ -37,14 +37,14 @@ fn contiguous<T>(r: Result<T, numpy::AsSliceError>, what: &str) -> PyResult<T> {
 #[pymethods]
 impl VecGames {
     #[new]
-    #[pyo3(signature = (world, red, green, games, *, seed=0, threads=None, config=None, autoreset=true, simd=None, shaping=0.0))]
+    #[pyo3(signature = (world, red, green, games, *, seed=None, threads=None, config=None, autoreset=true, simd=None, shaping=0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         world: &World,
         red: &Bound<'_, PyAny>,
         green: &Bound<'_, PyAny>,
-        games: usize,
-        seed: u64,
+        games: &Bound<'_, PyAny>,
+        seed: Option<&Bound<'_, PyAny>>,
         threads: Option<usize>,
         config: Option<&Config>,
         autoreset: bool,
@@ -52,6 +52,9 @@ impl VecGames {
         shaping: f32,
     ) -> PyResult<VecGames> {
         let cfg = config_or_default(config);
+        let games = game_count(games, "games", cfg.game.team_size, 0)?;
+        // 0 unless given
+        let seed = seed.map(|s| whole(s, "seed")).transpose()?.unwrap_or(0);
         let sides = [side(red, &cfg)?, side(green, &cfg)?];
         let path = match simd {
             Some(s) => SimdPath::parse(s),
@@ -115,14 +118,16 @@ impl VecGames {
         PyArray1::from_vec(py, d).reshape([self.inner.games(), 2])
     }
 
-    /// FNV-1a of the games' whole state (headers, robots, neuron values): equal hashes, equal states.
-    fn state_hash(&self) -> u64 {
-        self.inner.batch().state_hash()
+    /// FNV-1a of the games' whole state (headers, robots, neuron values): equal hashes, equal states;
+    /// 16 hexadecimal digits, as `ctf play --json` prints it.
+    fn state_hash(&self) -> String {
+        format!("{:016x}", self.inner.batch().state_hash())
     }
 
     /// Every game begun again as episode 0 from `seed`; the readings go to `obs` (float32 for
     /// [0, 1], int32 for raw Q12; shape games × driven robots × 150, C-contiguous).
-    fn reset(&mut self, py: Python<'_>, seed: u64, obs: &Bound<'_, PyAny>) -> PyResult<()> {
+    fn reset(&mut self, py: Python<'_>, seed: &Bound<'_, PyAny>, obs: &Bound<'_, PyAny>) -> PyResult<()> {
+        let seed = whole(seed, "seed")?;
         with_obs(obs, |o| py.detach(|| self.inner.reset(seed, o)))
     }
 

@@ -1,6 +1,6 @@
 //! `Evaluator`: batches of whole games played on a backend, results as NumPy arrays.
 
-use crate::{config_or_default, controller, err, Config, World};
+use crate::{config_or_default, controller, err, game_count, whole, Config, World};
 use ctf_evo::backend::{self, Backend};
 use ctf_evo::config::ValidConfig;
 use ctf_evo::evolve::fitness;
@@ -61,8 +61,8 @@ impl Evaluator {
     /// green) `distance` (the best robot's largest distance from its start, units), `approach`
     /// (nearest to the opponent goal's centre, units), `stuck`, `saturated`, and `mode1` (mode 1 of
     /// the bimodal fitness, `F_dist − s·[stuck] − m·[saturated]`, in [−α_d − s − m, 0]); with
-    /// `state_hash` (an int: `ctf play`'s for the same games) and `backend`.
-    #[pyo3(signature = (world, red, green, *, seeds=None, seed=1, games=None))]
+    /// `state_hash` (16 hexadecimal digits: `ctf play --json`'s for the same games) and `backend`.
+    #[pyo3(signature = (world, red, green, *, seeds=None, seed=None, games=None))]
     #[allow(clippy::too_many_arguments)]
     fn play<'py>(
         &self,
@@ -71,9 +71,12 @@ impl Evaluator {
         red: &Bound<'py, PyAny>,
         green: &Bound<'py, PyAny>,
         seeds: Option<PyReadonlyArray1<'py, u64>>,
-        seed: u64,
-        games: Option<usize>,
+        seed: Option<&Bound<'py, PyAny>>,
+        games: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        // 1 unless given, as `ctf play`
+        let seed = seed.map(|s| whole(s, "seed")).transpose()?.unwrap_or(1);
+        let games = games.map(|g| game_count(g, "games", self.cfg.game.team_size, 0)).transpose()?;
         let seeds: Vec<u64> = match (seeds, games) {
             (Some(s), None) => s.as_array().to_vec(),
             (None, Some(n)) => (0..n as u64).map(|i| ctf_evo::rng::derive(seed, i)).collect(),
@@ -101,7 +104,7 @@ impl Evaluator {
             .map_err(err)?;
         let mode1 = |t: &TeamRecord| fitness::mode1_game(t, w.min_competence_distance(), &cfg.fitness);
         let d = outcome_dict(py, &outcomes, &mode1)?;
-        d.set_item("state_hash", hash)?;
+        d.set_item("state_hash", format!("{hash:016x}"))?;
         d.set_item("backend", self.backend.name())?;
         Ok(d)
     }

@@ -21,7 +21,30 @@ type GenomeArrays<'py> = (Bound<'py, PyArray1<i64>>, Bound<'py, PyArray1<i64>>, 
 
 /// The engine's error as a Python `ValueError`, its causes joined with ": ".
 pub(crate) fn err(e: anyhow::Error) -> PyErr {
+    if e.downcast_ref::<ctf_evo::memory::TooLarge>().is_some() {
+        return pyo3::exceptions::PyMemoryError::new_err(format!("{e:#}"));
+    }
     PyValueError::new_err(format!("{e:#}"))
+}
+
+/// A whole number in 0..=u64::MAX (a seed, a count) from any Python int: a negative or oversized one
+/// is a ValueError naming the argument `what` (PyO3's own conversion would raise OverflowError).
+pub(crate) fn whole(obj: &Bound<'_, PyAny>, what: &str) -> PyResult<u64> {
+    let too_small = obj.lt(0).map_err(|_| pyo3::exceptions::PyTypeError::new_err(format!("{what} must be an int")))?;
+    if too_small || obj.gt(u64::MAX)? {
+        return Err(PyValueError::new_err(format!("{what} must be a whole number from 0 to {}, not {obj}", u64::MAX)));
+    }
+    obj.extract::<u64>()
+        .map_err(|_| pyo3::exceptions::PyTypeError::new_err(format!("{what} must be an int, not {obj}")))
+}
+
+/// [`whole`] for a count of games: refused with MemoryError where they would not fit the machine
+/// (`state`: neuron values a robot keeps across both sides).
+pub(crate) fn game_count(obj: &Bound<'_, PyAny>, what: &str, team_size: u32, state: usize) -> PyResult<usize> {
+    let n = whole(obj, what)?;
+    ctf_evo::memory::ensure_games_fit(n as u128, team_size, state, &format!("{what} = {n}"))
+        .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(e.to_string()))?;
+    Ok(n as usize)
 }
 
 /// A maze world: a file, or a built-in world by name or number ("07", "eval-maze").
@@ -196,8 +219,8 @@ impl Genome {
 
     /// The random network `ctf play --red random:SEED` plays.
     #[staticmethod]
-    fn random(seed: u64) -> Genome {
-        Genome { inner: Arc::new(CoreGenome::random_default(seed)) }
+    fn random(seed: &Bound<'_, PyAny>) -> PyResult<Genome> {
+        Ok(Genome { inner: Arc::new(CoreGenome::random_default(whole(seed, "seed")?)) })
     }
 
     #[getter]
@@ -250,8 +273,16 @@ pub(crate) fn controller(obj: &Bound<'_, PyAny>, cfg: &ValidConfig) -> PyResult<
 
 /// The start seeds `ctf play --seed SEED --games N` gives its games: `derive(seed, i)`.
 #[pyfunction]
-fn start_seeds<'py>(py: Python<'py>, seed: u64, games: usize) -> Bound<'py, PyArray1<u64>> {
-    PyArray1::from_vec(py, (0..games as u64).map(|i| ctf_evo::rng::derive(seed, i)).collect())
+fn start_seeds<'py>(
+    py: Python<'py>,
+    seed: &Bound<'py, PyAny>,
+    games: &Bound<'py, PyAny>,
+) -> PyResult<Bound<'py, PyArray1<u64>>> {
+    let seed = whole(seed, "seed")?;
+    let games = whole(games, "games")?;
+    ctf_evo::memory::ensure_fits(8 * games as u128, &format!("games = {games}"))
+        .map_err(|e| pyo3::exceptions::PyMemoryError::new_err(e.to_string()))?;
+    Ok(PyArray1::from_vec(py, (0..games).map(|i| ctf_evo::rng::derive(seed, i)).collect()))
 }
 
 /// kb's wheel commands for readings (any shape ending in 150; float readings in [0, 1] or raw Q12

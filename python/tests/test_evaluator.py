@@ -10,7 +10,7 @@ from ctf_evo import Config, Evaluator, Genome, World
 
 # the CLI contract's pinned game (tests/common/mod.rs): ctf play --world 06 --red kb --green random:3
 # --games 20 --seed 11 gives this state hash on every backend
-PINNED_STATE_HASH = 0x3E4802E2CA7372CE
+PINNED_STATE_HASH = "3e4802e2ca7372ce"
 
 OUTCOME = {"red": 1, "green": 2, "draw": 3}
 
@@ -25,7 +25,7 @@ def test_the_pinned_game_has_the_pinned_hash():
 def test_results_equal_the_clis(ctf_play):
     cli = ctf_play("--world", "04", "--red", "random:5", "--green", "kb", "--games", "12", "--seed", "3")
     r = ctf_evo.play("04", "random:5", "kb", games=12, seed=3)
-    assert r["state_hash"] == int(cli["state_hash"], 16)
+    assert r["state_hash"] == cli["state_hash"]
     for i, g in enumerate(cli["results"]):
         assert r["outcome"][i] == OUTCOME[g["outcome"]]
         assert r["steps"][i] == g["steps"]

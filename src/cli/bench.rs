@@ -59,6 +59,10 @@ pub fn cmd_bench(a: BenchArgs) -> Result<()> {
     if a.games.contains(&0) || a.repeats == 0 {
         bail!("--games and --repeats must be at least 1");
     }
+    // the largest batch, both sides random networks of 2 hidden neurons (bench::workload)
+    let most = a.games.iter().copied().max().unwrap_or(0);
+    let state = 2 * (2 + ctf_evo::net::N_OUTPUTS);
+    ctf_evo::memory::ensure_games_fit(most as u128, cfg.game.team_size, state, &format!("--games {most}"))?;
     let mut backends = Vec::new();
     for name in a.common.backend.split(',') {
         let c = Common { backend: name.trim().to_string(), ..a.common.clone() };

@@ -66,6 +66,11 @@ pub fn cmd_play(a: PlayArgs) -> Result<()> {
     let w = world::resolve(&a.world)?;
     let red = player::parse(&a.red, &cfg.net)?;
     let green = player::parse(&a.green, &cfg.net)?;
+    // the games, their results and (with --json) their JSON, before any is made
+    let state = red.state_size() + green.state_size();
+    let json = if a.json { 512 } else { 0 };
+    let per_game = ctf_evo::memory::bytes_per_game(cfg.game.team_size, state) + json;
+    ctf_evo::memory::ensure_fits(per_game.saturating_mul(a.games as u128), &format!("--games {}", a.games))?;
     let backend = a.common.backend()?;
     let specs: Vec<GameSpec> = (0..a.games as u64)
         .map(|i| GameSpec { world: 0, start_seed: derive(a.seed, i), red: red.clone(), green: green.clone() })

@@ -46,6 +46,10 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     let opponent = player::parse(&a.vs, &cfg.net)?;
     let controllers =
         a.controller.iter().map(|c| Ok((c.clone(), player::parse(c, &cfg.net)?))).collect::<Result<Vec<_>>>()?;
+    let state = controllers.iter().map(|c| c.1.state_size()).max().unwrap_or(0) + opponent.state_size();
+    let games = (a.games as u128).saturating_mul(controllers.len() as u128);
+    let what = format!("--games {} for {} controllers", a.games, controllers.len());
+    ctf_evo::memory::ensure_games_fit(games, cfg.game.team_size, state, &what)?;
     let backend = a.common.backend()?;
     let records = ctf_evo::eval::tournament(&cfg, &w, &controllers, &opponent, a.games, a.seed, backend.as_ref())?;
     let vs = (a.vs.clone(), opponent);

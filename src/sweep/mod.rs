@@ -151,9 +151,7 @@ pub fn bytes_per_individual(cfg: &Config) -> u64 {
 
 /// Memory this machine has available, from /proc/meminfo (None where it cannot be read).
 pub fn available_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    Some(line.split_whitespace().nth(1)?.parse::<u64>().ok()? * 1024)
+    crate::memory::available()
 }
 
 /// Refuse, before any work, cells that cannot fit: the sum over the cells run together of their
