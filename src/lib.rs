@@ -31,6 +31,7 @@ pub mod rundir;
 pub mod sense;
 pub mod start;
 pub mod step;
+pub mod stream;
 pub mod sweep;
 pub mod vecenv;
 pub mod world;

@@ -177,7 +177,7 @@ fn bad_input_is_a_clear_error() {
         (vec!["render", "/nonexistent/replay.json", "-o", "x.svg"], "/nonexistent/replay.json"),
         (vec!["bench", "--peers", "/nonexistent"], "/nonexistent: not a peers' folder"),
         // requests beyond the machine: refused with the bytes, never an allocation that aborts
-        (vec!["play", "--world", "07", "--games", "4000000000"], "--games 4000000000 would need"),
+        (vec!["play", "--games", "4000000000", "--replay", "x.json"], "--replay records games of one batch"),
         (vec!["bench", "--games", "99999999999"], "--games 99999999999 would need"),
         (vec!["tournament", "--controller", "kb", "--games", "3000000000"], "GB available"),
     ];
@@ -191,6 +191,56 @@ fn bad_input_is_a_clear_error() {
     // the config error names the file too
     let err = String::from_utf8_lossy(&ctf(&["play", "--config", cfg.to_str().unwrap()]).stderr).to_string();
     assert!(err.contains("bad.toml"), "{err}");
+}
+
+#[test]
+fn play_in_chunks_gives_one_batchs_totals_and_hash() {
+    // more games than a chunk holds stream (CTF_PLAY_CHUNK forces small chunks): the same totals,
+    // median and state hash as one batch, on both pinned sets
+    for (args, hash) in [
+        (
+            vec!["--world", "07", "--red", "kb", "--green", "random:3", "--games", "50", "--seed", "11"],
+            "663aa0d34a050994",
+        ),
+        (
+            vec![
+                "--world",
+                "eval",
+                "--red",
+                "random:5",
+                "--green",
+                "kb",
+                "--team-size",
+                "5",
+                "--games",
+                "50",
+                "--seed",
+                "12",
+            ],
+            "31a2f2e77ab4cfb1",
+        ),
+    ] {
+        let run = |chunk: Option<&str>| -> Value {
+            let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"));
+            c.arg("play").args(&args).args(["--backend", "cpu", "--json"]);
+            if let Some(n) = chunk {
+                c.env("CTF_PLAY_CHUNK", n);
+            }
+            let o = c.output().unwrap();
+            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+            serde_json::from_slice(&o.stdout).unwrap()
+        };
+        let whole = run(None);
+        assert_eq!(whole["state_hash"], hash);
+        assert!(whole.get("chunk_games").is_none(), "one batch");
+        for chunk in ["1", "7", "49"] {
+            let s = run(Some(chunk));
+            assert_eq!(s["chunk_games"], chunk.parse::<u64>().unwrap());
+            for k in ["state_hash", "red_wins", "green_wins", "draws", "median_capture_step", "robot_steps", "games"] {
+                assert_eq!(s[k], whole[k], "{k}, chunks of {chunk}");
+            }
+        }
+    }
 }
 
 /// The game is part of the contract: old seeds must replay the same games in later versions. This pins

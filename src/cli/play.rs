@@ -58,6 +58,57 @@ fn play_with_progress(b: &dyn Backend, batch: &mut Batch, show: bool) -> Result<
     Ok(())
 }
 
+/// The memory a chunk of streamed games may take.
+const CHUNK_BYTES: u128 = 256 << 20;
+
+/// `ctf play` of more games than one chunk holds: the same totals and hash as one batch, from three
+/// passes over chunks (ctf_evo::stream); no per-game results (`--json` leaves `results` out) and no
+/// replay.
+fn play_streamed(
+    a: &PlayArgs,
+    cfg: &ctf_evo::config::ValidConfig,
+    w: &ctf_evo::world::World,
+    red: &ctf_evo::game::Controller,
+    green: &ctf_evo::game::Controller,
+    chunk: u64,
+    backend: &dyn Backend,
+) -> Result<()> {
+    if a.replay.replay.is_some() {
+        bail!("--replay records games of one batch: at most {chunk} games at once here, not {}", a.games);
+    }
+    let req = ctf_evo::stream::Request { cfg, world: w, red, green, seed: a.seed, games: a.games as u64 };
+    let chunks = (a.games as u64).div_ceil(chunk);
+    let bar = if a.json { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(3 * chunks) };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} chunk {pos}/{len} (three passes) [{elapsed}<{eta}]")
+            .expect("valid template"),
+    );
+    let t0 = Instant::now();
+    let t = ctf_evo::stream::play_in_chunks(&req, chunk, backend, &|pass, done| {
+        bar.set_position((pass as u64 - 1) * chunks + done)
+    })?;
+    bar.finish_and_clear();
+    let secs = t0.elapsed().as_secs_f64();
+    let hash = format!("{:016x}", t.state_hash);
+    if a.json {
+        let out = serde_json::json!({
+            "games": a.games, "red_wins": t.red_wins, "green_wins": t.green_wins, "draws": t.draws,
+            "median_capture_step": t.median_capture_step, "state_hash": hash, "backend": backend.name(),
+            "world": w.name, "red": a.red, "green": a.green, "seed": a.seed,
+            "robot_steps": t.robot_steps, "seconds": secs, "chunk_games": chunk, "config": cfg,
+        });
+        println!("{}", serde_json::to_string_pretty(&out)?);
+    } else {
+        println!("world {}: {} games, red {} vs green {}, backend {}", w.name, a.games, a.red, a.green, backend.name());
+        println!("red wins {}, green wins {}, draws {}", t.red_wins, t.green_wins, t.draws);
+        if let Some(m) = t.median_capture_step {
+            println!("median capture step {m}");
+        }
+        println!("state_hash {hash}  ({secs:.2} s, in chunks of {chunk} games)");
+    }
+    Ok(())
+}
+
 pub fn cmd_play(a: PlayArgs) -> Result<()> {
     let cfg = a.common.config()?;
     if a.games == 0 {
@@ -66,12 +117,18 @@ pub fn cmd_play(a: PlayArgs) -> Result<()> {
     let w = world::resolve(&a.world)?;
     let red = player::parse(&a.red, &cfg.net)?;
     let green = player::parse(&a.green, &cfg.net)?;
-    // the games, their results and (with --json) their JSON, before any is made
+    // a request larger than one chunk of bounded memory streams (ctf_evo::stream)
     let state = red.state_size() + green.state_size();
     let json = if a.json { 512 } else { 0 };
     let per_game = ctf_evo::memory::bytes_per_game(cfg.game.team_size, state) + json;
-    ctf_evo::memory::ensure_fits(per_game.saturating_mul(a.games as u128), &format!("--games {}", a.games))?;
+    let chunk = match std::env::var("CTF_PLAY_CHUNK") {
+        Ok(v) => v.parse::<u64>().map_err(|_| anyhow::anyhow!("CTF_PLAY_CHUNK={v:?} is not a number of games"))?.max(1),
+        Err(_) => (CHUNK_BYTES / per_game).max(1) as u64,
+    };
     let backend = a.common.backend()?;
+    if a.games as u64 > chunk {
+        return play_streamed(&a, &cfg, &w, &red, &green, chunk, backend.as_ref());
+    }
     let specs: Vec<GameSpec> = (0..a.games as u64)
         .map(|i| GameSpec { world: 0, start_seed: derive(a.seed, i), red: red.clone(), green: green.clone() })
         .collect();
