@@ -116,10 +116,8 @@ impl Batch {
     pub fn new(cfg: &crate::config::ValidConfig, worlds: &[World], specs: &[GameSpec]) -> Result<Batch> {
         let params = cfg.step_params();
         // refused before anything is allocated, rather than aborting the process when it fails
+        crate::memory::ensure_batch_fits(specs, params.team_size)?;
         let k = params.team_size as usize;
-        let state: u128 = specs.iter().map(|s| (s.red.state_size() + s.green.state_size()) as u128).sum();
-        let need = specs.len() as u128 * crate::memory::bytes_per_game(params.team_size, 0) + 4 * (k as u128) * state;
-        crate::memory::ensure_fits(need, &format!("a batch of {} games", specs.len()))?;
         let mut headers = Vec::new();
         let mut cells = Vec::new();
         for w in worlds {
