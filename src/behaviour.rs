@@ -39,10 +39,14 @@ pub struct Behaviour {
     pub spread: f64,
 }
 
+/// One team's sums over one game ([`Acc::capture`]) or over a group of games ([`Acc::captures`]).
 #[derive(Default, Clone)]
 struct Acc {
     games: u32,
-    captures: Vec<u32>,
+    /// The step of this game's capture by the team, if it captured.
+    capture: Option<u32>,
+    /// How many of the group's games the team captured at each step (index: the step).
+    captures: Vec<u64>,
     path: f64,
     straight: f64,
     near: f64,
@@ -53,8 +57,8 @@ struct Acc {
 }
 
 /// Replay every game and measure team `team_of[g]` (0 red, 1 green) of game g, and its opponent.
-/// Returns per game (the measured team's, its opponent's) accumulators merged over the games of each
-/// group: `group[g]` says which of `groups` results game g adds to.
+/// Returns per group (the measured team's, its opponent's) behaviour over the games of that group:
+/// `group[g]` says which of `groups` results game g adds to.
 pub fn measure(
     cfg: &ValidConfig,
     worlds: &[World],
@@ -63,6 +67,46 @@ pub fn measure(
     group: &[usize],
     groups: usize,
 ) -> Result<Vec<(Behaviour, Behaviour)>> {
+    let mut m = Measures::new(groups);
+    m.add(cfg, worlds, specs, team_of, group)?;
+    Ok(m.finish())
+}
+
+/// [`measure`] over games given a batch at a time: the sums are taken in the games' order, so the
+/// result does not depend on how the games were split into batches.
+pub struct Measures {
+    sums: Vec<(Acc, Acc)>,
+}
+
+impl Measures {
+    pub fn new(groups: usize) -> Measures {
+        Measures { sums: vec![(Acc::default(), Acc::default()); groups] }
+    }
+
+    /// Replay `specs` and add each to its group, as [`measure`] does.
+    pub fn add(
+        &mut self,
+        cfg: &ValidConfig,
+        worlds: &[World],
+        specs: &[GameSpec],
+        team_of: &[usize],
+        group: &[usize],
+    ) -> Result<()> {
+        let per_game = play_and_measure(cfg, worlds, specs)?;
+        for ((acc, &t), &gi) in per_game.iter().zip(team_of).zip(group) {
+            add(&mut self.sums[gi].0, &acc[t]);
+            add(&mut self.sums[gi].1, &acc[1 - t]);
+        }
+        Ok(())
+    }
+
+    pub fn finish(self) -> Vec<(Behaviour, Behaviour)> {
+        self.sums.into_iter().map(|(a, b)| (finish(a), finish(b))).collect()
+    }
+}
+
+/// Both teams' sums of each game of `specs`.
+fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> Result<Vec<[Acc; 2]>> {
     let mut batch = Batch::new(cfg, worlds, specs)?;
     let k = cfg.game.team_size as usize;
     let unit = POS_ONE as f64;
@@ -109,7 +153,7 @@ pub fn measure(
             for (t, a) in acc.iter_mut().enumerate() {
                 a.games = 1;
                 if g.winner() == Some(Winner::team(t)) {
-                    a.captures.push(g.capture_step);
+                    a.capture = Some(g.capture_step);
                 }
                 for i in t * k..(t + 1) * k {
                     a.path += path[i] / k as f64;
@@ -120,17 +164,18 @@ pub fn measure(
             acc
         })
         .collect();
-    let mut sums = vec![(Acc::default(), Acc::default()); groups];
-    for ((acc, &t), &gi) in per_game.iter().zip(team_of).zip(group) {
-        add(&mut sums[gi].0, &acc[t]);
-        add(&mut sums[gi].1, &acc[1 - t]);
-    }
-    Ok(sums.into_iter().map(|(a, b)| (finish(a), finish(b))).collect())
+    Ok(per_game)
 }
 
 fn add(s: &mut Acc, a: &Acc) {
     s.games += a.games;
-    s.captures.extend(&a.captures);
+    if let Some(step) = a.capture {
+        let step = step as usize;
+        if s.captures.len() <= step {
+            s.captures.resize(step + 1, 0);
+        }
+        s.captures[step] += 1;
+    }
     s.path += a.path;
     s.straight += a.straight;
     s.near += a.near;
@@ -140,19 +185,52 @@ fn add(s: &mut Acc, a: &Acc) {
     s.spread_n += a.spread_n;
 }
 
-fn finish(mut a: Acc) -> Behaviour {
+fn finish(a: Acc) -> Behaviour {
     let n = a.games.max(1) as f64;
-    a.captures.sort_unstable();
-    let q = |f: f64| a.captures[((a.captures.len() - 1) as f64 * f).round() as usize];
-    let capture_steps = if a.captures.is_empty() { Vec::new() } else { vec![q(0.0), q(0.25), q(0.5), q(0.75), q(1.0)] };
+    let captured: u64 = a.captures.iter().sum();
+    // the k-th smallest capture step (from 0), read off the counts
+    let kth = |k: u64| {
+        let mut seen = 0;
+        a.captures.iter().position(|&c| {
+            seen += c;
+            seen > k
+        })
+    };
+    let q = |f: f64| kth(((captured - 1) as f64 * f).round() as u64).map_or(0, |s| s as u32);
+    let capture_steps = if captured == 0 { Vec::new() } else { vec![q(0.0), q(0.25), q(0.5), q(0.75), q(1.0)] };
     Behaviour {
         games: a.games,
-        capture_share: a.captures.len() as f64 / n,
+        capture_share: captured as f64 / n,
         capture_steps,
         path_length: a.path / n,
         straightness: a.straight / n,
         near_own_goal: a.near / a.robot_steps.max(1.0),
         contact_steps: a.contact / n,
         spread: a.spread / a.spread_n.max(1.0),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn capture_quantiles_are_the_sorted_steps_read_off_the_counts() {
+        let mut sum = Acc::default();
+        for step in [9, 3, 5, 3, 120] {
+            add(&mut sum, &Acc { games: 1, capture: Some(step), ..Acc::default() });
+        }
+        add(&mut sum, &Acc { games: 1, ..Acc::default() });
+        let b = finish(sum);
+        // sorted 3 3 5 9 120: positions 0, 1, 2, 3, 4
+        assert_eq!(b.capture_steps, [3, 3, 5, 9, 120]);
+        assert_eq!((b.games, b.capture_share), (6, 5.0 / 6.0));
+        let mut two = Acc::default();
+        for step in [40, 10] {
+            add(&mut two, &Acc { games: 1, capture: Some(step), ..Acc::default() });
+        }
+        // positions 0, round(0.25) = 0, round(0.5) = 1 (ties away from zero), 1, 1
+        assert_eq!(finish(two).capture_steps, [10, 10, 40, 40, 40]);
+        assert!(finish(Acc { games: 3, ..Acc::default() }).capture_steps.is_empty());
     }
 }

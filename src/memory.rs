@@ -55,6 +55,15 @@ pub fn ensure_batch_fits(specs: &[crate::game::GameSpec], team_size: u32) -> Res
     ensure_fits(need, &format!("a batch of {} games", specs.len()))
 }
 
+/// The memory one batch of a request played in batches (`ctf play`, tournaments) may take.
+pub const CHUNK_BYTES: u128 = 256 << 20;
+
+/// Games of teams of `team_size` with `state` neuron values a robot (as [`bytes_per_game`]) that one
+/// batch of [`CHUNK_BYTES`] holds (at least one).
+pub fn chunk_games(team_size: u32, state: usize) -> u64 {
+    (CHUNK_BYTES / bytes_per_game(team_size, state)).clamp(1, u64::MAX as u128) as u64
+}
+
 /// [`ensure_fits`] for `games` games of [`bytes_per_game`].
 pub fn ensure_games_fit(games: u128, team_size: u32, state: usize, what: &str) -> Result<(), TooLarge> {
     ensure_fits(games.saturating_mul(bytes_per_game(team_size, state)), what)

@@ -41,15 +41,13 @@ pub struct Request<'a> {
 }
 
 impl Request<'_> {
+    /// Game `i` of the request.
+    pub fn spec(&self, i: u64) -> GameSpec {
+        GameSpec { world: 0, start_seed: derive(self.seed, i), red: self.red.clone(), green: self.green.clone() }
+    }
+
     fn play(&self, range: std::ops::Range<u64>, backend: &dyn Backend) -> Result<Batch> {
-        let specs: Vec<GameSpec> = range
-            .map(|i| GameSpec {
-                world: 0,
-                start_seed: derive(self.seed, i),
-                red: self.red.clone(),
-                green: self.green.clone(),
-            })
-            .collect();
+        let specs: Vec<GameSpec> = range.map(|i| self.spec(i)).collect();
         let mut b = Batch::new(self.cfg, std::slice::from_ref(self.world), &specs)?;
         backend.play(&mut b)?;
         Ok(b)

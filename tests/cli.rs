@@ -3,7 +3,7 @@
 
 mod common;
 
-use common::{ctf, tmp_file as tmp};
+use common::{ctf, tmp_dir, tmp_file as tmp};
 use serde_json::Value;
 
 fn json(args: &[&str]) -> Value {
@@ -177,9 +177,27 @@ fn bad_input_is_a_clear_error() {
         (vec!["render", "/nonexistent/replay.json", "-o", "x.svg"], "/nonexistent/replay.json"),
         (vec!["bench", "--peers", "/nonexistent"], "/nonexistent: not a peers' folder"),
         // requests beyond the machine: refused with the bytes, never an allocation that aborts
-        (vec!["play", "--games", "4000000000", "--replay", "x.json"], "--replay records games of one batch"),
+        (
+            vec!["play", "--games", "4000000000", "--replay", "x.json", "--replay-games", "all"],
+            "a replay of 4000000000 games would need",
+        ),
+        (vec!["play", "--games", "40", "--replay", "x.json", "--replay-games", "3,40"], "replay game 40"),
         (vec!["bench", "--games", "99999999999"], "--games 99999999999 would need"),
-        (vec!["tournament", "--controller", "kb", "--games", "3000000000"], "GB available"),
+        (vec!["tournament", "--controller", "kb", "--games", "5000000000"], "at most 4294967295 games a controller"),
+        (
+            vec![
+                "tournament",
+                "--controller",
+                "kb",
+                "--games",
+                "3000000000",
+                "--replay",
+                "x.json",
+                "--replay-games",
+                "all",
+            ],
+            "a replay of 3000000000 games would need",
+        ),
     ];
     for (args, want) in cases {
         let out = ctf(&args);
@@ -195,7 +213,7 @@ fn bad_input_is_a_clear_error() {
 
 #[test]
 fn play_in_chunks_gives_one_batchs_totals_and_hash() {
-    // more games than a chunk holds stream (CTF_PLAY_CHUNK forces small chunks): the same totals,
+    // more games than a chunk holds stream (CTF_CHUNK_GAMES forces small chunks): the same totals,
     // median and state hash as one batch, on both pinned sets
     for (args, hash) in [
         (
@@ -221,14 +239,8 @@ fn play_in_chunks_gives_one_batchs_totals_and_hash() {
         ),
     ] {
         let run = |chunk: Option<&str>| -> Value {
-            let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"));
-            c.arg("play").args(&args).args(["--backend", "cpu", "--json"]);
-            if let Some(n) = chunk {
-                c.env("CTF_PLAY_CHUNK", n);
-            }
-            let o = c.output().unwrap();
-            assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-            serde_json::from_slice(&o.stdout).unwrap()
+            let a = [&["play"][..], &args, &["--backend", "cpu", "--json"]].concat();
+            serde_json::from_slice(&chunked(&a, chunk).stdout).unwrap()
         };
         let whole = run(None);
         assert_eq!(whole["state_hash"], hash);
@@ -241,6 +253,86 @@ fn play_in_chunks_gives_one_batchs_totals_and_hash() {
             }
         }
     }
+}
+
+/// `args` run with `CTF_CHUNK_GAMES=chunk` (when given); its output.
+fn chunked(args: &[&str], chunk: Option<&str>) -> std::process::Output {
+    let mut c = std::process::Command::new(env!("CARGO_BIN_EXE_ctf"));
+    c.args(args);
+    if let Some(n) = chunk {
+        c.env("CTF_CHUNK_GAMES", n);
+    }
+    let o = c.output().unwrap();
+    assert!(o.status.success(), "{args:?}: {}", String::from_utf8_lossy(&o.stderr));
+    o
+}
+
+#[test]
+fn tournaments_in_batches_give_one_batchs_records_behaviour_and_replay() {
+    let dir = tmp_dir("chunked-tournament");
+    std::fs::create_dir_all(&dir).unwrap();
+    let replay = |name: &str| dir.join(name).to_str().unwrap().to_string();
+    let args = |json: bool, file: &str| {
+        let mut a: Vec<String> = "tournament --controller kb random:3 idle --vs random:4 --games 30 --backend cpu"
+            .split(' ')
+            .map(String::from)
+            .collect();
+        a.extend(["--replay".into(), replay(file), "--replay-games".into(), "0,31,89".into()]);
+        if json {
+            a.push("--json".into());
+        }
+        a
+    };
+    let run = |json: bool, file: &str, chunk: Option<&str>| {
+        let a = args(json, file);
+        chunked(&a.iter().map(String::as_str).collect::<Vec<_>>(), chunk).stdout
+    };
+    let whole = run(true, "whole.json", None);
+    let v: Value = serde_json::from_slice(&whole).unwrap();
+    let records = v["records"].as_array().unwrap();
+    assert_eq!(records.len(), 3);
+    for r in records {
+        let n = r["wins"].as_u64().unwrap() + r["losses"].as_u64().unwrap() + r["draws"].as_u64().unwrap();
+        assert_eq!(n, 30, "{r}");
+        assert_eq!(r["behaviour"]["games"], 30);
+    }
+    assert!(records[0]["behaviour"]["capture_steps"].as_array().unwrap().len() == 5, "kb captures");
+    let text = run(false, "text.json", None);
+    for chunk in ["1", "7", "29"] {
+        // byte for byte: records, intervals, behaviour (its sums taken in the games' order) and replay
+        assert_eq!(run(true, &format!("{chunk}.json"), Some(chunk)), whole, "chunks of {chunk}");
+        assert_eq!(
+            std::fs::read(replay(&format!("{chunk}.json"))).unwrap(),
+            std::fs::read(replay("whole.json")).unwrap()
+        );
+        assert_eq!(run(false, "text.json", Some(chunk)), text, "chunks of {chunk}");
+    }
+}
+
+#[test]
+fn a_streamed_play_records_the_replay_one_batch_records() {
+    let dir = tmp_dir("chunked-replay");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = |n: &str| dir.join(n).to_str().unwrap().to_string();
+    let args = |f: &str| -> Vec<String> {
+        format!("play --world 07 --red kb --green random:3 --games 50 --seed 11 --backend cpu --replay {f} --replay-games 0,17,49")
+            .split(' ')
+            .map(String::from)
+            .collect()
+    };
+    let run = |f: &str, chunk: Option<&str>| {
+        let a = args(&file(f));
+        String::from_utf8(chunked(&a.iter().map(String::as_str).collect::<Vec<_>>(), chunk).stdout).unwrap()
+    };
+    let whole = run("whole.json", None);
+    let streamed = run("streamed.json", Some("7"));
+    assert!(streamed.contains("in chunks of 7 games") && streamed.contains("replay of 3 game(s)"), "{streamed}");
+    assert!(whole.contains("state_hash 663aa0d34a050994") && streamed.contains("state_hash 663aa0d34a050994"));
+    let (a, b) = (std::fs::read(file("whole.json")).unwrap(), std::fs::read(file("streamed.json")).unwrap());
+    assert_eq!(a, b, "the same three games recorded");
+    let r: Value = serde_json::from_slice(&a).unwrap();
+    let numbers: Vec<u64> = r["games"].as_array().unwrap().iter().map(|g| g["game"].as_u64().unwrap()).collect();
+    assert_eq!(numbers, [0, 17, 49]);
 }
 
 /// The game is part of the contract: old seeds must replay the same games in later versions. This pins

@@ -84,3 +84,15 @@ pub fn median(v: &mut [f64]) -> f64 {
         (v[n / 2 - 1] + v[n / 2]) / 2.0
     }
 }
+
+/// Games a request played in batches takes at once: `CTF_CHUNK_GAMES` if set (to try chunking on
+/// small requests), else `default` (what [`ctf_evo::memory::CHUNK_BYTES`] holds).
+pub fn chunk_games(default: u64) -> Result<u64> {
+    match std::env::var("CTF_CHUNK_GAMES") {
+        Ok(v) => match v.parse::<u64>() {
+            Ok(n) if n > 0 => Ok(n),
+            _ => anyhow::bail!("CTF_CHUNK_GAMES={v:?} is not a number of games (1 or more)"),
+        },
+        Err(_) => Ok(default),
+    }
+}

@@ -86,6 +86,14 @@ pub fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     } else {
         cfg
     };
+    let champion_replay = ReplayArgs {
+        replay: Some(out.join("champion-games.json")),
+        replay_games: "all".into(),
+        replay_readings: false,
+    };
+    if a.replay_champion > 0 {
+        champion_replay.check(&cfg, a.replay_champion as u64)?;
+    }
     let backend = a.common.backend()?;
     // held to the end, the champion's recorded games included (the run directory shares it); a
     // --resume of no directory is refused by the run directory, which makes none
@@ -131,11 +139,11 @@ pub fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
         let w = world::evaluation_world();
         let name = file.file_name().map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         let (entrants, kb) = ([(name, champion)], ("kb".to_string(), ctf_evo::game::Controller::Kb));
-        let (specs, labels) = super::render::tournament_games(&entrants, &kb, a.replay_champion, TOURNAMENT_SEED);
-        let path = out.join("champion-games.json");
-        let all = ReplayArgs { replay: Some(path.clone()), replay_games: "all".into(), replay_readings: false };
-        let n = all.record(&cfg, &w, &specs, &labels)?;
-        println!("{n} of its games against kb in {} -> {}", w.name, path.display());
+        let games = a.replay_champion as u64;
+        let spec = |i| ctf_evo::eval::entrant_game(&entrants, &kb.1, games, TOURNAMENT_SEED, i);
+        let labels = super::render::entrant_labels(&entrants, &kb.0, games);
+        let n = champion_replay.record(&cfg, &w, games, &spec, &labels)?;
+        println!("{n} of its games against kb in {} -> {}", w.name, out.join("champion-games.json").display());
     }
     if s.interrupted {
         eprintln!(

@@ -58,12 +58,8 @@ fn play_with_progress(b: &dyn Backend, batch: &mut Batch, show: bool) -> Result<
     Ok(())
 }
 
-/// The memory a chunk of streamed games may take.
-const CHUNK_BYTES: u128 = 256 << 20;
-
 /// `ctf play` of more games than one chunk holds: the same totals and hash as one batch, from three
-/// passes over chunks (ctf_evo::stream); no per-game results (`--json` leaves `results` out) and no
-/// replay.
+/// passes over chunks (ctf_evo::stream); no per-game results (`--json` leaves `results` out).
 fn play_streamed(
     a: &PlayArgs,
     cfg: &ctf_evo::config::ValidConfig,
@@ -73,9 +69,6 @@ fn play_streamed(
     chunk: u64,
     backend: &dyn Backend,
 ) -> Result<()> {
-    if a.replay.replay.is_some() {
-        bail!("--replay records games of one batch: at most {chunk} games at once here, not {}", a.games);
-    }
     let req = ctf_evo::stream::Request { cfg, world: w, red, green, seed: a.seed, games: a.games as u64 };
     let chunks = (a.games as u64).div_ceil(chunk);
     let bar = if a.json { indicatif::ProgressBar::hidden() } else { indicatif::ProgressBar::new(3 * chunks) };
@@ -90,6 +83,7 @@ fn play_streamed(
     bar.finish_and_clear();
     let secs = t0.elapsed().as_secs_f64();
     let hash = format!("{:016x}", t.state_hash);
+    let recorded = a.replay.record(cfg, w, req.games, &|i| req.spec(i), &|_| (a.red.clone(), a.green.clone()))?;
     if a.json {
         let out = serde_json::json!({
             "games": a.games, "red_wins": t.red_wins, "green_wins": t.green_wins, "draws": t.draws,
@@ -105,6 +99,9 @@ fn play_streamed(
             println!("median capture step {m}");
         }
         println!("state_hash {hash}  ({secs:.2} s, in chunks of {chunk} games)");
+        if let Some(p) = &a.replay.replay {
+            println!("replay of {recorded} game(s) written to {}", p.display());
+        }
     }
     Ok(())
 }
@@ -121,10 +118,8 @@ pub fn cmd_play(a: PlayArgs) -> Result<()> {
     let state = red.state_size() + green.state_size();
     let json = if a.json { 512 } else { 0 };
     let per_game = ctf_evo::memory::bytes_per_game(cfg.game.team_size, state) + json;
-    let chunk = match std::env::var("CTF_PLAY_CHUNK") {
-        Ok(v) => v.parse::<u64>().map_err(|_| anyhow::anyhow!("CTF_PLAY_CHUNK={v:?} is not a number of games"))?.max(1),
-        Err(_) => (CHUNK_BYTES / per_game).max(1) as u64,
-    };
+    let chunk = super::common::chunk_games((ctf_evo::memory::CHUNK_BYTES / per_game).max(1) as u64)?;
+    a.replay.check(&cfg, a.games as u64)?;
     let backend = a.common.backend()?;
     if a.games as u64 > chunk {
         return play_streamed(&a, &cfg, &w, &red, &green, chunk, backend.as_ref());
@@ -142,7 +137,8 @@ pub fn cmd_play(a: PlayArgs) -> Result<()> {
     let mut caps: Vec<f64> = results.iter().filter_map(|r| r.capture_step.map(|s| s as f64)).collect();
     let med = if caps.is_empty() { None } else { Some(median(&mut caps)) };
     let hash = format!("{:016x}", batch.state_hash());
-    let recorded = a.replay.record(&cfg, &w, &specs, &|_| (a.red.clone(), a.green.clone()))?;
+    let spec = |i: u64| specs[i as usize].clone();
+    let recorded = a.replay.record(&cfg, &w, a.games as u64, &spec, &|_| (a.red.clone(), a.green.clone()))?;
     if a.json {
         let out = serde_json::json!({
             "games": a.games, "red_wins": rw, "green_wins": gw, "draws": dr,

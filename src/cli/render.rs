@@ -51,22 +51,41 @@ pub struct ReplayArgs {
 }
 
 impl ReplayArgs {
-    /// Record the picked games of `specs` (game i of the list is number i; `labels(i)` names its red
-    /// and green sides) if a file was asked for; returns the games recorded.
+    /// Refuse, before any game is played, a replay that [`ReplayArgs::record`] would refuse after:
+    /// a malformed list, a game past the `total`, more games than memory holds.
+    pub fn check(&self, cfg: &ValidConfig, total: u64) -> Result<()> {
+        if self.replay.is_none() {
+            return Ok(());
+        }
+        let pick = Pick::parse(&self.replay_games)?;
+        if let Pick::These(v) = &pick {
+            pick.of(total as usize)?;
+            if let Some(g) = v.iter().find(|&&g| g > u32::MAX as usize) {
+                bail!("replay game {g}: a replay numbers games up to {}", u32::MAX);
+            }
+        }
+        replay::ensure_fits(cfg, pick.count(total), self.replay_readings)?;
+        Ok(())
+    }
+
+    /// Record the picked games of the `total` games of a request (`spec(i)` is game number i;
+    /// `labels(i)` names its red and green sides) if a file was asked for; returns the games recorded.
     pub fn record(
         &self,
         cfg: &ValidConfig,
         w: &World,
-        specs: &[GameSpec],
-        labels: &dyn Fn(usize) -> (String, String),
+        total: u64,
+        spec: &dyn Fn(u64) -> GameSpec,
+        labels: &dyn Fn(u64) -> (String, String),
     ) -> Result<usize> {
         let Some(path) = &self.replay else { return Ok(0) };
-        let picks = Pick::parse(&self.replay_games)?.of(specs.len())?;
+        self.check(cfg, total)?;
+        let picks = Pick::parse(&self.replay_games)?.of(total as usize)?;
         let games: Vec<_> = picks
             .iter()
             .map(|&i| {
-                let (red, green) = labels(i);
-                (i as u32, specs[i].clone(), red, green)
+                let (red, green) = labels(i as u64);
+                (i as u32, spec(i as u64), red, green)
             })
             .collect();
         let r = replay::record(cfg, w, &games, self.replay_readings)?;
@@ -75,25 +94,21 @@ impl ReplayArgs {
     }
 }
 
-/// Every entrant's tournament games against `vs` ([`ctf_evo::eval::tournament_specs`]), one entrant
-/// after another: entrant c's game i is number c × games + i. With them, the names of game number i's
-/// red and green sides (the entrant plays red in its even games).
-pub fn tournament_games<'a>(
+/// The names of the red and green sides of game number i of every entrant's tournament against
+/// `vs` ([`ctf_evo::eval::entrant_game`]): the entrant plays red in its even games.
+pub fn entrant_labels<'a>(
     entrants: &'a [(String, Controller)],
-    vs: &'a (String, Controller),
-    games: usize,
-    seed: u64,
-) -> (Vec<GameSpec>, impl Fn(usize) -> (String, String) + 'a) {
-    let specs = entrants.iter().flat_map(|(_, c)| ctf_evo::eval::tournament_specs(c, &vs.1, games, seed)).collect();
-    let labels = move |i: usize| {
-        let me = entrants[i / games].0.clone();
+    vs: &'a str,
+    games: u64,
+) -> impl Fn(u64) -> (String, String) + 'a {
+    move |i: u64| {
+        let me = entrants[(i / games) as usize].0.clone();
         if (i % games).is_multiple_of(2) {
-            (me, vs.0.clone())
+            (me, vs.to_string())
         } else {
-            (vs.0.clone(), me)
+            (vs.to_string(), me)
         }
-    };
-    (specs, labels)
+    }
 }
 
 pub fn cmd_render(a: RenderArgs) -> Result<()> {

@@ -5,7 +5,8 @@ use super::common::{Common, TOURNAMENT_SEED};
 use super::render::ReplayArgs;
 use anyhow::{bail, Result};
 use clap::Args;
-use ctf_evo::{player, report, world};
+use ctf_evo::behaviour::Measures;
+use ctf_evo::{eval, player, report, world};
 use std::path::PathBuf;
 
 #[derive(Args)]
@@ -16,8 +17,9 @@ pub struct TournamentArgs {
     /// The opponent.
     #[arg(long, default_value = "kb")]
     pub vs: String,
+    /// Games per controller (at most 4294967295); any number plays in batches of bounded memory.
     #[arg(long, default_value_t = 240)]
-    pub games: usize,
+    pub games: u64,
     /// The tournament world (default: the evaluation world).
     #[arg(long, default_value = "eval")]
     pub world: String,
@@ -42,20 +44,36 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     if a.games == 0 {
         bail!("--games must be at least 1");
     }
+    if a.games > u32::MAX as u64 {
+        bail!("--games {}: a tournament counts at most {} games a controller", a.games, u32::MAX);
+    }
     let w = world::resolve(&a.world)?;
     let opponent = player::parse(&a.vs, &cfg.net)?;
     let controllers =
         a.controller.iter().map(|c| Ok((c.clone(), player::parse(c, &cfg.net)?))).collect::<Result<Vec<_>>>()?;
+    // played in batches of bounded memory, however many games are asked for
     let state = controllers.iter().map(|c| c.1.state_size()).max().unwrap_or(0) + opponent.state_size();
-    let games = (a.games as u128).saturating_mul(controllers.len() as u128);
-    let what = format!("--games {} for {} controllers", a.games, controllers.len());
-    ctf_evo::memory::ensure_games_fit(games, cfg.game.team_size, state, &what)?;
+    let chunk = super::common::chunk_games(ctf_evo::memory::chunk_games(cfg.game.team_size, state))?;
+    let total = a.games * controllers.len() as u64;
+    a.replay.check(&cfg, total)?;
     let backend = a.common.backend()?;
-    let records = ctf_evo::eval::tournament(&cfg, &w, &controllers, &opponent, a.games, a.seed, backend.as_ref())?;
-    let vs = (a.vs.clone(), opponent);
-    let (specs, labels) = super::render::tournament_games(&controllers, &vs, a.games, a.seed);
+    let bar = games_bar(total, chunk);
+    let records = eval::tournament_in_chunks(
+        &cfg,
+        &w,
+        &controllers,
+        &opponent,
+        a.games,
+        a.seed,
+        backend.as_ref(),
+        chunk,
+        &|done| bar.set_position(done),
+    )?;
+    bar.finish_and_clear();
+    let spec = |j| eval::entrant_game(&controllers, &opponent, a.games, a.seed, j);
     if let Some(file) = &a.replay.replay {
-        let n = a.replay.record(&cfg, &w, &specs, &labels)?;
+        let labels = super::render::entrant_labels(&controllers, &a.vs, a.games);
+        let n = a.replay.record(&cfg, &w, total, &spec, &labels)?;
         eprintln!("replay of {n} game(s) written to {}", file.display());
     }
     if let Some(p) = &a.plot {
@@ -64,10 +82,19 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     }
     if a.json {
         // what the controllers do, from the same games replayed on the CPU (outside the hashed state)
-        let team_of: Vec<usize> = (0..specs.len()).map(|i| (i % a.games) % 2).collect();
-        let group: Vec<usize> = (0..specs.len()).map(|i| i / a.games).collect();
-        let behaviour =
-            ctf_evo::behaviour::measure(&cfg, std::slice::from_ref(&w), &specs, &team_of, &group, controllers.len())?;
+        // in the same batches as the games were played
+        let mut measures = Measures::new(controllers.len());
+        let bar = games_bar(total, chunk);
+        for start in (0..total).step_by(chunk as usize) {
+            let games = start..(start + chunk).min(total);
+            let specs: Vec<_> = games.clone().map(spec).collect();
+            let team_of: Vec<usize> = games.clone().map(|j| ((j % a.games) % 2) as usize).collect();
+            let group: Vec<usize> = games.clone().map(|j| (j / a.games) as usize).collect();
+            measures.add(&cfg, std::slice::from_ref(&w), &specs, &team_of, &group)?;
+            bar.set_position(games.end);
+        }
+        bar.finish_and_clear();
+        let behaviour = measures.finish();
         let records: Vec<serde_json::Value> = records
             .iter()
             .zip(&behaviour)
@@ -108,4 +135,18 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// A bar (on stderr, so beside `--json` too) over the games of a tournament played in more than one
+/// batch; hidden for one batch.
+fn games_bar(total: u64, chunk: u64) -> indicatif::ProgressBar {
+    if total <= chunk {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} games [{elapsed}<{eta}]")
+            .expect("valid template"),
+    );
+    bar
 }

@@ -105,6 +105,15 @@ pub fn frame(robots: &[Robot]) -> Vec<[f64; 3]> {
         .collect()
 }
 
+/// Refuse a replay of `games` games that would not fit in memory: each robot-step of a game that runs
+/// to the step limit holds its pose and wheel commands (about 100 bytes with their JSON text), and
+/// with `readings` its 150 readings too (about 1,100 bytes).
+pub fn ensure_fits(cfg: &ValidConfig, games: u64, readings: bool) -> Result<(), crate::memory::TooLarge> {
+    let per_robot_step: u128 = if readings { 1_100 } else { 100 };
+    let robot_steps = (cfg.game.max_steps as u128 + 1) * 2 * cfg.game.team_size as u128;
+    crate::memory::ensure_fits(games as u128 * robot_steps * per_robot_step, &format!("a replay of {games} games"))
+}
+
 /// Which games of a batch to record.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Pick {
@@ -123,6 +132,14 @@ impl Pick {
             .map(|g| g.trim().parse().with_context(|| format!("replay games {s:?}: expected all or a list like 0,3,7")))
             .collect();
         Ok(Pick::These(games?))
+    }
+
+    /// How many games of `n` are picked (numbers past the last included).
+    pub fn count(&self, n: u64) -> u64 {
+        match self {
+            Pick::All => n,
+            Pick::These(v) => v.len() as u64,
+        }
     }
 
     /// The games picked of `n`, in order; a number past the last is an error.
@@ -148,6 +165,7 @@ pub fn record(
     specs: &[(u32, GameSpec, String, String)],
     readings: bool,
 ) -> Result<Replay> {
+    ensure_fits(cfg, specs.len() as u64, readings)?;
     let batch_specs: Vec<GameSpec> = specs.iter().map(|s| s.1.clone()).collect();
     let mut batch = Batch::new(cfg, std::slice::from_ref(world), &batch_specs)?;
     let per = batch.robots_per_game();
