@@ -1,13 +1,16 @@
 //! What controllers do in a tournament's games, measured by replaying them on the CPU step by step
 //! (outside the hashed game state: no game's result or `state_hash` changes): how often a team reaches
 //! the goal and when, how long and straight its robots' paths are, how much time they spend near their
-//! own goal (defence), how often they touch an opponent (blocking), and how far apart they keep.
+//! own goal (defence), how often they touch an opponent (blocking), and how far apart they keep; and
+//! the same per robot, so that roles show: in each game a team's robots are ranked by the time they
+//! spend near their own goal (rank 0 the most defensive), and each rank's figures are summed over games.
 
 use crate::config::ValidConfig;
 use crate::fixed::POS_ONE;
 use crate::game::{Batch, GameSpec};
 use crate::result::Winner;
-use crate::step;
+use crate::sense::{OPPONENT_GOAL, SECTORS};
+use crate::step::{self, RobotTrace};
 use crate::world::World;
 use anyhow::Result;
 use rayon::prelude::*;
@@ -37,6 +40,75 @@ pub struct Behaviour {
     pub contact_steps: f64,
     /// Mean distance between two robots of the team, over steps (units; 0 for a team of one).
     pub spread: f64,
+    /// Per robot, by rank: in each game the team's robots are ordered by their steps near their own
+    /// goal, most first (ties: fewer steps in the opponent's half first, then the robot's number).
+    pub robots: Vec<RobotBehaviour>,
+}
+
+/// What the robot of one rank in its team does, over a set of games.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct RobotBehaviour {
+    /// Share of its steps within [`NEAR_GOAL`] of its own goal's centre.
+    pub near_own_goal: f64,
+    /// Share of its steps nearer the opponent goal's centre than its own goal's.
+    pub opponent_half: f64,
+    /// Share of its steps in windows of `game.stuck_window` steps in which it moved less than
+    /// `game.stuck_distance` (the game's own stuck rule, counted in every window rather than once).
+    pub stuck: f64,
+    /// Mean path length per game, in units.
+    pub path_length: f64,
+    /// Share of games in which some reading of it saw the opponent goal.
+    pub sighted_goal: f64,
+    /// Mean step of its first sight of the opponent goal, over the games in which it saw it (0 if none).
+    pub first_sight: f64,
+}
+
+/// One robot's sums (one game, or the games of a group for one rank).
+#[derive(Default, Clone, Copy)]
+struct RobotAcc {
+    steps: f64,
+    near: f64,
+    opp_half: f64,
+    stuck: f64,
+    path: f64,
+    games: f64,
+    sighted: f64,
+    first_sight: f64,
+}
+
+impl RobotAcc {
+    fn add(&mut self, o: &RobotAcc) {
+        self.steps += o.steps;
+        self.near += o.near;
+        self.opp_half += o.opp_half;
+        self.stuck += o.stuck;
+        self.path += o.path;
+        self.games += o.games;
+        self.sighted += o.sighted;
+        self.first_sight += o.first_sight;
+    }
+
+    fn finish(&self) -> RobotBehaviour {
+        let steps = self.steps.max(1.0);
+        RobotBehaviour {
+            near_own_goal: self.near / steps,
+            opponent_half: self.opp_half / steps,
+            stuck: self.stuck / steps,
+            path_length: self.path / self.games.max(1.0),
+            sighted_goal: self.sighted / self.games.max(1.0),
+            first_sight: if self.sighted > 0.0 { self.first_sight / self.sighted } else { 0.0 },
+        }
+    }
+}
+
+/// A team's robots' sums of one game, ordered by rank (see [`Behaviour::robots`]).
+fn ranked(robots: &[RobotAcc]) -> Vec<RobotAcc> {
+    let mut order: Vec<usize> = (0..robots.len()).collect();
+    order.sort_by(|&a, &b| {
+        let (ra, rb) = (&robots[a], &robots[b]);
+        rb.near.total_cmp(&ra.near).then(ra.opp_half.total_cmp(&rb.opp_half)).then(a.cmp(&b))
+    });
+    order.into_iter().map(|i| robots[i]).collect()
 }
 
 /// One team's sums over one game ([`Acc::capture`]) or over a group of games ([`Acc::captures`]).
@@ -54,6 +126,8 @@ struct Acc {
     contact: f64,
     spread: f64,
     spread_n: f64,
+    /// Per rank.
+    robots: Vec<RobotAcc>,
 }
 
 /// Replay every game and measure team `team_of[g]` (0 red, 1 green) of game g, and its opponent.
@@ -111,6 +185,7 @@ fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> 
     let k = cfg.game.team_size as usize;
     let unit = POS_ONE as f64;
     let touch = (2.0 * cfg.game.robot_radius + CONTACT_GAP) * unit;
+    let window = cfg.game.stuck_window;
     let (sh, mut parts) = step::split_games(&mut batch, None);
     let per_game: Vec<[Acc; 2]> = parts
         .par_iter_mut()
@@ -118,17 +193,40 @@ fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> 
             let mut acc = [Acc::default(), Acc::default()];
             let starts: Vec<(f64, f64)> = r.iter().map(|x| (x.x as f64, x.y as f64)).collect();
             let mut prev = starts.clone();
+            let mut anchor = starts.clone();
             let mut path = vec![0.0; r.len()];
+            let mut robot = vec![RobotAcc { games: 1.0, ..RobotAcc::default() }; r.len()];
+            let mut trace: Vec<RobotTrace> = Vec::with_capacity(r.len());
+            let goal_sectors = OPPONENT_GOAL * SECTORS..(OPPONENT_GOAL + 1) * SECTORS;
             while g.running() {
-                step::step_game(&sh, g, r, a, None);
+                trace.clear();
+                step::step_game(&sh, g, r, a, Some(&mut trace));
+                let window_end = g.step.is_multiple_of(window);
                 for (i, x) in r.iter().enumerate() {
                     let t = i / k;
                     let (px, py) = (x.x as f64, x.y as f64);
                     path[i] += ((px - prev[i].0).powi(2) + (py - prev[i].1).powi(2)).sqrt() / unit;
                     prev[i] = (px, py);
-                    let d_goal = ((px - g.goal_x[t] as f64).powi(2) + (py - g.goal_y[t] as f64).powi(2)).sqrt() / unit;
+                    let dist = |gx: i32, gy: i32| ((px - gx as f64).powi(2) + (py - gy as f64).powi(2)).sqrt() / unit;
+                    let d_goal = dist(g.goal_x[t], g.goal_y[t]);
+                    let d_opp = dist(g.goal_x[1 - t], g.goal_y[1 - t]);
                     acc[t].near += (d_goal < NEAR_GOAL) as u32 as f64;
                     acc[t].robot_steps += 1.0;
+                    let ra = &mut robot[i];
+                    ra.steps += 1.0;
+                    ra.near += (d_goal < NEAR_GOAL) as u32 as f64;
+                    ra.opp_half += (d_opp < d_goal) as u32 as f64;
+                    if window_end {
+                        let moved = ((px - anchor[i].0).powi(2) + (py - anchor[i].1).powi(2)).sqrt() / unit;
+                        if moved < cfg.game.stuck_distance {
+                            ra.stuck += window as f64;
+                        }
+                        anchor[i] = (px, py);
+                    }
+                    if ra.sighted == 0.0 && trace[i].readings[goal_sectors.clone()].iter().any(|&v| v > 0) {
+                        ra.sighted = 1.0;
+                        ra.first_sight = g.step as f64;
+                    }
                 }
                 for t in 0..2 {
                     let mine = &r[t * k..(t + 1) * k];
@@ -159,7 +257,9 @@ fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> 
                     a.path += path[i] / k as f64;
                     let net = ((prev[i].0 - starts[i].0).powi(2) + (prev[i].1 - starts[i].1).powi(2)).sqrt() / unit;
                     a.straight += if path[i] > 1e-9 { net / path[i] } else { 0.0 } / k as f64;
+                    robot[i].path = path[i];
                 }
+                a.robots = ranked(&robot[t * k..(t + 1) * k]);
             }
             acc
         })
@@ -183,6 +283,12 @@ fn add(s: &mut Acc, a: &Acc) {
     s.contact += a.contact;
     s.spread += a.spread;
     s.spread_n += a.spread_n;
+    if s.robots.len() < a.robots.len() {
+        s.robots.resize(a.robots.len(), RobotAcc::default());
+    }
+    for (sum, r) in s.robots.iter_mut().zip(&a.robots) {
+        sum.add(r);
+    }
 }
 
 fn finish(a: Acc) -> Behaviour {
@@ -207,12 +313,21 @@ fn finish(a: Acc) -> Behaviour {
         near_own_goal: a.near / a.robot_steps.max(1.0),
         contact_steps: a.contact / n,
         spread: a.spread / a.spread_n.max(1.0),
+        robots: a.robots.iter().map(RobotAcc::finish).collect(),
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn robots_rank_by_steps_near_their_own_goal_then_fewer_in_the_opponents_half() {
+        let r = |near: f64, opp_half: f64, path: f64| RobotAcc { near, opp_half, path, ..RobotAcc::default() };
+        let order = ranked(&[r(5.0, 1.0, 1.0), r(9.0, 0.0, 2.0), r(5.0, 0.0, 3.0), r(5.0, 0.0, 4.0)]);
+        let paths: Vec<f64> = order.iter().map(|a| a.path).collect();
+        assert_eq!(paths, [2.0, 3.0, 4.0, 1.0]);
+    }
 
     #[test]
     fn capture_quantiles_are_the_sorted_steps_read_off_the_counts() {

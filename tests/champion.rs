@@ -61,6 +61,31 @@ fn tournament_reports_records_with_intervals_and_plots() {
     );
     assert!(kb["spread"].as_f64().unwrap() > 0.0 && (0.0..=1.0).contains(&idle["near_own_goal"].as_f64().unwrap()));
     assert_eq!(idle["contact_steps"], kb["contact_steps"], "a contact touches both teams");
+    // per robot, by rank: three ranks a team; rank 0 the most time near its own goal; the ranks' paths
+    // average to the team's; idle robots never move (stuck in every whole window) and never see
+    let ranks = |b: &Value| b["robots"].as_array().unwrap().clone();
+    let f = |r: &Value, k: &str| r[k].as_f64().unwrap();
+    for b in [idle, kb] {
+        let rs = ranks(b);
+        assert_eq!(rs.len(), 3);
+        assert!(rs.windows(2).all(|w| f(&w[0], "near_own_goal") >= f(&w[1], "near_own_goal")), "{rs:?}");
+        let mean_path = rs.iter().map(|r| f(r, "path_length")).sum::<f64>() / 3.0;
+        assert!((mean_path - f(b, "path_length")).abs() < 1e-9, "{mean_path} {}", b["path_length"]);
+        for r in &rs {
+            for k in ["near_own_goal", "opponent_half", "stuck", "sighted_goal"] {
+                assert!((0.0..=1.0).contains(&f(r, k)), "{k} {r}");
+            }
+        }
+    }
+    for r in ranks(idle) {
+        assert_eq!((f(&r, "path_length"), f(&r, "sighted_goal"), f(&r, "first_sight")), (0.0, 0.0, 0.0));
+        assert!(f(&r, "stuck") > 0.5, "idle robots are stuck in every whole window: {r}");
+    }
+    for r in ranks(kb) {
+        assert!(f(&r, "stuck") < f(&ranks(idle)[0], "stuck"), "kb moves: {r}");
+    }
+    let sighted = ranks(kb).iter().map(|r| f(r, "sighted_goal")).fold(0.0, f64::max);
+    assert!(sighted > 0.0 && f(&ranks(kb)[0], "first_sight") >= 0.0, "kb captured, so it saw the goal");
     assert!(recs[0]["losses"].as_u64().unwrap() > 0, "kb captures against idle");
     assert_eq!(&std::fs::read(&plot).unwrap()[..4], b"\x89PNG");
     // same starts for every controller: the same controller twice gives the same record

@@ -1,6 +1,6 @@
 //! The coevolution method: distinct peers, hall-of-fame opponents, each individual scored from its own
 //! games, the approach bonus, the kb-free champion panel (kb never plays in training or selection),
-//! the sector variation's networks, and its configs checked.
+//! the sector variation's networks (linear, and with mirrored hidden pairs), and its configs checked.
 
 mod common;
 
@@ -255,6 +255,24 @@ fn the_sector_variation_evolves_mirror_symmetric_networks_that_read_the_whole_fi
 }
 
 #[test]
+fn the_hidden_and_recurrent_kinds_evolve_mirrored_hidden_pairs() {
+    use ctf_evo::evolve::mirror::is_mirrored;
+    for (kind, self_loops) in [("hidden", false), ("recurrent", true)] {
+        let cfgfile = tmp(kind).with_extension("toml");
+        std::fs::write(&cfgfile, format!("[coevolution]\nnetwork = \"{kind}\"\nhidden_rate = 1.0\n")).unwrap();
+        let hall = hall_genomes(kind, &["--config", cfgfile.to_str().unwrap()]);
+        assert!(hall.iter().any(|g| g.hidden >= 2), "{kind}: no champion has a hidden pair");
+        for g in &hall {
+            assert!(g.hidden.is_multiple_of(2) && is_mirrored(g), "{kind}: {g:?}");
+            let loops = g.connections.iter().any(|c| c.from == c.to);
+            assert!(!loops || self_loops, "{kind}: a self-connection");
+        }
+        assert_eq!(hall.iter().any(|g| g.connections.iter().any(|c| c.from == c.to)), self_loops, "{kind}");
+        std::fs::remove_file(cfgfile).ok();
+    }
+}
+
+#[test]
 fn paper_and_coevolution_configs_are_checked() {
     let d = tmp("badcfg");
     let f = d.with_extension("toml");
@@ -264,6 +282,16 @@ fn paper_and_coevolution_configs_are_checked() {
         ("[coevolution]\nchampion = \"best\"\n", "unknown variant `best`"),
         ("[coevolution]\npeers = 0\n", "coevolution.peers = 0"),
         ("[coevolution]\ngenerated_mazes = 65\n", "coevolution.generated_mazes = 65 is out of range"),
+        ("[coevolution]\nnetwork = \"deep\"\n", "unknown variant `deep`"),
+        ("[coevolution]\nhidden_rate = 1.5\n", "coevolution.hidden_rate = 1.5 is out of range"),
+        (
+            "[coevolution]\nnetwork = \"recurrent\"\nvariation = \"mutation\"\n",
+            "coevolution.network = \"recurrent\" needs coevolution.variation = \"sector\"",
+        ),
+        (
+            "[coevolution]\nnetwork = \"hidden\"\n[evolve]\ninitial_hidden_max = 0\n[net]\nmax_hidden = 1\n",
+            "needs net.max_hidden of at least 2",
+        ),
     ] {
         std::fs::write(&f, text).unwrap();
         let o = evolve(&d, &["--config", f.to_str().unwrap()]);

@@ -342,3 +342,37 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
         assert_eq!(outcomes, a.outcomes(), "outcome records of a split batch ({parts} parts), team size {k}");
     }
 }
+
+#[test]
+fn mirrored_hidden_and_recurrent_networks_conform() {
+    // the coevolution network kinds (src/evolve/mirror.rs): hidden pairs fed by sector filters, with and
+    // without self-connections, built as a run builds them, against kb and each other, every step equal
+    use ctf_evo::config::{NetConfig, NetworkKind};
+    use ctf_evo::evolve::{mirror, mutate};
+    let Some(g) = gpu() else { return };
+    let caps = NetConfig::default();
+    let net = |kind: NetworkKind, seed: u64| {
+        let mut rng = Rng::new(seed, 3);
+        let mut n = Genome { hidden: 0, connections: Vec::new() };
+        for _ in 0..12 {
+            mutate::perturb_sectors(&mut n, &mut rng, 0.5, &caps);
+            mirror::perturb_hidden(&mut n, &mut rng, 0.8, kind, &caps);
+        }
+        assert!(n.hidden >= 2 && mirror::is_mirrored(&n));
+        Controller::Net(Arc::new(n))
+    };
+    let (hidden, recurrent) = (net(NetworkKind::Hidden, 1), net(NetworkKind::Recurrent, 2));
+    let worlds = all_worlds();
+    let mut cfg = Config::default();
+    cfg.game.max_steps = 300;
+    let pairs = [(hidden.clone(), Controller::Kb), (Controller::Kb, recurrent.clone()), (recurrent, hidden)];
+    let specs: Vec<GameSpec> = (0..24)
+        .map(|i| {
+            let (red, green) = pairs[i % 3].clone();
+            GameSpec { world: i % worlds.len(), start_seed: 900 + i as u64, red, green }
+        })
+        .collect();
+    let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
+    let end = same_every_step(&g, batch, 300, "mirrored networks");
+    assert!(end.games.iter().any(|x| x.outcome != RUNNING), "some game ends");
+}

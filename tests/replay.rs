@@ -230,6 +230,32 @@ fn the_viewer_shows_the_replays_poses_in_a_headless_browser() {
             "draw" => assert!(outcome.starts_with("draw"), "{outcome}"),
             team => assert_eq!(outcome, format!("{team} wins: capture at step {}", g["capture_step"])),
         }
+        // the per-robot table: what each robot did up to this frame, recomputed here from the replay
+        let poses = g["poses"].as_array().unwrap();
+        let (goals, k) = (&g["goals"], r["team_size"].as_u64().unwrap() as usize);
+        let at = |f: usize, i: usize, c: usize| poses[f][i][c].as_f64().unwrap();
+        let robots = state["robots"].as_array().unwrap();
+        assert_eq!(robots.len(), 2 * k);
+        for (i, shown) in robots.iter().enumerate() {
+            let t = i / k;
+            let goal = |t: usize| (goals[t][0].as_f64().unwrap(), goals[t][1].as_f64().unwrap());
+            let (mut near, mut half, mut path, mut sight) = (0, 0, 0.0, None);
+            for fr in 1..=f {
+                let (x, y) = (at(fr, i, 0), at(fr, i, 1));
+                let own = (x - goal(t).0).hypot(y - goal(t).1);
+                near += (own < 3.0) as u64;
+                half += ((x - goal(1 - t).0).hypot(y - goal(1 - t).1) < own) as u64;
+                path += (x - at(fr - 1, i, 0)).hypot(y - at(fr - 1, i, 1));
+                let seen = g["readings"][fr - 1][i].as_array().unwrap()[120..150].iter().any(|v| v.as_u64() > Some(0));
+                if sight.is_none() && seen {
+                    sight = Some(fr as u64);
+                }
+            }
+            assert_eq!((shown["near"].as_u64(), shown["opponent_half"].as_u64()), (Some(near), Some(half)), "{shown}");
+            assert!((shown["path"].as_f64().unwrap() - path).abs() < 1e-3, "{shown} {path}");
+            assert_eq!(shown["first_sight"].as_u64(), sight, "{shown}");
+            assert!(shown["rank"].as_u64().unwrap() < k as u64);
+        }
         let errors = dom.split("<div id=\"errors\">").nth(1).unwrap().split("</div>").next().unwrap();
         assert_eq!(errors, "", "the page reported errors");
     }

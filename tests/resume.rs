@@ -40,6 +40,30 @@ fn resume_after_fewer_generations_equals_an_uninterrupted_run() {
 }
 
 #[test]
+fn a_run_with_recurrent_pairs_resumes_identically() {
+    // the networks with hidden state: their genomes in the checkpoint, the run's own config on resume
+    let (a, b) = (tmp("rec-full"), tmp("rec-split"));
+    let cfg = a.with_extension("toml");
+    std::fs::write(&cfg, "[coevolution]\nnetwork = \"recurrent\"\nhidden_rate = 0.5\n").unwrap();
+    let with =
+        |gens: &'static str| vec!["--generations", gens, "--checkpoint-every", "2", "--config", cfg.to_str().unwrap()];
+    ok(&common::evolve_small(&a, &with("6")));
+    ok(&common::evolve_small(&b, &with("3")));
+    ok(&common::evolve_small(&b, &["--generations", "6", "--resume"]));
+    assert_eq!(csv_without_seconds(&a), csv_without_seconds(&b));
+    for f in ["checkpoint.json", "best.json", "config.toml", "hall.jsonl", "champion.json"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f} differs");
+    }
+    let hall = std::fs::read_to_string(a.join("hall.jsonl")).unwrap();
+    let hidden = |l: &str| serde_json::from_str::<Value>(l).unwrap()["genome"]["hidden"].as_u64().unwrap();
+    assert!(hall.lines().any(|l| hidden(l) >= 2), "the run evolved hidden pairs");
+    for d in [a, b] {
+        std::fs::remove_dir_all(d).ok();
+    }
+    std::fs::remove_file(cfg).ok();
+}
+
+#[test]
 fn ctrl_c_checkpoints_and_resume_continues_identically() {
     let (a, b) = (tmp("int-full"), tmp("int-split"));
     ok(&evolve(&a, &["--generations", "300", "--checkpoint-every", "100"]));

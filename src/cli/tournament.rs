@@ -5,7 +5,7 @@ use super::common::{Common, TOURNAMENT_SEED};
 use super::render::ReplayArgs;
 use anyhow::{bail, Result};
 use clap::Args;
-use ctf_evo::behaviour::Measures;
+use ctf_evo::behaviour::{Behaviour, Measures};
 use ctf_evo::{eval, player, report, world};
 use std::path::PathBuf;
 
@@ -28,6 +28,9 @@ pub struct TournamentArgs {
     pub seed: u64,
     #[arg(long)]
     pub json: bool,
+    /// Print what each controller's team and robots do (as `--json` reports it), replayed on the CPU.
+    #[arg(long)]
+    pub behaviour: bool,
     /// Write the Figure 6 chart, .svg or .png.
     #[arg(long)]
     pub plot: Option<PathBuf>,
@@ -80,9 +83,10 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
         let title = format!("{} games against {} in {}", a.games, a.vs, w.name);
         report::write_picture(p, &ctf_evo::plot::tournament_svg(&title, &a.vs, &records))?;
     }
-    if a.json {
-        // what the controllers do, from the same games replayed on the CPU (outside the hashed state)
-        // in the same batches as the games were played
+    // what the controllers do, from the same games replayed on the CPU (outside the hashed state) in
+    // the same batches as the games were played
+    let mut behaviour = Vec::new();
+    if a.json || a.behaviour {
         let mut measures = Measures::new(controllers.len());
         let bar = games_bar(total, chunk);
         for start in (0..total).step_by(chunk as usize) {
@@ -94,7 +98,9 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
             bar.set_position(games.end);
         }
         bar.finish_and_clear();
-        let behaviour = measures.finish();
+        behaviour = measures.finish();
+    }
+    if a.json {
         let records: Vec<serde_json::Value> = records
             .iter()
             .zip(&behaviour)
@@ -130,11 +136,52 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
                 cell(r.draws, r.draws_ci)
             );
         }
+        for (r, (mine, theirs)) in records.iter().zip(&behaviour) {
+            print_behaviour(&r.label, &a.vs, mine, theirs);
+        }
         if let Some(p) = &a.plot {
             println!("chart written to {}", p.display());
         }
     }
     Ok(())
+}
+
+/// The `--behaviour` table of one controller: its team beside its opponent's, then each team's robots
+/// by rank (rank 0 spends the most steps near its own goal).
+fn print_behaviour(label: &str, opponent: &str, mine: &Behaviour, theirs: &Behaviour) {
+    let pct = |x: f64| format!("{:.1} %", 100.0 * x);
+    let median = |b: &Behaviour| b.capture_steps.get(2).map_or("-".to_string(), |s| s.to_string());
+    println!();
+    println!("{:<44} {:>14} {:>14}", format!("behaviour of {label}"), "controller", opponent);
+    let both = |f: &dyn Fn(&Behaviour) -> String| (f(mine), f(theirs));
+    let rows = [
+        ("share of games in which the team captures", both(&|b| pct(b.capture_share))),
+        ("median capture step", both(&median)),
+        ("path length of a robot per game (units)", both(&|b| format!("{:.1}", b.path_length))),
+        ("straightness (start-to-end / path)", both(&|b| format!("{:.2}", b.straightness))),
+        ("robot-steps near its own goal", both(&|b| pct(b.near_own_goal))),
+        ("steps a game touching an opponent", both(&|b| format!("{:.0}", b.contact_steps))),
+    ];
+    for (name, (x, y)) in rows {
+        println!("  {name:<42} {x:>14} {y:>14}");
+    }
+    println!(
+        "  {:<16} {:>6} {:>12} {:>14} {:>7} {:>6} {:>12} {:>11}",
+        "robot", "rank", "near own goal", "opponent half", "stuck", "path", "sees goal", "first sight"
+    );
+    for (who, b) in [("controller", mine), (opponent, theirs)] {
+        for (rank, r) in b.robots.iter().enumerate() {
+            println!(
+                "  {who:<16} {rank:>6} {:>12} {:>14} {:>7} {:>6.1} {:>12} {:>11.0}",
+                pct(r.near_own_goal),
+                pct(r.opponent_half),
+                pct(r.stuck),
+                r.path_length,
+                pct(r.sighted_goal),
+                r.first_sight
+            );
+        }
+    }
 }
 
 /// A bar (on stderr, so beside `--json` too) over the games of a tournament played in more than one

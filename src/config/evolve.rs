@@ -151,6 +151,29 @@ pub enum Variation {
     Mutation,
 }
 
+/// Which networks a coevolution run under `variation = "sector"` evolves (src/evolve/mirror.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum NetworkKind {
+    /// Readings and bias straight to the motors: no hidden neuron.
+    Linear,
+    /// Also mirrored pairs of hidden neurons, each fed by sector-coherent filters of the readings.
+    Hidden,
+    /// The hidden pairs with a self-connection each: a memory of what was seen.
+    Recurrent,
+}
+
+impl NetworkKind {
+    /// The name a config file gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            NetworkKind::Linear => "linear",
+            NetworkKind::Hidden => "hidden",
+            NetworkKind::Recurrent => "recurrent",
+        }
+    }
+}
+
 /// The options of `method = "coevolution"` (docs/COEVOLUTION.md). None of them is used by the paper
 /// method. Each is a departure from the paper that docs/REPRODUCTION.md measures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -196,6 +219,11 @@ pub struct CoevolutionConfig {
     pub variation: Variation,
     /// Sector-coherent mutations that build each initial network under `variation = "sector"`.
     pub initial_sector_mutations: u32,
+    /// The networks evolved under `variation = "sector"`.
+    pub network: NetworkKind,
+    /// Under a `network` with hidden neurons, the share of offspring whose mutation adds or changes a
+    /// hidden pair (src/evolve/mirror.rs) instead of the direct sector-coherent one.
+    pub hidden_rate: f64,
 }
 
 impl Default for CoevolutionConfig {
@@ -216,6 +244,8 @@ impl Default for CoevolutionConfig {
             progress_games: 20,
             variation: Variation::Sector,
             initial_sector_mutations: 10,
+            network: NetworkKind::Linear,
+            hidden_rate: 0.25,
         }
     }
 }

@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 mod evolve;
-pub use evolve::{ChampionRule, CoevolutionConfig, EvolveConfig, Method, Mode, SensorClass, Variation};
+pub use evolve::{ChampionRule, CoevolutionConfig, EvolveConfig, Method, Mode, NetworkKind, SensorClass, Variation};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -304,6 +304,20 @@ impl Config {
         check("coevolution.progress_every", c.progress_every as f64, 0.0, 1_000_000.0)?;
         check("coevolution.progress_games", c.progress_games as f64, 2.0, 100_000.0)?;
         check("coevolution.initial_sector_mutations", c.initial_sector_mutations as f64, 0.0, 10_000.0)?;
+        check("coevolution.hidden_rate", c.hidden_rate, 0.0, 1.0)?;
+        if c.network != NetworkKind::Linear && c.variation != Variation::Sector {
+            bail!(
+                "coevolution.network = \"{}\" needs coevolution.variation = \"sector\" (its hidden pairs are made by \
+                 the sector-coherent operators)",
+                c.network.name()
+            );
+        }
+        if c.network != NetworkKind::Linear && self.net.max_hidden < 2 {
+            bail!(
+                "coevolution.network = \"{}\" needs net.max_hidden of at least 2 (one mirrored pair)",
+                c.network.name()
+            );
+        }
         if !c.progress_games.is_multiple_of(2) {
             bail!("coevolution.progress_games = {} must be even (colours alternate)", c.progress_games);
         }

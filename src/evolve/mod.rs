@@ -17,13 +17,14 @@ pub mod diversity;
 pub mod fitness;
 pub mod hall;
 pub mod matches;
+pub mod mirror;
 pub mod mutate;
 pub mod pairing;
 pub mod panel;
 pub mod run;
 
 use crate::backend::Backend;
-use crate::config::{Config, Method, ValidConfig};
+use crate::config::{Config, Method, NetworkKind, ValidConfig};
 use crate::game::{Batch, GameSpec, Outcome};
 use crate::net::Genome;
 use crate::result::Winner;
@@ -343,7 +344,13 @@ impl Evolution {
                 let mut rng = Rng::new(derive(gen_seed, i as u64), STREAM_MUTATE);
                 Arc::new(if sector {
                     let mut g = (*self.population[p]).clone();
-                    mutate::perturb_sectors(&mut g, &mut rng, m.sector_sigma, caps);
+                    let co = &self.cfg.coevolution;
+                    // drawn only with hidden neurons, so linear runs keep their random streams
+                    if co.network != NetworkKind::Linear && rng.chance(co.hidden_rate) {
+                        mirror::perturb_hidden(&mut g, &mut rng, m.sector_sigma, co.network, caps);
+                    } else {
+                        mutate::perturb_sectors(&mut g, &mut rng, m.sector_sigma, caps);
+                    }
                     g
                 } else {
                     mutate::mutate(&self.population[p], &mut rng, m, caps)

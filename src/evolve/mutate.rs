@@ -131,8 +131,7 @@ pub fn perturb_sectors(g: &mut Genome, rng: &mut Rng, sigma: f64, caps: &NetConf
     let left = (N_INPUTS + g.hidden) as u32;
     let right = left + 1;
     let target = rng.below(CLASSES as u64 + 1) as usize;
-    let ramp = rng.chance(0.5);
-    let (centre, span) = (rng.range(0.0, (SECTORS - 1) as f64), rng.range(1.0, 15.0));
+    let profile = Profile::draw(rng);
     let amplitude = normal(rng) * sigma * VAL_ONE as f64;
     if target == CLASSES {
         let dw = amplitude.round() as i32;
@@ -140,20 +139,39 @@ pub fn perturb_sectors(g: &mut Genome, rng: &mut Rng, sigma: f64, caps: &NetConf
         add_weight(g, BIAS as u32, right, dw, caps);
         return;
     }
-    let last = (SECTORS - 1) as f64;
-    let profile = |s: usize| {
-        let s = s as f64;
-        if ramp {
-            (2.0 * s - last) / last
-        } else {
-            let x = (s - centre) / span;
-            (1.0 - x * x).max(0.0)
-        }
-    };
     for s in 0..SECTORS {
         let from = (target * SECTORS + s) as u32;
-        add_weight(g, from, left, (amplitude * profile(s)).round() as i32, caps);
-        add_weight(g, from, right, (amplitude * profile(SECTORS - 1 - s)).round() as i32, caps);
+        add_weight(g, from, left, (amplitude * profile.at(s)).round() as i32, caps);
+        add_weight(g, from, right, (amplitude * profile.at(SECTORS - 1 - s)).round() as i32, caps);
+    }
+}
+
+/// The shape of a sector-coherent change over the 30 sectors: a ramp across the field of view, or an
+/// inverted parabola over 1 to 15 sectors either side of a centre.
+#[derive(Clone, Copy, Debug)]
+pub struct Profile {
+    ramp: bool,
+    centre: f64,
+    span: f64,
+}
+
+impl Profile {
+    /// A random profile; draws, in order, ramp or bump, the centre and the span (both drawn either way).
+    pub fn draw(rng: &mut Rng) -> Profile {
+        let ramp = rng.chance(0.5);
+        let (centre, span) = (rng.range(0.0, (SECTORS - 1) as f64), rng.range(1.0, 15.0));
+        Profile { ramp, centre, span }
+    }
+
+    /// The profile at sector `s`, in [−1, 1] for a ramp and [0, 1] for a bump.
+    pub fn at(&self, s: usize) -> f64 {
+        let (s, last) = (s as f64, (SECTORS - 1) as f64);
+        if self.ramp {
+            (2.0 * s - last) / last
+        } else {
+            let x = (s - self.centre) / self.span;
+            (1.0 - x * x).max(0.0)
+        }
     }
 }
 
