@@ -200,14 +200,17 @@ fn check_result(bytes: &[u8]) {
 }
 
 #[test]
-fn the_unseen_mazes_are_valid_and_none_of_the_built_in_worlds() {
+fn the_unseen_worlds_are_valid_and_none_of_the_built_in_worlds() {
     let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/worlds");
     let a = ctf_evo::world::World::load(std::path::Path::new(&format!("{dir}/unseen-maze.txt"))).unwrap();
     let b = ctf_evo::world::World::load(std::path::Path::new(&format!("{dir}/unseen-maze-large.txt"))).unwrap();
+    let c = ctf_evo::world::World::load(std::path::Path::new(&format!("{dir}/unseen-halls.txt"))).unwrap();
     assert_eq!((a.width, a.height, b.width, b.height), (24, 18, 36, 27), "one larger than 24 × 18");
+    assert_eq!((c.width, c.height), (48, 32), "open halls, another shape");
     for (name, text) in ctf_evo::world::EMBEDDED {
         let w = ctf_evo::world::World::parse(text.as_bytes(), name, name).unwrap();
         assert_ne!(w.to_text(), a.to_text(), "{name}");
+        assert_ne!(w.to_text(), c.to_text(), "{name}");
         assert!(!name.starts_with("unseen"), "the unseen mazes are files, not built-in worlds a run could train on");
     }
 }
