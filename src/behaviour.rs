@@ -185,7 +185,7 @@ fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> 
     let k = cfg.game.team_size as usize;
     let unit = POS_ONE as f64;
     let touch = (2.0 * cfg.game.robot_radius + CONTACT_GAP) * unit;
-    let window = cfg.game.stuck_window;
+    let (window, stuck_d2) = (cfg.game.stuck_window, batch.params.stuck_d2);
     let (sh, mut parts) = step::split_games(&mut batch, None);
     let per_game: Vec<[Acc; 2]> = parts
         .par_iter_mut()
@@ -193,7 +193,8 @@ fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> 
             let mut acc = [Acc::default(), Acc::default()];
             let starts: Vec<(f64, f64)> = r.iter().map(|x| (x.x as f64, x.y as f64)).collect();
             let mut prev = starts.clone();
-            let mut anchor = starts.clone();
+            // where each robot's current stuck window began (Q16, as the game keeps it)
+            let mut anchor: Vec<(i32, i32)> = r.iter().map(|x| (x.x, x.y)).collect();
             let mut path = vec![0.0; r.len()];
             let mut robot = vec![RobotAcc { games: 1.0, ..RobotAcc::default() }; r.len()];
             let mut trace: Vec<RobotTrace> = Vec::with_capacity(r.len());
@@ -210,18 +211,16 @@ fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> 
                     let dist = |gx: i32, gy: i32| ((px - gx as f64).powi(2) + (py - gy as f64).powi(2)).sqrt() / unit;
                     let d_goal = dist(g.goal_x[t], g.goal_y[t]);
                     let d_opp = dist(g.goal_x[1 - t], g.goal_y[1 - t]);
-                    acc[t].near += (d_goal < NEAR_GOAL) as u32 as f64;
-                    acc[t].robot_steps += 1.0;
                     let ra = &mut robot[i];
                     ra.steps += 1.0;
                     ra.near += (d_goal < NEAR_GOAL) as u32 as f64;
                     ra.opp_half += (d_opp < d_goal) as u32 as f64;
                     if window_end {
-                        let moved = ((px - anchor[i].0).powi(2) + (py - anchor[i].1).powi(2)).sqrt() / unit;
-                        if moved < cfg.game.stuck_distance {
+                        // the game's own test (game::resolve_step), in its integers
+                        if crate::game::d2_q6(x.x, x.y, anchor[i].0, anchor[i].1) < stuck_d2 {
                             ra.stuck += window as f64;
                         }
-                        anchor[i] = (px, py);
+                        anchor[i] = (x.x, x.y);
                     }
                     if ra.sighted == 0.0 && trace[i].readings[goal_sectors.clone()].iter().any(|&v| v > 0) {
                         ra.sighted = 1.0;
@@ -258,6 +257,8 @@ fn play_and_measure(cfg: &ValidConfig, worlds: &[World], specs: &[GameSpec]) -> 
                     let net = ((prev[i].0 - starts[i].0).powi(2) + (prev[i].1 - starts[i].1).powi(2)).sqrt() / unit;
                     a.straight += if path[i] > 1e-9 { net / path[i] } else { 0.0 } / k as f64;
                     robot[i].path = path[i];
+                    a.near += robot[i].near;
+                    a.robot_steps += robot[i].steps;
                 }
                 a.robots = ranked(&robot[t * k..(t + 1) * k]);
             }

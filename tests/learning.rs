@@ -19,12 +19,10 @@ const WORLDS: [&str; 3] = ["02", "04", "eval"];
 /// The late champion's wins and losses, summed over [`WORLDS`], against each of `opponents`.
 fn record_against(late: &str, opponents: &[&str]) -> Vec<(u64, u64)> {
     let mut sums = vec![(0, 0); opponents.len()];
+    let games = GAMES.to_string();
     for w in WORLDS {
-        let mut args = vec!["tournament", "--vs", late, "--world", w, "--max-steps", STEPS, "--json"];
-        args.extend(["--backend", "cpu", "--games"]);
-        let games = GAMES.to_string();
-        args.push(&games);
-        args.push("--controller");
+        let mut args = vec!["tournament", "--vs", late, "--world", w, "--max-steps", STEPS, "--games", &games];
+        args.extend(["--json", "--backend", "cpu", "--controller"]);
         args.extend_from_slice(opponents);
         let v: Value = serde_json::from_str(&run_ok(&args)).unwrap();
         for (sum, r) in sums.iter_mut().zip(v["records"].as_array().unwrap()) {

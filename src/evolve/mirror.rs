@@ -12,10 +12,10 @@
 //! no hidden neuron feeds another, since neurons update in index order (src/net.rs) and a connection
 //! between the two of a pair would read one's new value and the other's old one, breaking the mirror.
 
-use super::mutate::{normal, Profile};
+use super::mutate::{add_weight, normal, Profile};
 use crate::config::{NetConfig, NetworkKind};
 use crate::fixed::VAL_ONE;
-use crate::net::{Connection, Genome, BIAS, MAX_WEIGHT_Q, N_INPUTS, N_OUTPUTS};
+use crate::net::{Genome, BIAS, N_INPUTS, N_OUTPUTS};
 use crate::rng::Rng;
 use crate::sense::{CLASSES, SECTORS};
 
@@ -46,22 +46,16 @@ pub fn is_mirrored(g: &Genome) -> bool {
             .all(|c| g.connections.iter().any(|d| d.from == m(c.from) && d.to == m(c.to) && d.weight == c.weight))
 }
 
-/// Add `dw` (Q12) to `from → to` and to its mirror image, making them if missing; nothing changes
-/// when the cap leaves no room for both.
+/// Add `dw` (Q12) to `from → to` and to its mirror image ([`add_weight`] each); nothing changes when the
+/// cap leaves no room for both.
 fn add_mirrored(g: &mut Genome, from: u32, to: u32, dw: i32, caps: &NetConfig) {
-    if dw == 0 {
-        return;
-    }
     let pair = [(from, to), (mirror(from, g.hidden), mirror(to, g.hidden))];
     let missing = pair.iter().filter(|&&(f, t)| !g.connections.iter().any(|c| c.from == f && c.to == t)).count();
-    if g.connections.len() + missing > caps.max_connections as usize {
+    if dw == 0 || g.connections.len() + missing > caps.max_connections as usize {
         return;
     }
     for (f, t) in pair {
-        match g.connections.iter_mut().find(|c| c.from == f && c.to == t) {
-            Some(c) => c.weight = (c.weight + dw).clamp(-MAX_WEIGHT_Q, MAX_WEIGHT_Q),
-            None => g.connections.push(Connection { from: f, to: t, weight: dw.clamp(-MAX_WEIGHT_Q, MAX_WEIGHT_Q) }),
-        }
+        add_weight(g, f, t, dw, caps);
     }
 }
 

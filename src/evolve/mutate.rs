@@ -110,7 +110,7 @@ pub fn remove_neuron(g: &mut Genome, rng: &mut Rng) -> bool {
 
 /// Add `dw` (Q12) to the weight of `from → to`, making the connection if it is missing and the cap
 /// allows; a missing connection with `dw` 0 is not made.
-fn add_weight(g: &mut Genome, from: u32, to: u32, dw: i32, caps: &NetConfig) {
+pub(super) fn add_weight(g: &mut Genome, from: u32, to: u32, dw: i32, caps: &NetConfig) {
     if let Some(c) = g.connections.iter_mut().find(|c| c.from == from && c.to == to) {
         c.weight = (c.weight + dw).clamp(-MAX_WEIGHT_Q, MAX_WEIGHT_Q);
     } else if dw != 0 && g.connections.len() < caps.max_connections as usize {
