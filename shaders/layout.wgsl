@@ -58,7 +58,8 @@ struct WorldHeader {
 
 
 
-// The size of the batch and of the dispatch grids, and where the networks start in `worlds_and_nets`.
+// The size of the batch and of the dispatch grids, and where the networks and the oracle's distance
+// fields start in `worlds_and_nets`.
 struct Dispatch {
     n_games: u32,
     n_robots: u32,
@@ -66,8 +67,8 @@ struct Dispatch {
     robots_per_row: u32,
     sectors_per_row: u32,
     nets_at: u32,
+    fields_at: u32,
     pad0: u32,
-    pad1: u32,
 }
 
 // Seven storage buffers at most (five with the lookups in uniform buffers): WebGPU's default limit is
@@ -79,7 +80,8 @@ struct Dispatch {
 // The batch's worlds and networks, read-only, four words an element (src/backend/gpu/pack.rs
 // `WorldsAndNets`): the world headers, then from dispatch.nets_at one element per genome (first neuron,
 // hidden), one per neuron (first connection, end; element indices into this array), and the
-// connections four to an element, each `weight << 9 | source`, a neuron's run padded with zeros.
+// connections four to an element, each `weight << 9 | source`, a neuron's run padded with zeros, then
+// from dispatch.fields_at the oracle's distance fields (oracle.wgsl).
 @group(0) @binding(BINDING_WORLDS_AND_NETS) var<storage, read> worlds_and_nets: array<vec4<i32>>;
 // the cells: lookup_storage.wgsl or lookup_uniform.wgsl
 @group(0) @binding(BINDING_GAMES) var<storage, read_write> games: array<Game>;
@@ -118,6 +120,11 @@ fn controllers(g: Game) -> vec2<u32> {
 fn world(i: u32) -> WorldHeader {
     let w = bitcast<vec4<u32>>(worlds_and_nets[i]);
     return WorldHeader(w.x, w.y, w.z, w.w);
+}
+
+// Is controller code c a network's (src/layout.rs `is_net`)?
+fn is_net(c: u32) -> bool {
+    return c >= CTRL_NET && c < CTRL_ORACLE;
 }
 
 // Hidden neurons of genome `idx`.

@@ -69,12 +69,14 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
         vals[N_READINGS - PACKED_READINGS] = VAL_ONE;
         if (ctrl == CTRL_KB) {
             m = kb();
+        } else if (ctrl >= CTRL_ORACLE) {
+            m = oracle(g, rbase, i, ctrl - CTRL_ORACLE);
         } else {
             let idx = ctrl - CTRL_NET;
             let s = net_hidden(idx) + N_OUTPUTS;
             // this robot's slice of the game's activations: red's robots first, then green's
             var at = g.act_offset + (i % k) * s;
-            if (team == 1u && g.controller[0] >= CTRL_NET) {
+            if (team == 1u && is_net(g.controller[0])) {
                 at = at + k * (net_hidden(g.controller[0] - CTRL_NET) + N_OUTPUTS);
             }
             for (var j = 0u; j < s; j = j + 1u) {

@@ -4,7 +4,7 @@
 
 use crate::backend::Backend;
 use crate::config::Config;
-use crate::game::{Batch, Game, GameSpec, Robot, CTRL_NET};
+use crate::game::{is_net, Batch, Game, GameSpec, Robot, CTRL_NET};
 use anyhow::Result;
 use std::fmt;
 
@@ -120,7 +120,7 @@ pub fn first_difference(want: &Batch, got: &Batch) -> Option<Difference> {
         // the game's activations: each network robot's slice in turn, red's robots first
         let mut start = a.act_offset as usize;
         for (team, &c) in a.controller.iter().enumerate() {
-            if c < CTRL_NET {
+            if !is_net(c) {
                 continue;
             }
             let s = want.nets.state_size(c - CTRL_NET);

@@ -76,8 +76,10 @@ pub fn tournament(
     seed: u64,
     backend: &dyn Backend,
 ) -> Result<Vec<Record>> {
-    let state = controllers.iter().map(|c| c.1.state_size()).max().unwrap_or(0) + opponent.state_size();
-    let chunk = memory::chunk_games(cfg.game.team_size, state);
+    let k = cfg.game.team_size;
+    let state =
+        controllers.iter().map(|c| c.1.memory_state(k, world)).max().unwrap_or(0) + opponent.memory_state(k, world);
+    let chunk = memory::chunk_games(k, state);
     tournament_in_chunks(cfg, world, controllers, opponent, games as u64, seed, backend, chunk, &|_| {})
 }
 

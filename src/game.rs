@@ -14,9 +14,10 @@ use bytemuck::Zeroable;
 use std::sync::Arc;
 
 pub use crate::layout::{
-    Game, Outcome, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, DRAW, GREEN_WINS, MAX_ROBOTS,
-    RED_WINS, RUNNING,
+    is_net, Game, Outcome, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, CTRL_ORACLE, DRAW, GREEN_WINS,
+    MAX_ROBOTS, RED_WINS, RUNNING,
 };
+use crate::oracle::Fields;
 
 /// Append a world's cells, with their wall border, to a packed cell array.
 pub fn pack_world(w: &World, cells: &mut Vec<u32>) -> WorldHeader {
@@ -42,6 +43,8 @@ pub enum Controller {
     Idle,
     Kb,
     Net(Arc<Genome>),
+    /// The map-aware ceiling (src/oracle.rs): never trained or selected.
+    Oracle,
 }
 
 impl Controller {
@@ -51,6 +54,26 @@ impl Controller {
         match self {
             Controller::Net(g) => g.hidden + crate::net::N_OUTPUTS,
             _ => 0,
+        }
+    }
+
+    /// [`Controller::bytes_per_game`] as neuron values a robot (what [`crate::memory`] counts in),
+    /// rounded up.
+    pub fn memory_state(&self, team_size: u32, world: &World) -> usize {
+        self.bytes_per_game(team_size, world).div_ceil(4 * team_size as u128) as usize
+    }
+
+    pub fn is_oracle(&self) -> bool {
+        matches!(self, Controller::Oracle)
+    }
+
+    /// Bytes this side may add to a game in `world` beyond its header and robots: its networks'
+    /// neuron values, or the oracle's distance field (at most one a game and side; games that share a
+    /// world and goal cell share it).
+    pub fn bytes_per_game(&self, team_size: u32, world: &World) -> u128 {
+        match self {
+            Controller::Oracle => 4 * crate::oracle::field_words(world.width, world.height) as u128,
+            _ => 4 * team_size as u128 * self.state_size() as u128,
         }
     }
 }
@@ -105,6 +128,8 @@ pub struct Batch {
     /// `2 · team_size` robots per game: red then green.
     pub robots: Vec<Robot>,
     pub nets: PackedNets,
+    /// The oracle teams' distance fields (src/oracle.rs).
+    pub fields: Fields,
     /// Persistent neuron values (hidden, then the two outputs) of every networked robot, Q12.
     pub activations: Vec<i32>,
     /// Ray direction offsets relative to the heading, binary angle, one per ray.
@@ -116,7 +141,7 @@ impl Batch {
     pub fn new(cfg: &crate::config::ValidConfig, worlds: &[World], specs: &[GameSpec]) -> Result<Batch> {
         let params = cfg.step_params();
         // refused before anything is allocated, rather than aborting the process when it fails
-        crate::memory::ensure_batch_fits(specs, params.team_size)?;
+        crate::memory::ensure_batch_fits(specs, worlds, params.team_size)?;
         let k = params.team_size as usize;
         let mut headers = Vec::new();
         let mut cells = Vec::new();
@@ -124,6 +149,7 @@ impl Batch {
             headers.push(pack_world(w, &mut cells));
         }
         let mut nets = PackedNets::default();
+        let mut fields = Fields::default();
         let mut games = Vec::with_capacity(specs.len());
         let mut robots = Vec::with_capacity(specs.len() * 2 * k);
         let mut act_len = 0usize;
@@ -133,10 +159,15 @@ impl Batch {
             let world =
                 worlds.get(s.world).ok_or_else(|| anyhow::anyhow!("game {i}: world index {} out of range", s.world))?;
             let start = make_start(world, &cfg.game, s.start_seed)?;
-            let mut code = |c: &Controller| -> Result<u32> {
+            let mut code = |c: &Controller, team: usize| -> Result<u32> {
                 Ok(match c {
                     Controller::Idle => CTRL_IDLE,
                     Controller::Kb => CTRL_KB,
+                    // a team attacks the other team's goal
+                    Controller::Oracle => {
+                        let (w, goals) = (&headers[s.world], start.goals);
+                        CTRL_ORACLE + fields.field_for(&params, s.world as u32, w, &cells, goals[1 - team], goals[team])
+                    }
                     Controller::Net(g) => {
                         let key = Arc::as_ptr(g);
                         if let Some(&idx) = packed.get(&key) {
@@ -150,10 +181,10 @@ impl Batch {
                     }
                 })
             };
-            let controller = [code(&s.red)?, code(&s.green)?];
+            let controller = [code(&s.red, 0)?, code(&s.green, 1)?];
             let act_offset = act_len as u32;
             for c in controller {
-                if c >= CTRL_NET {
+                if is_net(c) {
                     act_len += k * nets.state_size(c - CTRL_NET);
                 }
             }
@@ -186,14 +217,38 @@ impl Batch {
             games,
             robots,
             nets,
+            fields,
             activations: vec![0; act_len],
             ray_offsets,
         })
     }
 
-    /// Start game `i` afresh at `start` (made for its world): see [`restart_game`].
+    /// Start game `i` afresh at `start` (made for its world): see [`restart_game`]. An oracle side
+    /// follows the field of its new target.
     pub fn restart(&mut self, i: usize, start: &Start) {
         let per = self.robots_per_game();
+        let world = self.games[i].world;
+        for team in 0..2 {
+            if self.games[i].controller[team] >= CTRL_ORACLE {
+                let w = &self.worlds[world as usize];
+                let (p, goals) = (&self.params, start.goals);
+                let f = self.fields.field_for(p, world, w, &self.cells, goals[1 - team], goals[team]);
+                self.games[i].controller[team] = CTRL_ORACLE + f;
+            }
+        }
+        // fields no game follows any more are dropped once they outnumber the games' (a Python
+        // environment restarts its games for as long as it runs)
+        if self.fields.len() > 2 * self.games.len() + 64 {
+            let mut kept = Fields::default();
+            for g in &mut self.games {
+                for c in &mut g.controller {
+                    if *c >= CTRL_ORACLE {
+                        *c = CTRL_ORACLE + kept.push_from(&self.fields, *c - CTRL_ORACLE);
+                    }
+                }
+            }
+            self.fields = kept;
+        }
         let acts = self.games[i].act_offset as usize
             ..self.games.get(i + 1).map_or(self.activations.len(), |g| g.act_offset as usize);
         restart_game(&mut self.games[i], &mut self.robots[i * per..(i + 1) * per], &mut self.activations[acts], start);
@@ -244,6 +299,7 @@ impl Batch {
         let per = self.robots_per_game();
         let mut nets = PackedNets::default();
         let mut remap: std::collections::HashMap<u32, u32> = Default::default();
+        let mut fields = Fields::default();
         let act_start = self.games[range.start].act_offset as usize;
         let act_end = self.games.get(range.end).map_or(self.activations.len(), |g| g.act_offset as usize);
         let games = self.games[range.clone()]
@@ -251,11 +307,13 @@ impl Batch {
             .map(|g| {
                 let mut g = *g;
                 for c in &mut g.controller {
-                    if *c >= CTRL_NET {
+                    if is_net(*c) {
                         *c = CTRL_NET
                             + *remap
                                 .entry(*c - CTRL_NET)
                                 .or_insert_with(|| nets.push_packed(&self.nets, *c - CTRL_NET));
+                    } else if *c >= CTRL_ORACLE {
+                        *c = CTRL_ORACLE + fields.push_from(&self.fields, *c - CTRL_ORACLE);
                     }
                 }
                 g.act_offset -= act_start as u32;
@@ -270,6 +328,7 @@ impl Batch {
             games,
             robots: self.robots[range.start * per..range.end * per].to_vec(),
             nets,
+            fields,
             activations: self.activations[act_start..act_end].to_vec(),
             ray_offsets: self.ray_offsets.clone(),
         }

@@ -114,10 +114,19 @@ pub const RED_WINS: u32 = 1;
 pub const GREEN_WINS: u32 = 2;
 pub const DRAW: u32 = 3;
 
-/// Controller codes: [`CTRL_IDLE`], [`CTRL_KB`], or `CTRL_NET + genome index` in the batch.
+/// Controller codes: [`CTRL_IDLE`], [`CTRL_KB`], `CTRL_NET + genome index` in the batch, or
+/// `CTRL_ORACLE + distance field index` (src/oracle.rs). The oracle's codes sit at the top of the range
+/// so that the codes of the older controllers, which the pinned state hashes cover, keep their values.
 pub const CTRL_IDLE: u32 = 0;
 pub const CTRL_KB: u32 = 1;
 pub const CTRL_NET: u32 = 2;
+pub const CTRL_ORACLE: u32 = 1 << 31;
+
+/// Is `c` a network's code (`CTRL_NET + genome index`)?
+#[inline(always)]
+pub const fn is_net(c: u32) -> bool {
+    c >= CTRL_NET && c < CTRL_ORACLE
+}
 
 /// One game's header. Team 0 is red, team 1 green; `goal[t]` belongs to team t.
 #[repr(C)]
@@ -190,8 +199,8 @@ pub struct NetHeader {
 #[repr(C)]
 #[derive(Clone, Copy, Pod, Zeroable)]
 /// The size of the batch and of the dispatch grids (invocations per row of workgroups), and where the
-/// networks start in the step's read-only array of worlds and networks (src/backend/gpu/pack.rs
-/// `WorldsAndNets`).
+/// networks and the oracle's distance fields start in the step's read-only array of worlds and networks
+/// (src/backend/gpu/pack.rs `WorldsAndNets`).
 pub struct Dispatch {
     pub n_games: u32,
     pub n_robots: u32,
@@ -199,7 +208,8 @@ pub struct Dispatch {
     pub robots_per_row: u32,
     pub sectors_per_row: u32,
     pub nets_at: u32,
-    pub pad: [u32; 2],
+    pub fields_at: u32,
+    pub pad: u32,
 }
 
 /// The constants above as WGSL declarations, for the head of the step's source. The sizes that bound
@@ -263,6 +273,7 @@ impl WgslHeader {
             ("CTRL_IDLE", CTRL_IDLE),
             ("CTRL_KB", CTRL_KB),
             ("CTRL_NET", CTRL_NET),
+            ("CTRL_ORACLE", CTRL_ORACLE),
         ];
         let i = [("VAL_ONE", VAL_ONE)];
         let mut out: String = u.iter().map(|(name, v)| format!("const {name}: u32 = {v}u;\n")).collect();

@@ -21,6 +21,7 @@ pub mod lock;
 pub mod maze;
 pub mod memory;
 pub mod net;
+pub mod oracle;
 pub mod player;
 pub mod plot;
 pub mod replay;

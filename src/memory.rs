@@ -45,13 +45,24 @@ pub fn bytes_per_game(team_size: u32, state: usize) -> u128 {
     spec + fixed as u128 + robots * std::mem::size_of::<Robot>() as u128 + team_size as u128 * 4 * state as u128
 }
 
-/// [`ensure_fits`] for a batch of `specs` with teams of `team_size`: its games and the neuron values
-/// of their networks. Kept out of line: inlined into `Batch::new` it changed how the compiler laid out
-/// the CPU step's code (+8 % instructions on the default bench, callgrind).
+/// [`ensure_fits`] for a batch of `specs` in `worlds` with teams of `team_size`: its games, the neuron
+/// values of their networks and the oracles' distance fields. Kept out of line: inlined into
+/// `Batch::new` it changed how the compiler laid out the CPU step's code (+8 % instructions on the
+/// default bench, callgrind).
 #[inline(never)]
-pub fn ensure_batch_fits(specs: &[crate::game::GameSpec], team_size: u32) -> Result<(), TooLarge> {
-    let state: u128 = specs.iter().map(|s| (s.red.state_size() + s.green.state_size()) as u128).sum();
-    let need = specs.len() as u128 * bytes_per_game(team_size, 0) + 4 * team_size as u128 * state;
+pub fn ensure_batch_fits(
+    specs: &[crate::game::GameSpec],
+    worlds: &[crate::world::World],
+    team_size: u32,
+) -> Result<(), TooLarge> {
+    let extra: u128 = specs
+        .iter()
+        .filter_map(|s| {
+            let w = worlds.get(s.world)?;
+            Some(s.red.bytes_per_game(team_size, w) + s.green.bytes_per_game(team_size, w))
+        })
+        .sum();
+    let need = specs.len() as u128 * bytes_per_game(team_size, 0) + extra;
     ensure_fits(need, &format!("a batch of {} games", specs.len()))
 }
 

@@ -1,5 +1,6 @@
-//! What plays a side, from its name on a command line or in Python: `kb`, `idle`, `random:SEED`, a
-//! genome file, or `RUN/hall.jsonl@GENERATION` (a hall-of-fame entry of a run).
+//! What plays a side, from its name on a command line or in Python: `kb`, `idle`, `oracle` (the
+//! map-aware ceiling, src/oracle.rs), `random:SEED`, a genome file, or `RUN/hall.jsonl@GENERATION` (a
+//! hall-of-fame entry of a run).
 
 use crate::game::Controller;
 use crate::net::{Genome, NetConfig};
@@ -12,6 +13,7 @@ pub fn parse(s: &str, caps: &NetConfig) -> Result<Controller> {
     Ok(match s {
         "kb" => Controller::Kb,
         "idle" => Controller::Idle,
+        "oracle" => Controller::Oracle,
         _ => {
             if let Some(seed) = s.strip_prefix("random:") {
                 let seed: u64 =
@@ -32,7 +34,7 @@ pub fn parse(s: &str, caps: &NetConfig) -> Result<Controller> {
                 })?;
                 Controller::Net(e.genome.clone())
             } else {
-                bail!("unknown controller {s:?}: expected kb, idle, random:SEED, a genome file or RUN/hall.jsonl@GENERATION")
+                bail!("unknown controller {s:?}: expected kb, idle, oracle, random:SEED, a genome file or RUN/hall.jsonl@GENERATION")
             }
         }
     })

@@ -5,7 +5,7 @@
 //! statistics and the Python environment all step games through this module.
 
 use crate::fixed::{tables, VAL_ONE};
-use crate::game::{self, Batch, Game, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET};
+use crate::game::{self, Batch, Game, Robot, StepParams, WorldHeader, CTRL_IDLE, CTRL_KB, CTRL_NET, CTRL_ORACLE};
 use crate::lanes::vector::{I32s, Portable};
 use crate::lanes::{self, LaneTables};
 use crate::layout::MAX_ROBOTS;
@@ -18,6 +18,7 @@ pub struct Shared<'a> {
     pub worlds: &'a [WorldHeader],
     pub cells: &'a [u32],
     pub nets: &'a PackedNets,
+    pub fields: &'a crate::oracle::Fields,
     pub ray_offsets: &'a [i32],
     /// What the lane kernels read besides the batch; `None` where only the reference kernels run.
     pub lanes: Option<&'a LaneTables>,
@@ -98,12 +99,14 @@ pub fn think<V: I32s>(
         vals[net::BIAS] = VAL_ONE;
         let m = if ctrl == CTRL_KB {
             crate::control::kb(&vals[..N_READINGS])
+        } else if ctrl >= CTRL_ORACLE {
+            crate::oracle::steer(p, sh.fields.field(ctrl - CTRL_ORACLE), game, robots, i)
         } else {
             let idx = ctrl - CTRL_NET;
             let s = sh.nets.state_size(idx);
             let mut at = (i % k) * s;
             let red = game.controller[0];
-            if team == 1 && red >= CTRL_NET {
+            if team == 1 && game::is_net(red) {
                 at += k * sh.nets.state_size(red - CTRL_NET);
             }
             let state = &mut acts[at..at + s];
@@ -160,6 +163,7 @@ pub fn split_games<'a>(b: &'a mut Batch, lanes: Option<&'a LaneTables>) -> (Shar
         worlds: &b.worlds,
         cells: &b.cells,
         nets: &b.nets,
+        fields: &b.fields,
         ray_offsets: &b.ray_offsets,
         lanes,
     };

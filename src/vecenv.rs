@@ -1,5 +1,5 @@
 //! Games stepped one step at a time with some sides driven from outside the engine: the core of the
-//! Python environments (python/). `N` games of one world; each side is an engine controller (kb, idle,
+//! Python environments (python/). `N` games of one world; each side is an engine controller (kb, idle, oracle,
 //! a genome) or *driven*: after every step its robots' 150 readings are written into the caller's
 //! buffer, and before the next their wheel commands are read from the caller's array.
 //!

@@ -319,9 +319,10 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
         let mut rng = Rng::new(k as u64, 21);
         let specs: Vec<GameSpec> = (0..120)
             .map(|i| {
-                let c = |rng: &mut Rng| match rng.below(3) {
+                let c = |rng: &mut Rng| match rng.below(4) {
                     0 => Controller::Kb,
                     1 => Controller::Idle,
+                    2 => Controller::Oracle,
                     _ => {
                         let (h, n) = (rng.below(20) as usize, 10 + rng.below(1500) as usize);
                         Controller::Net(Arc::new(Genome::random(rng, h, n)))
@@ -375,4 +376,33 @@ fn mirrored_hidden_and_recurrent_networks_conform() {
     let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
     let end = same_every_step(&g, batch, 300, "mirrored networks");
     assert!(end.games.iter().any(|x| x.outcome != RUNNING), "some game ends");
+}
+
+#[test]
+fn the_oracle_conforms() {
+    // the map-aware oracle (src/oracle.rs, shaders/oracle.wgsl) against every other kind of side and
+    // itself, in every world, teams of 1, 3 and 8: every step equal
+    let Some(g) = gpu() else { return };
+    let worlds = all_worlds();
+    let net = Controller::Net(Arc::new(Genome::random_default(5)));
+    let pairs = [
+        (Controller::Oracle, Controller::Kb),
+        (Controller::Idle, Controller::Oracle),
+        (Controller::Oracle, Controller::Oracle),
+        (net, Controller::Oracle),
+    ];
+    for k in [1u32, 3, 8] {
+        let mut cfg = Config::default();
+        cfg.game.team_size = k;
+        cfg.game.max_steps = 300;
+        let specs: Vec<GameSpec> = (0..24)
+            .map(|i| {
+                let (red, green) = pairs[i % 4].clone();
+                GameSpec { world: i % worlds.len(), start_seed: 40 + i as u64, red, green }
+            })
+            .collect();
+        let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
+        let end = same_every_step(&g, batch, 300, &format!("the oracle, teams of {k}"));
+        assert!(end.games.iter().any(|x| x.outcome != RUNNING), "some game ends");
+    }
 }

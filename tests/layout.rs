@@ -76,7 +76,7 @@ fn every_bound_struct_matches_its_wgsl_declaration() {
         ("WorldHeader", rust_fields!(WorldHeader; width, height, cell_offset, stride), size_of::<WorldHeader>()),
         (
             "Dispatch",
-            rust_fields!(Dispatch; n_games, n_robots, games_per_row, robots_per_row, sectors_per_row, nets_at, pad),
+            rust_fields!(Dispatch; n_games, n_robots, games_per_row, robots_per_row, sectors_per_row, nets_at, fields_at, pad),
             size_of::<Dispatch>(),
         ),
     ];

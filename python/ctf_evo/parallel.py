@@ -25,7 +25,7 @@ class CtfParallelEnv(ParallelEnv):
     Args:
         world: a :class:`ctf_evo.World`, a built-in world's name or number, or a file.
         opponent: "python" (default: both teams are agents), or the green team's engine
-            controller ("kb", "idle", "random:SEED", a genome file, a :class:`ctf_evo.Genome`), red's
+            controller ("kb", "idle", "oracle", "random:SEED", a genome file, a :class:`ctf_evo.Genome`), red's
             robots then the only agents.
         games: games side by side (agents ``g{j}_…`` when more than one).
         team_size, max_steps, config, seed, shaping, raw_obs, threads, simd: as for

@@ -1,6 +1,6 @@
 """``CtfVectorEnv``: N Capture-the-Flag games as one gymnasium ``VectorEnv``.
 
-The learner drives one team of every game (red by default) against an engine opponent (kb, idle, a
+The learner drives one team of every game (red by default) against an engine opponent (kb, idle, oracle, a
 genome), or both teams (``opponent="python"``, self-play). Observations are the driven robots' 150
 readings, actions their wheel commands; the engine steps all games in parallel, in Rust, writing
 into arrays allocated once.
@@ -48,7 +48,7 @@ class CtfVectorEnv(VectorEnv):
     Args:
         num_envs: games.
         world: a :class:`ctf_evo.World`, a built-in world's name or number ("07", "eval-maze"), or a file.
-        opponent: the other team's controller: "kb", "idle", "random:SEED", a genome file, a
+        opponent: the other team's controller: "kb", "idle", "oracle", "random:SEED", a genome file, a
             :class:`ctf_evo.Genome`; or "python": the learner drives both teams (self-play).
         side: the learner's team, "red" or "green" (not with self-play).
         team_size, max_steps: override the config's values.

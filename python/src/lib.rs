@@ -256,7 +256,7 @@ impl Genome {
     }
 }
 
-/// A side's controller from Python: a `Genome`, or a name `ctf` takes ("kb", "idle", "random:SEED",
+/// A side's controller from Python: a `Genome`, or a name `ctf` takes ("kb", "idle", "oracle", "random:SEED",
 /// a genome file, "RUN/hall.jsonl@GENERATION").
 pub(crate) fn controller(obj: &Bound<'_, PyAny>, cfg: &ValidConfig) -> PyResult<Controller> {
     if let Ok(g) = obj.cast::<Genome>() {
@@ -266,7 +266,7 @@ pub(crate) fn controller(obj: &Bound<'_, PyAny>, cfg: &ValidConfig) -> PyResult<
         return player::parse(&s.to_string_lossy(), &cfg.net).map_err(err);
     }
     Err(PyValueError::new_err(format!(
-        "a controller is a Genome or a name (kb, idle, random:SEED, a genome file), not {}",
+        "a controller is a Genome or a name (kb, idle, oracle, random:SEED, a genome file), not {}",
         obj.get_type().name()?
     )))
 }

@@ -200,3 +200,12 @@ def test_mode1_is_the_bimodal_fitness_first_mode():
     d = r["distance"][below] / (f_dist[below] + 1)
     np.testing.assert_allclose(d, d[0], rtol=1e-9)
     assert np.all(r["distance"][far] >= d[0] - 1e-9)
+
+
+def test_the_oracle_is_a_controller_name():
+    # the map-aware ceiling (docs/GAME.md): it captures in nearly every game against an idle team, and a
+    # name it is not is a ValueError that lists it
+    r = ctf_evo.play("04", "oracle", "idle", games=20, seed=1)
+    assert (r["outcome"] == 1).sum() >= 18
+    with pytest.raises(ValueError, match="oracle"):
+        ctf_evo.play("04", "orakel", "idle", games=2)

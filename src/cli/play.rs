@@ -17,10 +17,10 @@ pub struct PlayArgs {
     /// World file, or a built-in world by name or number (01 … 07, eval).
     #[arg(long, default_value = "07")]
     pub world: String,
-    /// Red controller: kb, idle, random:SEED or a genome file.
+    /// Red controller: kb, idle, oracle, random:SEED or a genome file.
     #[arg(long, default_value = "kb")]
     pub red: String,
-    /// Green controller: kb, idle, random:SEED or a genome file.
+    /// Green controller: kb, idle, oracle, random:SEED or a genome file.
     #[arg(long, default_value = "idle")]
     pub green: String,
     /// Seed of the starts: game i starts from a seed derived from (seed, i).
@@ -115,7 +115,8 @@ pub fn cmd_play(a: PlayArgs) -> Result<()> {
     let red = player::parse(&a.red, &cfg.net)?;
     let green = player::parse(&a.green, &cfg.net)?;
     // a request larger than one chunk of bounded memory streams (ctf_evo::stream)
-    let state = red.state_size() + green.state_size();
+    let k = cfg.game.team_size;
+    let state = red.memory_state(k, &w) + green.memory_state(k, &w);
     let json = if a.json { 512 } else { 0 };
     let per_game = ctf_evo::memory::bytes_per_game(cfg.game.team_size, state) + json;
     let chunk = super::common::chunk_games((ctf_evo::memory::CHUNK_BYTES / per_game).max(1) as u64)?;

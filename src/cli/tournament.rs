@@ -11,7 +11,7 @@ use std::path::PathBuf;
 
 #[derive(Args)]
 pub struct TournamentArgs {
-    /// Controllers to evaluate: kb, idle, random:SEED or genome files (e.g. runs/incremental-1/best.json).
+    /// Controllers to evaluate: kb, idle, oracle, random:SEED or genome files (e.g. runs/incremental-1/best.json).
     #[arg(long, num_args = 1.., required = true)]
     pub controller: Vec<String>,
     /// The opponent.
@@ -55,7 +55,8 @@ pub fn cmd_tournament(a: TournamentArgs) -> Result<()> {
     let controllers =
         a.controller.iter().map(|c| Ok((c.clone(), player::parse(c, &cfg.net)?))).collect::<Result<Vec<_>>>()?;
     // played in batches of bounded memory, however many games are asked for
-    let state = controllers.iter().map(|c| c.1.state_size()).max().unwrap_or(0) + opponent.state_size();
+    let k = cfg.game.team_size;
+    let state = controllers.iter().map(|c| c.1.memory_state(k, &w)).max().unwrap_or(0) + opponent.memory_state(k, &w);
     let chunk = super::common::chunk_games(ctf_evo::memory::chunk_games(cfg.game.team_size, state))?;
     let total = a.games * controllers.len() as u64;
     a.replay.check(&cfg, total)?;

@@ -24,7 +24,9 @@ pub(super) fn lookup_tables() -> Vec<i32> {
 /// an element, each as one word `weight << 9 | source` (a source is below 2^9, 409 values at most; a
 /// weight within ±2^15, MAX_WEIGHT 8 in Q12), each neuron's run padded to whole elements with zero
 /// words (a zero weight adds nothing to the sum: `(0 · v) >> 12 = 0`, and the sum of integers does not
-/// depend on the order). Why one array: WebGPU's default limit is 8 storage buffers per shader stage,
+/// depend on the order), then from [`WorldsAndNets::fields_at`] one element per distance field of the
+/// oracle (`first element, row stride`) and the fields' words, four to an element, each field padded to
+/// whole elements (src/oracle.rs). Why one array: WebGPU's default limit is 8 storage buffers per shader stage,
 /// and the worlds, genomes, neurons and connections are all read-only and read alike. Why four
 /// connections a load: on llvmpipe every storage load is a loop over the SIMD lanes whatever its width,
 /// so four a load cost about a quarter of one a load. [`genome_bytes`] is what a genome adds, for
@@ -33,6 +35,7 @@ pub(super) fn lookup_tables() -> Vec<i32> {
 pub(super) struct WorldsAndNets<'a> {
     pub(super) worlds: &'a [WorldHeader],
     pub(super) nets: &'a crate::net::PackedNets,
+    pub(super) fields: &'a crate::oracle::Fields,
     /// Each neuron's connections, `[first, end)` in elements from the first connection's.
     pub(super) ranges: Vec<[u32; 2]>,
     /// Elements of connections.
@@ -40,7 +43,11 @@ pub(super) struct WorldsAndNets<'a> {
 }
 
 impl WorldsAndNets<'_> {
-    pub(super) fn of<'a>(worlds: &'a [WorldHeader], nets: &'a crate::net::PackedNets) -> WorldsAndNets<'a> {
+    pub(super) fn of<'a>(
+        worlds: &'a [WorldHeader],
+        nets: &'a crate::net::PackedNets,
+        fields: &'a crate::oracle::Fields,
+    ) -> WorldsAndNets<'a> {
         let mut ranges = Vec::with_capacity(nets.neurons.len());
         let mut at = 0u32;
         for &[a, b] in &nets.neurons {
@@ -48,7 +55,7 @@ impl WorldsAndNets<'_> {
             at += (b - a).div_ceil(4);
             ranges.push([first, at]);
         }
-        WorldsAndNets { worlds, nets, ranges, elements: at as usize }
+        WorldsAndNets { worlds, nets, fields, ranges, elements: at as usize }
     }
 
     /// The element of the first genome's header.
@@ -66,9 +73,20 @@ impl WorldsAndNets<'_> {
         self.neurons_at() + self.ranges.len() as u32
     }
 
+    /// The element of the first distance field's header.
+    pub(super) fn fields_at(&self) -> u32 {
+        self.conns_at() + self.elements as u32
+    }
+
+    /// Each field's words, in order.
+    fn field_words(&self) -> impl Iterator<Item = &[u32]> + '_ {
+        (0..self.fields.heads.len() as u32).map(|f| self.fields.field(f).0)
+    }
+
     /// Elements in all.
     pub(super) fn len(&self) -> usize {
-        self.conns_at() as usize + self.elements
+        let data: usize = self.field_words().map(|w| w.len().div_ceil(4)).sum();
+        self.fields_at() as usize + self.fields.heads.len() + data
     }
 
     /// The words, in order.
@@ -88,7 +106,20 @@ impl WorldsAndNets<'_> {
                 })
             })
         });
-        worlds.chain(headers).chain(ranges).chain(conns)
+        let mut first = self.fields_at() + self.fields.heads.len() as u32;
+        let field_heads: Vec<i32> = self
+            .field_words()
+            .zip(&self.fields.heads)
+            .flat_map(|(w, h)| {
+                let at = first;
+                first += w.len().div_ceil(4) as u32;
+                [at as i32, h[1] as i32, 0, 0]
+            })
+            .collect();
+        let field_data = self
+            .field_words()
+            .flat_map(|w| (0..w.len().next_multiple_of(4)).map(move |k| w.get(k).map_or(0, |&d| d as i32)));
+        worlds.chain(headers).chain(ranges).chain(conns).chain(field_heads).chain(field_data)
     }
 }
 
@@ -98,6 +129,11 @@ pub(super) fn genome_bytes(nets: &crate::net::PackedNets, idx: u32) -> u64 {
     let h = nets.headers[idx as usize];
     let neurons = &nets.neurons[h.neuron_offset as usize..][..h.hidden as usize + crate::net::N_OUTPUTS];
     16 + 16 * neurons.len() as u64 + neurons.iter().map(|&[a, b]| 16 * (b - a).div_ceil(4) as u64).sum::<u64>()
+}
+
+/// Bytes distance field `f` adds to the step's read-only array: its header and its words.
+pub(super) fn field_bytes(fields: &crate::oracle::Fields, f: u32) -> u64 {
+    16 + 16 * fields.field(f).0.len().div_ceil(4) as u64
 }
 
 /// What a binding of the batch is filled with: bytes as they are, the worlds and networks, or nothing
@@ -142,13 +178,20 @@ mod tests {
         for (hidden, conns) in [(0, 1), (2, 50), (5, 7), (30, 400)] {
             nets.push(&crate::net::Genome::random(&mut rng, hidden, conns));
         }
-        let worlds: Vec<WorldHeader> = crate::blocks::cell_blocks(&crate::blocks::eight_worlds_batch()).0;
-        let packed = WorldsAndNets::of(&worlds, &nets);
+        let batch = crate::blocks::eight_worlds_batch();
+        let worlds: Vec<WorldHeader> = crate::blocks::cell_blocks(&batch).0;
+        // three distance fields of two worlds (of 5 + 1 words, 0 + 1 padding: the element boundaries)
+        let mut fields = crate::oracle::Fields::default();
+        for (w, goal) in [(0u32, (3 << 16, 2 << 16)), (5, (7 << 16, 9 << 16)), (0, (5 << 16, 5 << 16))] {
+            fields.field_for(&batch.params, w, &batch.worlds[w as usize], &batch.cells, goal, (1 << 16, 1 << 16));
+        }
+        let packed = WorldsAndNets::of(&worlds, &nets, &fields);
         let words: Vec<i32> = packed.words().collect();
         assert_eq!(words.len(), 4 * packed.len());
         assert_eq!(Contents::WorldsAndNets(&packed).len(), 16 * packed.len());
-        // what the split counts is what the genomes add to the array
-        let counted: u64 = (0..nets.headers.len() as u32).map(|x| genome_bytes(&nets, x)).sum();
+        // what the split counts is what the genomes and fields add to the array
+        let counted: u64 = (0..nets.headers.len() as u32).map(|x| genome_bytes(&nets, x)).sum::<u64>()
+            + (0..3).map(|f| field_bytes(&fields, f)).sum::<u64>();
         assert_eq!(counted + 16 * worlds.len() as u64, 16 * packed.len() as u64);
         let elem = |e: i32| &words[4 * e as usize..4 * e as usize + 4];
         // shaders/layout.wgsl `world`
@@ -174,6 +217,14 @@ mod tests {
                 assert_eq!(unpacked, want, "genome {idx}, neuron {n}");
             }
         }
+        // shaders/control.wgsl `oracle`: each field's header, then its words from the element it names
+        for f in 0..3u32 {
+            let head = elem((packed.fields_at() + f) as i32);
+            let (want, stride) = fields.field(f);
+            assert_eq!(head[1], stride as i32);
+            let got = &words[4 * head[0] as usize..][..want.len()];
+            assert!(got.iter().zip(want).all(|(&g, &w)| g as u32 == w), "field {f}");
+        }
         // extreme weights and the last source survive
         let mut g = crate::net::Genome::random(&mut rng, 0, 0);
         g.connections = vec![
@@ -182,7 +233,8 @@ mod tests {
         ];
         let mut one = crate::net::PackedNets::default();
         one.push(&g);
-        let packed = WorldsAndNets::of(&[], &one);
+        let none = crate::oracle::Fields::default();
+        let packed = WorldsAndNets::of(&[], &one, &none);
         let w: Vec<(u32, i32)> = packed
             .words()
             .skip(4 * packed.conns_at() as usize)

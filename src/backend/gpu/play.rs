@@ -1,6 +1,6 @@
 //! Playing a batch on the device: splitting it to fit the bindings, uploading, stepping, reading back.
 
-use super::pack::{genome_bytes, Contents, WorldsAndNets};
+use super::pack::{field_bytes, genome_bytes, Contents, WorldsAndNets};
 use super::shader::{binding, Access, BINDINGS, STEPS_PER_SUBMIT, UNIFORM_BLOCKS, WORKGROUP};
 use super::{GpuBackend, LookupMemory, SenseLayout};
 use crate::blocks::{block_words, cell_blocks};
@@ -48,7 +48,7 @@ impl GpuBackend {
     /// Ranges of consecutive games whose arrays (games, robots, scratch, activations, the worlds and
     /// genomes) each fit one binding of the device. A genome's bytes count once per range that uses it.
     pub fn split(&self, batch: &Batch) -> Result<Vec<std::ops::Range<usize>>> {
-        use crate::game::CTRL_NET;
+        use crate::game::{is_net, CTRL_NET, CTRL_ORACLE};
         let max = self.max_binding();
         // per robot: its 40 B, or its scratch (a proposal of 16 B, and 30 sectors' readings of 16 B in
         // the per-sector layout); per game: its 64 B header
@@ -58,15 +58,24 @@ impl GpuBackend {
         let worlds = 16 * batch.worlds.len() as u64;
         let mut parts = Vec::new();
         let (mut start, mut acts, mut nets) = (0usize, 0u64, worlds);
+        // the genomes and distance fields in a range, by controller code (each counted once)
         let mut seen: std::collections::HashSet<u32> = Default::default();
         for (i, g) in batch.games.iter().enumerate() {
             let end = batch.games.get(i + 1).map_or(batch.activations.len(), |n| n.act_offset as usize);
             let my_acts = 4 * (end - g.act_offset as usize) as u64;
-            let genomes: Vec<u32> = g.controller.iter().filter(|&&c| c >= CTRL_NET).map(|&c| c - CTRL_NET).collect();
+            let genomes: Vec<u32> = g.controller.iter().copied().filter(|&c| c >= CTRL_NET).collect();
             let cost = |seen: &std::collections::HashSet<u32>| -> u64 {
                 let mut d: Vec<u32> = genomes.iter().copied().filter(|x| !seen.contains(x)).collect();
                 d.dedup();
-                d.iter().map(|&x| genome_bytes(&batch.nets, x)).sum()
+                d.iter()
+                    .map(|&c| {
+                        if is_net(c) {
+                            genome_bytes(&batch.nets, c - CTRL_NET)
+                        } else {
+                            field_bytes(&batch.fields, c - CTRL_ORACLE)
+                        }
+                    })
+                    .sum()
             };
             let alone = cost(&Default::default());
             if per_game > max || my_acts > max || worlds + alone > max {
@@ -139,7 +148,7 @@ impl GpuBackend {
         if batch.ray_offsets.len() > crate::sense::MAX_RAYS {
             bail!("{} rays per robot; the GPU step holds at most {}", batch.ray_offsets.len(), crate::sense::MAX_RAYS);
         }
-        let worlds_and_nets = WorldsAndNets::of(&world_blocks, &batch.nets);
+        let worlds_and_nets = WorldsAndNets::of(&world_blocks, &batch.nets, &batch.fields);
         let mut rays_padded = batch.ray_offsets.clone();
         rays_padded.resize(crate::sense::MAX_RAYS, 0);
         let wg_max = self.limits.max_compute_workgroups_per_dimension;
@@ -148,8 +157,17 @@ impl GpuBackend {
         let (rx, ry, robots_per_row) = grid(n_robots, wg_max);
         let sector = self.layout_of_sensing == SenseLayout::Sector;
         let (sx, sy, sectors_per_row) = grid(n_robots * crate::sense::SECTORS as u32, wg_max);
-        let nets_at = worlds_and_nets.nets_at();
-        let d = Dispatch { n_games: n, n_robots, games_per_row, robots_per_row, sectors_per_row, nets_at, pad: [0; 2] };
+        let (nets_at, fields_at) = (worlds_and_nets.nets_at(), worlds_and_nets.fields_at());
+        let d = Dispatch {
+            n_games: n,
+            n_robots,
+            games_per_row,
+            robots_per_row,
+            sectors_per_row,
+            nets_at,
+            fields_at,
+            pad: 0,
+        };
         use Contents::Bytes;
         // what each binding of shader::BINDINGS holds (the tables are the backend's own; the scratch
         // array starts empty): proposals, then the per-sector readings (sense.wgsl `sense_sector`)

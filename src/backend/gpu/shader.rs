@@ -7,12 +7,13 @@ use anyhow::{bail, Result};
 use std::sync::{Arc, Mutex};
 
 /// The shader: the files of `shaders/` in dependency order (WGSL has no includes).
-pub const SHADER_FILES: [(&str, &str); 7] = [
+pub const SHADER_FILES: [(&str, &str); 8] = [
     ("layout.wgsl", include_str!("../../../shaders/layout.wgsl")),
     ("fixed.wgsl", include_str!("../../../shaders/fixed.wgsl")),
     ("sense.wgsl", include_str!("../../../shaders/sense.wgsl")),
     ("net.wgsl", include_str!("../../../shaders/net.wgsl")),
     ("control.wgsl", include_str!("../../../shaders/control.wgsl")),
+    ("oracle.wgsl", include_str!("../../../shaders/oracle.wgsl")),
     ("game.wgsl", include_str!("../../../shaders/game.wgsl")),
     ("step.wgsl", include_str!("../../../shaders/step.wgsl")),
 ];
@@ -49,7 +50,7 @@ impl Shape {
 
 /// The constants of the step's source that are the GPU backend's own: the binding numbers of
 /// [`BINDINGS`] (`BINDING_` and the name in capitals), the workgroup size, the uniform cell blocks,
-/// and the knowledge-based controller's thresholds (src/control.rs).
+/// the knowledge-based controller's thresholds (src/control.rs) and the oracle's (src/oracle.rs).
 fn backend_constants() -> String {
     let mut out = String::new();
     for (i, (name, _)) in BINDINGS.iter().enumerate() {
@@ -63,6 +64,18 @@ fn backend_constants() -> String {
         ahead.start,
         ahead.end
     );
+    use crate::oracle;
+    for (name, v) in [
+        ("ORACLE_ON_LINE", oracle::ON_LINE),
+        ("ORACLE_TAKEN", oracle::TAKEN),
+        ("ORACLE_IN_THE_WAY", oracle::IN_THE_WAY),
+        ("ORACLE_GOAL_MARGIN", oracle::GOAL_MARGIN),
+    ] {
+        out += &format!("const {name}: i32 = {v};\n");
+    }
+    out += &format!("const ORACLE_WALL: u32 = {}u;\n", oracle::WALL);
+    let nb: Vec<String> = oracle::NEIGHBOURS.iter().map(|(x, y)| format!("vec2<i32>({x}, {y})")).collect();
+    out += &format!("const ORACLE_NEIGHBOURS = array<vec2<i32>, 8>({});\n", nb.join(", "));
     out
 }
 

@@ -51,7 +51,8 @@ mod tests {
             nets.push(g);
         }
         assert!(nets.conns.len() >= 2048 + 2048, "the caps are reached");
-        let packed = WorldsAndNets::of(&[], &nets);
+        let none = crate::oracle::Fields::default();
+        let packed = WorldsAndNets::of(&[], &nets, &none);
         let words: Vec<i32> = packed.words().collect();
         let lookup = lookup_tables();
         let squash_table = &tables().squash;
