@@ -223,10 +223,10 @@ impl Batch {
         })
     }
 
-    /// Start game `i` afresh at `start` (made for its world): see [`restart_game`]. An oracle side
-    /// follows the field of its new target.
-    pub fn restart(&mut self, i: usize, start: &Start) {
-        let per = self.robots_per_game();
+    /// Point game `i`'s oracle sides at the fields of `start`'s goals, before the game begins again
+    /// there (the Python environments restart games inside their parallel step, where the fields
+    /// cannot grow).
+    pub fn retarget_oracles(&mut self, i: usize, start: &Start) {
         let world = self.games[i].world;
         for team in 0..2 {
             if self.games[i].controller[team] >= CTRL_ORACLE {
@@ -249,6 +249,13 @@ impl Batch {
             }
             self.fields = kept;
         }
+    }
+
+    /// Start game `i` afresh at `start` (made for its world): see [`restart_game`]. An oracle side
+    /// follows the field of its new target ([`Batch::retarget_oracles`]).
+    pub fn restart(&mut self, i: usize, start: &Start) {
+        self.retarget_oracles(i, start);
+        let per = self.robots_per_game();
         let acts = self.games[i].act_offset as usize
             ..self.games.get(i + 1).map_or(self.activations.len(), |g| g.act_offset as usize);
         restart_game(&mut self.games[i], &mut self.robots[i * per..(i + 1) * per], &mut self.activations[acts], start);

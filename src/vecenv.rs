@@ -1,6 +1,6 @@
 //! Games stepped one step at a time with some sides driven from outside the engine: the core of the
-//! Python environments (python/). `N` games of one world; each side is an engine controller (kb, idle, oracle,
-//! a genome) or *driven*: after every step its robots' 150 readings are written into the caller's
+//! Python environments (python/). `N` games of one world; each side is an engine controller (kb, idle,
+//! oracle, a genome) or *driven*: after every step its robots' 150 readings are written into the caller's
 //! buffer, and before the next their wheel commands are read from the caller's array.
 //!
 //! A step is the reference step ([`step::think`], [`step::resolve`]) with the driven robots'
@@ -298,6 +298,10 @@ impl VecGames {
             }
             for (i, s) in starts.iter().enumerate() {
                 self.episodes[i] += s.is_some() as u64;
+                // an oracle side's field for the new goals, made here: the parallel part only reads them
+                if let Some(s) = s {
+                    self.batch.retarget_oracles(i, s);
+                }
             }
         }
         let (driven, path) = (self.driven, self.path);

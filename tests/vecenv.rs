@@ -358,3 +358,43 @@ fn the_default_reward() {
         assert!((total[2 * g] - want).abs() < 1e-3, "game {g}: {} vs {want}", total[2 * g]);
     }
 }
+
+#[test]
+fn an_oracle_opponent_follows_the_goals_of_each_new_episode() {
+    // the oracle's distance field is made for a game's goals: after an autoreset it must follow the new
+    // episode's, so that episode 1 of game i plays as the CLI's game n + i does
+    let w = world::resolve("04").unwrap();
+    let cfg = config(3, 60);
+    let n = 4;
+    let sides = [Side::Driven, Side::Engine(Controller::Oracle)];
+    let mut env = VecGames::new(cfg.clone(), w.clone(), sides, n, opts(0, Some(1), SimdPath::Scalar, true)).unwrap();
+    let mut obs = vec![0i32; n * 3 * N_READINGS];
+    let mut out = Out::new(n);
+    env.reset(5, Obs::Q12(&mut obs)).unwrap();
+    let idle = vec![0f32; 2 * 3 * n];
+    for _ in 0..61 {
+        env.step(&idle, Obs::Q12(&mut obs), out.events()).unwrap();
+    }
+    assert!(out.restarted.iter().all(|&r| r), "every game ended at the limit and began again");
+    for _ in 0..50 {
+        env.step(&idle, Obs::Q12(&mut obs), out.events()).unwrap();
+    }
+    let specs: Vec<GameSpec> = (0..2 * n as u64)
+        .map(|i| GameSpec { world: 0, start_seed: derive(5, i), red: Controller::Idle, green: Controller::Oracle })
+        .collect();
+    let mut fresh = Batch::new(&cfg, std::slice::from_ref(&w), &specs).unwrap();
+    CpuBackend::new(Some(1)).unwrap().play_steps(&mut fresh, 50).unwrap();
+    // a game the oracle won within the 50 steps has begun its next episode; the others are mid-game
+    let mut compared = 0;
+    for i in 0..n {
+        let (ours, theirs) = (&env.batch().robots[6 * i..6 * i + 6], &fresh.robots[6 * (n + i)..6 * (n + i) + 6]);
+        if fresh.games[n + i].outcome == RUNNING {
+            assert_eq!(ours, theirs, "game {i}, episode 1");
+            assert!(theirs[3..].iter().any(|r| (r.x, r.y) != (r.start_x, r.start_y)), "the oracle moved");
+            compared += 1;
+        } else {
+            assert_eq!(env.episodes()[i], 2, "game {i} won in episode 1 and began again");
+        }
+    }
+    assert!(compared >= 2, "{compared} games compared");
+}
