@@ -54,7 +54,9 @@ fn run() -> Result<bool> {
     let cli = Cli::parse();
     match cli.cmd {
         Cmd::Worlds { cmd: WorldsCmd::Check { files } } => return cli::worlds::check(files),
-        Cmd::Worlds { cmd: WorldsCmd::Generate { seed, output } } => cli::worlds::generate(&seed, output)?,
+        Cmd::Worlds { cmd: WorldsCmd::Generate { seed, varied, output } } => {
+            cli::worlds::generate(&seed, varied, output)?
+        }
         Cmd::Play(a) => cli::play::cmd_play(a)?,
         Cmd::Render(a) => cli::render::cmd_render(a)?,
         Cmd::Bench(a) => cli::bench::cmd_bench(a)?,

@@ -283,6 +283,8 @@ fn paper_and_coevolution_configs_are_checked() {
         ("[coevolution]\npeers = 0\n", "coevolution.peers = 0"),
         ("[coevolution]\ngenerated_mazes = 65\n", "coevolution.generated_mazes = 65 is out of range"),
         ("[coevolution]\nnetwork = \"deep\"\n", "unknown variant `deep`"),
+        ("[coevolution]\nmaze_shapes = \"round\"\n", "unknown variant `round`"),
+        ("[coevolution]\nmaze_shapes = \"varied\"\n", "it needs coevolution.generated_mazes > 0"),
         ("[coevolution]\nhidden_rate = 1.5\n", "coevolution.hidden_rate = 1.5 is out of range"),
         (
             "[coevolution]\nnetwork = \"recurrent\"\nvariation = \"mutation\"\n",

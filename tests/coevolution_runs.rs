@@ -267,6 +267,28 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     r.step(&be).unwrap();
     assert_eq!(e.population, r.population);
     assert_eq!(e.hall.last().map(|h| h.fitness), r.hall.last().map(|h| h.fitness));
+    // of varied shape: other sizes, other names, a function of the seed too, resumed alike
+    let mut varied = cfg.clone();
+    varied.coevolution.maze_shapes = ctf_evo::config::MazeShapes::Varied;
+    varied.coevolution.generated_mazes = 8;
+    let mut v = Evolution::new(&varied.validated().unwrap(), world::training_worlds()).unwrap();
+    let shapes: HashSet<(usize, usize)> = v.stage_worlds().iter().map(|w| (w.width, w.height)).collect();
+    assert!(shapes.len() > 2 && names(&v).iter().all(|n| n.starts_with("genv-")), "{shapes:?}");
+    assert!(v.panel_worlds().iter().all(|w| w.name.starts_with("genv-")));
+    v.step(&be).unwrap();
+    let text = ctf_evo::evolve::checkpoint::to_json(&v).unwrap();
+    let mut rv =
+        ctf_evo::evolve::checkpoint::from_json(&text, &varied.validated().unwrap(), world::training_worlds()).unwrap();
+    assert_eq!(names(&rv), names(&v));
+    v.step(&be).unwrap();
+    rv.step(&be).unwrap();
+    assert_eq!(v.population, rv.population);
+    // mixed: every other maze of each set varied
+    varied.coevolution.maze_shapes = ctf_evo::config::MazeShapes::Mixed;
+    let m = Evolution::new(&varied.validated().unwrap(), world::training_worlds()).unwrap();
+    for (k, n) in names(&m).iter().chain(m.panel_worlds().iter().map(|w| &w.name)).enumerate() {
+        assert_eq!(n.starts_with("genv-"), k % 2 == 1, "{k}: {n}");
+    }
     // the option is the last stage's: an incremental run starts in 01-arena; the paper method ignores it
     cfg.evolve.mode = ctf_evo::config::Mode::Incremental;
     assert_eq!(names(&Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap()), ["01-arena"]);

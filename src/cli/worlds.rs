@@ -10,10 +10,14 @@ use std::path::PathBuf;
 pub enum WorldsCmd {
     /// Validate world files (the built-in worlds when none are given); prints `file:line:col: message` for bad ones.
     Check { files: Vec<PathBuf> },
-    /// Write a generated maze like world 7 (the mazes of `coevolution.generated_mazes`).
+    /// Write a generated maze like world 7 (the mazes of `coevolution.generated_mazes`), or of varied shape.
     Generate {
-        /// The maze's seed (a run's mazes are named `gen-<seed in hex>`; a hex seed needs 0x).
+        /// The maze's seed (a run's mazes are named `gen-<seed in hex>`, varied ones `genv-<seed in hex>`;
+        /// a hex seed needs 0x or one of those prefixes, `genv-` giving a varied maze).
         seed: String,
+        /// A maze of varied size and room size (`coevolution.maze_shapes = "varied"`).
+        #[arg(long)]
+        varied: bool,
         /// Output world file; standard output when absent.
         #[arg(short, long)]
         output: Option<PathBuf>,
@@ -44,14 +48,18 @@ pub fn check(files: Vec<PathBuf>) -> Result<bool> {
     Ok(all_ok)
 }
 
-pub fn generate(seed: &str, output: Option<PathBuf>) -> Result<()> {
-    let parsed = match seed.strip_prefix("0x").or_else(|| seed.strip_prefix("gen-")) {
-        Some(hex) => u64::from_str_radix(hex, 16),
-        None => seed.parse(),
-    };
-    let seed = parsed.map_err(|_| anyhow::anyhow!("seed {seed:?}: not a number (decimal, or hex after 0x or gen-)"))?;
-    let w = ctf_evo::maze::generate(seed);
-    let text = format!("; Generated maze {} (ctf worlds generate), like world 7.\n{}", w.name, w.to_text());
+pub fn generate(seed: &str, varied: bool, output: Option<PathBuf>) -> Result<()> {
+    let varied = varied || seed.starts_with("genv-");
+    let parsed =
+        match seed.strip_prefix("0x").or_else(|| seed.strip_prefix("gen-")).or_else(|| seed.strip_prefix("genv-")) {
+            Some(hex) => u64::from_str_radix(hex, 16),
+            None => seed.parse(),
+        };
+    let seed =
+        parsed.map_err(|_| anyhow::anyhow!("seed {seed:?}: not a number (decimal, or hex after 0x, gen- or genv-)"))?;
+    let w = ctf_evo::maze::generate_shaped(seed, varied);
+    let like = if varied { "of varied shape" } else { "like world 7" };
+    let text = format!("; Generated maze {} (ctf worlds generate), {like}.\n{}", w.name, w.to_text());
     match output {
         Some(p) => {
             report::write_atomic(&p, text.as_bytes())?;

@@ -174,6 +174,40 @@ impl NetworkKind {
     }
 }
 
+/// The shapes of a coevolution run's generated training mazes (src/maze.rs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum MazeShapes {
+    /// 24 × 18 mazes of 2 × 2 rooms, like world 7 and its layouts.
+    #[serde(rename = "world-7")]
+    World7,
+    /// Mazes 18–48 cells across and 14–32 down, rooms 2 to 5 cells wide, from dense mazes to open
+    /// halls with pillars.
+    Varied,
+    /// Every other maze of each kind: world 7's first, then a varied one.
+    Mixed,
+}
+
+impl MazeShapes {
+    /// The name a config file gives it.
+    pub fn name(self) -> &'static str {
+        match self {
+            MazeShapes::World7 => "world-7",
+            MazeShapes::Varied => "varied",
+            MazeShapes::Mixed => "mixed",
+        }
+    }
+
+    /// Is generated maze `k` of a set one of varied shape?
+    pub fn varied(self, k: u64) -> bool {
+        match self {
+            MazeShapes::World7 => false,
+            MazeShapes::Varied => true,
+            MazeShapes::Mixed => k % 2 == 1,
+        }
+    }
+}
+
 /// The options of `method = "coevolution"` (docs/COEVOLUTION.md). None of them is used by the paper
 /// method. Each is a departure from the paper that docs/REPRODUCTION.md measures.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -203,6 +237,8 @@ pub struct CoevolutionConfig {
     /// pair drawing one, in place of `evolve.maze_layouts`; the champion panel then plays in eight
     /// generated mazes of its own. 0: the hand-drawn layouts.
     pub generated_mazes: u32,
+    /// The shapes of the generated mazes (both the training ones and the panel's).
+    pub maze_shapes: MazeShapes,
     /// How `champion.json` is chosen.
     pub champion: ChampionRule,
     /// Members of the champion panel: generation champions evenly spaced over the run, the last included.
@@ -236,6 +272,7 @@ impl Default for CoevolutionConfig {
             saturation_penalty: 0.0,
             approach_bonus: 0.0,
             generated_mazes: 0,
+            maze_shapes: MazeShapes::World7,
             champion: ChampionRule::Panel,
             panel_size: 8,
             panel_pairs: 2,

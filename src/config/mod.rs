@@ -11,7 +11,9 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 mod evolve;
-pub use evolve::{ChampionRule, CoevolutionConfig, EvolveConfig, Method, Mode, NetworkKind, SensorClass, Variation};
+pub use evolve::{
+    ChampionRule, CoevolutionConfig, EvolveConfig, MazeShapes, Method, Mode, NetworkKind, SensorClass, Variation,
+};
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -298,6 +300,11 @@ impl Config {
         check("coevolution.saturation_penalty", c.saturation_penalty, 0.0, 100.0)?;
         check("coevolution.approach_bonus", c.approach_bonus, 0.0, 100.0)?;
         check("coevolution.generated_mazes", c.generated_mazes as f64, 0.0, 64.0)?;
+        if c.maze_shapes == MazeShapes::Varied && c.generated_mazes == 0 {
+            bail!(
+                "coevolution.maze_shapes = \"varied\" shapes generated mazes: it needs coevolution.generated_mazes > 0"
+            );
+        }
         check("coevolution.panel_size", c.panel_size as f64, 1.0, 256.0)?;
         check("coevolution.panel_pairs", c.panel_pairs as f64, 1.0, 1000.0)?;
         check("coevolution.finalists", c.finalists as f64, 1.0, 100_000.0)?;

@@ -181,7 +181,12 @@ impl Evolution {
         let generated = self.generated_mazes();
         if last && generated > 0 {
             let seed = derive(self.gen_seed(), STREAM_MAZES);
-            Cow::Owned((0..generated).map(|k| crate::maze::generate(derive(seed, k as u64))).collect())
+            let shapes = self.cfg.coevolution.maze_shapes;
+            Cow::Owned(
+                (0..generated as u64)
+                    .map(|k| crate::maze::generate_shaped(derive(seed, k), shapes.varied(k)))
+                    .collect(),
+            )
         } else if last && self.layouts.len() > 1 {
             Cow::Borrowed(&self.layouts)
         } else {
@@ -213,7 +218,8 @@ impl Evolution {
     pub fn panel_worlds(&self) -> Vec<World> {
         if self.generated_mazes() > 0 {
             let seed = derive(self.cfg.evolve.seed, STREAM_MAZES ^ STREAM_PANEL);
-            (0..PANEL_MAZES).map(|k| crate::maze::generate(derive(seed, k))).collect()
+            let shapes = self.cfg.coevolution.maze_shapes;
+            (0..PANEL_MAZES).map(|k| crate::maze::generate_shaped(derive(seed, k), shapes.varied(k))).collect()
         } else {
             self.layouts.clone()
         }
