@@ -54,8 +54,8 @@ pub fn generate(seed: u64) -> World {
 
 /// Sides of a varied maze: 18 to 48 cells across, 14 to 32 down (world 7 is 24 × 18, the unseen
 /// worlds 36 × 27 and 48 × 32).
-const VARIED_WIDTH: std::ops::RangeInclusive<usize> = 18..=48;
-const VARIED_HEIGHT: std::ops::RangeInclusive<usize> = 14..=32;
+pub const VARIED_WIDTH: std::ops::RangeInclusive<usize> = 18..=48;
+pub const VARIED_HEIGHT: std::ops::RangeInclusive<usize> = 14..=32;
 
 /// The varied maze of `seed`, named `genv-<seed as 16 hex digits>`: a lattice of rooms 2 to 5 cells
 /// wide (room and wall lines as world 7's), as many as fit a size drawn from [`VARIED_WIDTH`] ×

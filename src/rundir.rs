@@ -152,9 +152,10 @@ pub fn load_hall(path: &Path, caps: &crate::config::NetConfig) -> Result<Vec<cra
 /// Refuse to restart a run whose recorded config (`config.toml`, if it got as far as writing it)
 /// is not `cfg` in anything that changes its course.
 fn same_run_config(path: &Path, cfg: &Config) -> Result<()> {
-    let Ok(text) = std::fs::read_to_string(path) else { return Ok(()) };
-    let then: Config =
-        toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: not a ctf-evo config: {e}", path.display()))?;
+    if !path.is_file() {
+        return Ok(());
+    }
+    let then = Config::read_run(path).map_err(|e| anyhow::anyhow!("{}: not a ctf-evo config: {e}", path.display()))?;
     let diffs = checkpoint::run_differences(&then, cfg);
     if !diffs.is_empty() {
         bail!(

@@ -284,7 +284,6 @@ fn paper_and_coevolution_configs_are_checked() {
         ("[coevolution]\ngenerated_mazes = 65\n", "coevolution.generated_mazes = 65 is out of range"),
         ("[coevolution]\nnetwork = \"deep\"\n", "unknown variant `deep`"),
         ("[coevolution]\nmaze_shapes = \"round\"\n", "unknown variant `round`"),
-        ("[coevolution]\nmaze_shapes = \"varied\"\n", "it needs coevolution.generated_mazes > 0"),
         ("[coevolution]\nhidden_rate = 1.5\n", "coevolution.hidden_rate = 1.5 is out of range"),
         (
             "[coevolution]\nnetwork = \"recurrent\"\nvariation = \"mutation\"\n",

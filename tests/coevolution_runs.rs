@@ -111,7 +111,7 @@ fn an_older_run_directory_resumes_as_the_paper_method_only() {
         vec![3, 4]
     );
     let ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
-    assert_eq!(ck["version"], 3);
+    assert_eq!(ck["version"], 4);
     // and it resumes once more from its own checkpoint
     ok(&evolve(&d, &["--generations", "5", "--resume", "--method", "paper", "--champion-games", "4"]));
     assert_eq!(std::fs::read_to_string(d.join("hall.jsonl")).unwrap().lines().count(), 3);
@@ -149,7 +149,38 @@ fn a_version_2_coevolution_run_resumes_with_the_mutation_variation_only() {
     let ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
     assert_eq!(
         (ck["version"].as_u64(), ck["config"]["coevolution"]["variation"].as_str()),
-        (Some(3), Some("mutation"))
+        (Some(4), Some("mutation"))
+    );
+    std::fs::remove_file(cfgfile).ok();
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
+fn a_version_3_run_without_generated_mazes_resumes_as_it_was_made() {
+    // version 3 had no coevolution.maze_shapes, and no generated mazes by default: a run of it, its
+    // config.toml and checkpoint without the keys, resumes with none (the defaults now have eight)
+    let d = tmp("v3");
+    let cfgfile = d.with_extension("toml");
+    std::fs::write(&cfgfile, "[coevolution]\ngenerated_mazes = 0\n").unwrap();
+    ok(&evolve(&d, &["--generations", "2", "--config", cfgfile.to_str().unwrap()]));
+    let path = d.join("checkpoint.json");
+    let mut ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    ck["version"] = 3.into();
+    for k in ["generated_mazes", "maze_shapes"] {
+        ck["config"]["coevolution"].as_object_mut().unwrap().remove(k);
+    }
+    std::fs::write(&path, serde_json::to_string(&ck).unwrap()).unwrap();
+    edit_config(&d, |c| {
+        for k in ["generated_mazes", "maze_shapes"] {
+            c["coevolution"].as_table_mut().unwrap().remove(k);
+        }
+    });
+    ok(&evolve(&d, &["--generations", "3", "--resume"]));
+    let ck: Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+    let c = &ck["config"]["coevolution"];
+    assert_eq!(
+        (ck["version"].as_u64(), c["generated_mazes"].as_u64(), c["maze_shapes"].as_str()),
+        (Some(4), Some(0), Some("world-7"))
     );
     std::fs::remove_file(cfgfile).ok();
     std::fs::remove_dir_all(d).ok();
@@ -233,6 +264,7 @@ fn generated_mazes_give_each_generation_mazes_of_its_own_and_resume_exactly() {
     let mut cfg = small();
     cfg.evolve.mode = ctf_evo::config::Mode::AllInOne;
     cfg.coevolution.generated_mazes = 3;
+    cfg.coevolution.maze_shapes = ctf_evo::config::MazeShapes::World7;
     let names = |e: &Evolution| e.stage_worlds().iter().map(|w| w.name.clone()).collect::<Vec<_>>();
     let mut e = Evolution::new(&cfg.validated().unwrap(), world::training_worlds()).unwrap();
     let first = names(&e);

@@ -51,8 +51,23 @@ impl Common {
         base: Option<&Path>,
         edit: impl FnOnce(&mut Config) -> Result<()>,
     ) -> Result<ValidConfig> {
-        let file = self.config.as_deref().or(base);
+        self.config_from(self.config.as_deref().or(base), false, edit)
+    }
+
+    /// [`CommonArgs::config_over`] a run's own config.toml ([`Config::read_run`]: a run of an older
+    /// version keeps the values it was made with).
+    pub fn config_over_run(&self, own: &Path, edit: impl FnOnce(&mut Config) -> Result<()>) -> Result<ValidConfig> {
+        self.config_from(Some(own), true, edit)
+    }
+
+    fn config_from(
+        &self,
+        file: Option<&Path>,
+        run: bool,
+        edit: impl FnOnce(&mut Config) -> Result<()>,
+    ) -> Result<ValidConfig> {
         let mut cfg = match file {
+            Some(p) if run => Config::read_run(p)?,
             Some(p) => Config::read(p)?,
             None => Config::default(),
         };

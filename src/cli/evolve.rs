@@ -82,7 +82,7 @@ pub fn cmd_evolve(a: EvolveArgs) -> Result<bool> {
     // what the command line gives changes, and the checkpoint refuses what may not
     let own = out.join("config.toml");
     let cfg = if a.resume && a.common.config.is_none() && own.is_file() {
-        a.common.config_over(Some(&own), flags)?
+        a.common.config_over_run(&own, flags)?
     } else {
         cfg
     };

@@ -237,7 +237,8 @@ pub struct CoevolutionConfig {
     /// pair drawing one, in place of `evolve.maze_layouts`; the champion panel then plays in eight
     /// generated mazes of its own. 0: the hand-drawn layouts.
     pub generated_mazes: u32,
-    /// The shapes of the generated mazes (both the training ones and the panel's).
+    /// The shapes of the generated mazes (both the training ones and the panel's); without generated
+    /// mazes it has no effect.
     pub maze_shapes: MazeShapes,
     /// How `champion.json` is chosen.
     pub champion: ChampionRule,
@@ -271,8 +272,8 @@ impl Default for CoevolutionConfig {
             capture_bonus: 1.0,
             saturation_penalty: 0.0,
             approach_bonus: 0.0,
-            generated_mazes: 0,
-            maze_shapes: MazeShapes::World7,
+            generated_mazes: 8,
+            maze_shapes: MazeShapes::Mixed,
             champion: ChampionRule::Panel,
             panel_size: 8,
             panel_pairs: 2,

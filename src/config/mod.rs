@@ -189,6 +189,31 @@ impl Config {
         toml::from_str(&text).map_err(|e| anyhow::anyhow!("{}: {}", path.display(), e.to_string().trim_end()))
     }
 
+    /// Read a run's own config (`config.toml`, as a run writes it: every key), with the keys it lacks
+    /// given the values they had before they existed (a run directory of an older version): no
+    /// generated mazes (`coevolution.generated_mazes` = 0, `maze_shapes` = "world-7"); the others
+    /// have their defaults, which they had then too.
+    pub fn read_run(path: &Path) -> Result<Config> {
+        let mut cfg = Config::read(path)?;
+        let text = std::fs::read_to_string(path)?;
+        let table: toml::Table = toml::from_str(&text)?;
+        cfg.older_defaults(|key| {
+            table.get("coevolution").and_then(|c| c.as_table()).is_some_and(|c| c.contains_key(key))
+        });
+        Ok(cfg)
+    }
+
+    /// The values of the coevolution keys that `has` says a config written by an older version lacks,
+    /// as they were then (see [`Config::read_run`]).
+    pub fn older_defaults(&mut self, has: impl Fn(&str) -> bool) {
+        if !has("generated_mazes") {
+            self.coevolution.generated_mazes = 0;
+        }
+        if !has("maze_shapes") {
+            self.coevolution.maze_shapes = MazeShapes::World7;
+        }
+    }
+
     /// Read and check a TOML config; the error names the file and the key.
     pub fn load(path: &Path) -> Result<ValidConfig> {
         Config::read(path)?.validated().with_context(|| format!("{}: invalid config", path.display()))
@@ -300,11 +325,6 @@ impl Config {
         check("coevolution.saturation_penalty", c.saturation_penalty, 0.0, 100.0)?;
         check("coevolution.approach_bonus", c.approach_bonus, 0.0, 100.0)?;
         check("coevolution.generated_mazes", c.generated_mazes as f64, 0.0, 64.0)?;
-        if c.maze_shapes == MazeShapes::Varied && c.generated_mazes == 0 {
-            bail!(
-                "coevolution.maze_shapes = \"varied\" shapes generated mazes: it needs coevolution.generated_mazes > 0"
-            );
-        }
         check("coevolution.panel_size", c.panel_size as f64, 1.0, 256.0)?;
         check("coevolution.panel_pairs", c.panel_pairs as f64, 1.0, 1000.0)?;
         check("coevolution.finalists", c.finalists as f64, 1.0, 100_000.0)?;

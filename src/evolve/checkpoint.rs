@@ -7,6 +7,8 @@
 //! `method = "paper"` run with an empty hall before its checkpointed generation; it resumes as such, and
 //! a resume with any other method is refused naming the key. Version 3 adds `coevolution.variation`:
 //! a version 2 coevolution run was made with `variation = "mutation"`, and resumes only with it.
+//! Version 4 makes generated training mazes the default (`coevolution.generated_mazes` 8, new key
+//! `maze_shapes`): an older checkpoint's config without these keys had none (0, "world-7").
 
 use super::hall::{self, EntryFile};
 use super::{Best, Evolution};
@@ -48,7 +50,7 @@ struct CheckpointFile {
 pub fn to_json(e: &Evolution) -> Result<String> {
     let f = CheckpointFile {
         format: FORMAT.into(),
-        version: 3,
+        version: 4,
         config: (*e.cfg).clone(),
         generation: e.generation,
         world: e.world,
@@ -108,9 +110,15 @@ fn differences(a: &Config, b: &Config, label: &str) -> Vec<String> {
 /// A run from checkpoint text, checked against the config of the run that resumes it and against the
 /// worlds: every index, length and count. Errors name what is wrong; the caller names the file.
 pub fn from_json(text: &str, cfg: &ValidConfig, worlds: Vec<crate::world::World>) -> Result<Evolution> {
-    let mut f: CheckpointFile = serde_json::from_str(text).map_err(|e| anyhow::anyhow!("corrupt checkpoint: {e}"))?;
-    if f.format != FORMAT || !(1..=3).contains(&f.version) {
-        bail!("not a ctf-evo checkpoint of version 1 to 3 (format {:?}, version {})", f.format, f.version);
+    let value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| anyhow::anyhow!("corrupt checkpoint: {e}"))?;
+    let mut f: CheckpointFile =
+        serde_json::from_value(value.clone()).map_err(|e| anyhow::anyhow!("corrupt checkpoint: {e}"))?;
+    if f.format != FORMAT || !(1..=4).contains(&f.version) {
+        bail!("not a ctf-evo checkpoint of version 1 to 4 (format {:?}, version {})", f.format, f.version);
+    }
+    if f.version <= 3 {
+        f.config.older_defaults(|key| value["config"]["coevolution"].get(key).is_some());
     }
     if f.version == 1 {
         f.config.evolve.method = Method::Paper;
