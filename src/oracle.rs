@@ -191,6 +191,9 @@ pub fn field_words(width: usize, height: usize) -> usize {
 
 /// Wheel commands (left, right), Q12, of robot `i` of `game`, an oracle following `field` (its words
 /// and row stride) toward the goal of the other team, in a game of `p`.
+// kept out of line: inlined into the step's `think`, it slowed the network games' step by 4.5 %
+// (docs/bench-pinned.sh)
+#[inline(never)]
 pub fn steer(p: &StepParams, field: (&[u32], u32), game: &Game, robots: &[Robot], i: usize) -> (i32, i32) {
     let (team_size, clear) = (p.team_size as usize, goal_clearance(p));
     let (field, stride) = (field.0, field.1 as i32);
