@@ -239,15 +239,7 @@ impl Batch {
         // fields no game follows any more are dropped once they outnumber the games' (a Python
         // environment restarts its games for as long as it runs)
         if self.fields.len() > 2 * self.games.len() + 64 {
-            let mut kept = Fields::default();
-            for g in &mut self.games {
-                for c in &mut g.controller {
-                    if *c >= CTRL_ORACLE {
-                        *c = CTRL_ORACLE + kept.push_from(&self.fields, *c - CTRL_ORACLE);
-                    }
-                }
-            }
-            self.fields = kept;
+            self.fields = self.fields.for_games(&mut self.games);
         }
     }
 
@@ -306,10 +298,9 @@ impl Batch {
         let per = self.robots_per_game();
         let mut nets = PackedNets::default();
         let mut remap: std::collections::HashMap<u32, u32> = Default::default();
-        let mut fields = Fields::default();
         let act_start = self.games[range.start].act_offset as usize;
         let act_end = self.games.get(range.end).map_or(self.activations.len(), |g| g.act_offset as usize);
-        let games = self.games[range.clone()]
+        let mut games: Vec<Game> = self.games[range.clone()]
             .iter()
             .map(|g| {
                 let mut g = *g;
@@ -319,14 +310,13 @@ impl Batch {
                             + *remap
                                 .entry(*c - CTRL_NET)
                                 .or_insert_with(|| nets.push_packed(&self.nets, *c - CTRL_NET));
-                    } else if *c >= CTRL_ORACLE {
-                        *c = CTRL_ORACLE + fields.push_from(&self.fields, *c - CTRL_ORACLE);
                     }
                 }
                 g.act_offset -= act_start as u32;
                 g
             })
             .collect();
+        let fields = self.fields.for_games(&mut games);
         Batch {
             params: self.params,
             worlds: self.worlds.clone(),

@@ -20,7 +20,7 @@
 //! defend: it is the ceiling of attack, and the way it loses is a faster capture by the other side.
 
 use crate::fixed::{tables, trig_index, VAL_ONE};
-use crate::layout::{Game, Robot, StepParams, WorldHeader};
+use crate::layout::{Game, Robot, StepParams, WorldHeader, CTRL_ORACLE};
 use std::cmp::Reverse;
 use std::collections::{BinaryHeap, HashMap};
 
@@ -173,6 +173,18 @@ impl Fields {
         self.keys.push(key);
         self.index.insert(key, n);
         n
+    }
+
+    /// The fields `games` follow, and nothing else, their controller codes renumbered to them (a
+    /// sub-batch's fields; a batch's after many restarts).
+    pub fn for_games(&self, games: &mut [Game]) -> Fields {
+        let mut kept = Fields::default();
+        for c in games.iter_mut().flat_map(|g| g.controller.iter_mut()) {
+            if *c >= CTRL_ORACLE {
+                *c = CTRL_ORACLE + kept.push_from(self, *c - CTRL_ORACLE);
+            }
+        }
+        kept
     }
 
     pub fn len(&self) -> usize {
