@@ -1,3 +1,13 @@
+// Mirrors src/net.rs `role_value`: the role input of the robot of rank `rank` in teams of `team_size`,
+// Q12, from -1 (rank 0) to +1 (the last); integer division truncates toward zero as in Rust.
+fn role_value(rank: u32, team_size: u32) -> i32 {
+    if (team_size < 2u) {
+        return 0;
+    }
+    let last = i32(team_size) - 1;
+    return (2 * i32(rank) - last) * VAL_ONE / last;
+}
+
 // Mirrors src/net.rs `eval`: neurons (hidden, then the two outputs) updated in place in index order,
 // each product shifted to Q12 before summing. Returns (left, right, saturated).
 

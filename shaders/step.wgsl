@@ -82,6 +82,7 @@ fn think(@builtin(global_invocation_id) gid: vec3<u32>) {
             for (var j = 0u; j < s; j = j + 1u) {
                 vals[NEURONS_AT + j] = acts[at + j];
             }
+            vals[NEURONS_AT + s] = role_value(i % k, k);
             let out = eval_net(idx);
             for (var j = 0u; j < s; j = j + 1u) {
                 acts[at + j] = vals[NEURONS_AT + j];

@@ -91,14 +91,14 @@ pub const MAX_RAYS: u32 = SECTORS * MAX_RAYS_PER_SECTOR;
 /// Most hidden neurons of a network, and its outputs (the two wheels).
 pub const MAX_HIDDEN: u32 = 256;
 pub const N_OUTPUTS: u32 = 2;
-/// Values a network evaluation works on at most: the inputs (readings and bias), hidden neurons and
-/// outputs (src/net.rs), 409.
-pub const NET_VALUES: u32 = N_INPUTS + MAX_HIDDEN + N_OUTPUTS;
+/// Values a network evaluation works on at most: the inputs (readings and bias), hidden neurons,
+/// outputs and the role input after them (src/net.rs), 410.
+pub const NET_VALUES: u32 = N_INPUTS + MAX_HIDDEN + N_OUTPUTS + 1;
 /// A connection's source index in the shaders' packed connection word `weight << SOURCE_BITS | source`
 /// (src/backend/gpu/pack.rs): every value index must fit.
 pub const SOURCE_BITS: u32 = 9;
 const _: () = assert!(NET_VALUES <= 1 << SOURCE_BITS);
-/// Words of a robot's values in the shaders (the readings two to a word, then one a word), 334, and
+/// Words of a robot's values in the shaders (the readings two to a word, then one a word), 335, and
 /// the word of the first hidden neuron.
 pub const PACKED_VALUES: u32 = NET_VALUES - PACKED_READINGS;
 pub const NEURONS_AT: u32 = N_INPUTS - PACKED_READINGS;
@@ -230,7 +230,7 @@ impl Default for WgslHeader {
 impl WgslHeader {
     /// The declarations, one `const` a line; an error if the bounds break the packed formats.
     pub fn source(&self) -> anyhow::Result<String> {
-        let net_values = N_INPUTS + self.max_hidden + N_OUTPUTS;
+        let net_values = N_INPUTS + self.max_hidden + N_OUTPUTS + 1;
         if self.max_team_size == 0 || net_values > 1 << SOURCE_BITS {
             anyhow::bail!(
                 "a shader header for teams of up to {} and {} hidden neurons: teams of at least 1, and at most {} values a network",

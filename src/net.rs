@@ -3,7 +3,10 @@
 //!
 //! Nodes are numbered `0..151` inputs (`0..150` readings, [`BIAS`] = 150 the bias input, always 1.0),
 //! then `151..151+H` hidden neurons, then the left and right motor outputs. Connections go from any node
-//! to a hidden or output neuron; recurrent and self loops are allowed.
+//! to a hidden or output neuron; recurrent and self loops are allowed. One more source follows the
+//! outputs, the role input ([`Genome::role`], [`role_value`]): a constant per robot that tells teammates
+//! apart. It is numbered after the outputs, not among the inputs, so that the node numbers of every
+//! genome made before it, and the random draws of the operators that pick a node, stay as they were.
 
 use crate::fixed::{ck, squash, VAL_ONE, VAL_SHIFT};
 pub use crate::layout::NetHeader;
@@ -84,7 +87,7 @@ pub enum GenomeError {
     TooManyHidden { hidden: usize, max: u32 },
     #[error("{count} connections, at most {max} allowed")]
     TooManyConnections { count: usize, max: u32 },
-    #[error("connection {index}: unknown source node {from} (the genome has {nodes} nodes)")]
+    #[error("connection {index}: unknown source node {from} (the genome has {nodes} nodes, and the role input {nodes} from version 2 on)")]
     UnknownSource { index: usize, from: u32, nodes: u32 },
     #[error("connection {index}: target node {to} is not a hidden or output neuron ({N_INPUTS}..{nodes})")]
     NotATarget { index: usize, to: u32, nodes: u32 },
@@ -97,7 +100,7 @@ pub enum GenomeError {
     NotAGenome { file: bool, message: String },
     #[error("format is {0:?}, expected {FORMAT:?}")]
     Format(String),
-    #[error("version {0} is not supported (expected 1)")]
+    #[error("version {0} is not supported (expected 1, or 2 with the role input)")]
     Version(u32),
     #[error("{0} inputs, but the sensors give {N_INPUTS} (150 readings and a bias)")]
     Inputs(usize),
@@ -105,9 +108,32 @@ pub enum GenomeError {
     Outputs(usize),
 }
 
+/// The role input's value for the robot of rank `rank` (0-based, within its team) in teams of
+/// `team_size`, Q12: evenly spaced from −1 (rank 0) to +1 (the last), 0 for a robot alone. Teams of
+/// three get −1, 0, 1. Integer division truncates toward zero in Rust and in WGSL alike
+/// (shaders/net.wgsl `role_value`); the products stay below 2^15.
+pub const fn role_value(rank: u32, team_size: u32) -> i32 {
+    if team_size < 2 {
+        return 0;
+    }
+    let last = team_size as i32 - 1;
+    (2 * rank as i32 - last) * VAL_ONE / last
+}
+
 impl Genome {
     pub fn nodes(&self) -> usize {
         N_INPUTS + self.hidden + N_OUTPUTS
+    }
+
+    /// The role input's node: the one after the outputs, a source only. Its number moves with the
+    /// outputs' when hidden neurons are added or removed, as theirs does.
+    pub fn role(&self) -> u32 {
+        self.nodes() as u32
+    }
+
+    /// Whether a connection reads the role input (such a genome is saved as version 2).
+    pub fn uses_role(&self) -> bool {
+        self.connections.iter().any(|c| c.from == self.role())
     }
 
     /// Check the genome against the caps and its own structure.
@@ -121,7 +147,7 @@ impl Genome {
         let nodes = self.nodes() as u32;
         let mut seen = std::collections::HashSet::new();
         for (i, c) in self.connections.iter().enumerate() {
-            if c.from >= nodes {
+            if c.from > nodes {
                 return Err(GenomeError::UnknownSource { index: i, from: c.from, nodes });
             }
             if c.to < N_INPUTS as u32 || c.to >= nodes {
@@ -145,7 +171,8 @@ impl Genome {
     pub fn to_value(&self) -> serde_json::Value {
         let f = GenomeFile {
             format: FORMAT.into(),
-            version: 1,
+            // version 1 readers know no role input; a genome without one is saved as they read it
+            version: if self.uses_role() { 2 } else { 1 },
             inputs: N_INPUTS,
             hidden: self.hidden,
             outputs: N_OUTPUTS,
@@ -175,7 +202,7 @@ impl Genome {
         if f.format != FORMAT {
             return Err(GenomeError::Format(f.format));
         }
-        if f.version != 1 {
+        if f.version != 1 && f.version != 2 {
             return Err(GenomeError::Version(f.version));
         }
         if f.inputs != N_INPUTS {
@@ -193,6 +220,12 @@ impl Genome {
         }
         let g = Genome { hidden: f.hidden, connections };
         g.validate(caps)?;
+        if f.version == 1 {
+            if let Some(i) = g.connections.iter().position(|c| c.from == g.role()) {
+                let (from, nodes) = (g.role(), g.nodes() as u32);
+                return Err(GenomeError::UnknownSource { index: i, from, nodes });
+            }
+        }
         Ok(g)
     }
 
@@ -400,7 +433,7 @@ pub fn sparse_sum(conns: &[PackedConn], vals: &[i32]) -> i32 {
 }
 
 /// Evaluate one network step (docs/DESIGN.md, "Networks"). `vals[..151]` holds this step's inputs, `vals[151..]` the
-/// previous values of the neurons; neurons are updated in place in index order, so a source computed
+/// previous values of the neurons and after them the role input (`vals[151 + hidden + 2]`); neurons are updated in place in index order, so a source computed
 /// earlier in this step gives its new value and any other its previous one. Each product is shifted to
 /// Q12 before summing (see [`MAX_CONNECTIONS`]). Returns the motor commands (Q12, clamped to [-1, 1])
 /// and whether a raw output left [-1, 1].

@@ -285,6 +285,11 @@ fn paper_and_coevolution_configs_are_checked() {
         ("[coevolution]\nnetwork = \"deep\"\n", "unknown variant `deep`"),
         ("[coevolution]\nmaze_shapes = \"round\"\n", "unknown variant `round`"),
         ("[coevolution]\nhidden_rate = 1.5\n", "coevolution.hidden_rate = 1.5 is out of range"),
+        ("[coevolution]\nrole_rate = -0.1\n", "coevolution.role_rate = -0.1 is out of range"),
+        (
+            "[coevolution]\nrole_rate = 0.2\nvariation = \"mutation\"\n",
+            "coevolution.role_rate = 0.2 needs coevolution.variation = \"sector\"",
+        ),
         (
             "[coevolution]\nnetwork = \"recurrent\"\nvariation = \"mutation\"\n",
             "coevolution.network = \"recurrent\" needs coevolution.variation = \"sector\"",

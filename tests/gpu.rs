@@ -345,37 +345,52 @@ fn batches_larger_than_a_binding_are_split_with_the_same_results() {
 }
 
 #[test]
-fn mirrored_hidden_and_recurrent_networks_conform() {
+fn mirrored_hidden_recurrent_and_role_networks_conform() {
     // the coevolution network kinds (src/evolve/mirror.rs): hidden pairs fed by sector filters, with and
-    // without self-connections, built as a run builds them, against kb and each other, every step equal
+    // without self-connections, and with the role input, built as a run builds them, against kb and each
+    // other, every step equal; teams of 3 and 4 (role values in thirds, truncated)
     use ctf_evo::config::{NetConfig, NetworkKind};
     use ctf_evo::evolve::{mirror, mutate};
     let Some(g) = gpu() else { return };
     let caps = NetConfig::default();
-    let net = |kind: NetworkKind, seed: u64| {
+    let net = |kind: NetworkKind, seed: u64, role: bool| {
         let mut rng = Rng::new(seed, 3);
         let mut n = Genome { hidden: 0, connections: Vec::new() };
         for _ in 0..12 {
             mutate::perturb_sectors(&mut n, &mut rng, 0.5, &caps);
             mirror::perturb_hidden(&mut n, &mut rng, 0.8, kind, &caps);
+            if role {
+                mirror::perturb_role(&mut n, &mut rng, 0.8, &caps);
+            }
         }
-        assert!(n.hidden >= 2 && mirror::is_mirrored(&n));
+        assert!(n.hidden >= 2 && mirror::is_mirrored(&n) && n.uses_role() == role);
         Controller::Net(Arc::new(n))
     };
-    let (hidden, recurrent) = (net(NetworkKind::Hidden, 1), net(NetworkKind::Recurrent, 2));
+    let (hidden, recurrent) = (net(NetworkKind::Hidden, 1, false), net(NetworkKind::Recurrent, 2, false));
+    let (role_hidden, role_recurrent) = (net(NetworkKind::Hidden, 3, true), net(NetworkKind::Recurrent, 4, true));
     let worlds = all_worlds();
-    let mut cfg = Config::default();
-    cfg.game.max_steps = 300;
-    let pairs = [(hidden.clone(), Controller::Kb), (Controller::Kb, recurrent.clone()), (recurrent, hidden)];
-    let specs: Vec<GameSpec> = (0..24)
-        .map(|i| {
-            let (red, green) = pairs[i % 3].clone();
-            GameSpec { world: i % worlds.len(), start_seed: 900 + i as u64, red, green }
-        })
-        .collect();
-    let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
-    let end = same_every_step(&g, batch, 300, "mirrored networks");
-    assert!(end.games.iter().any(|x| x.outcome != RUNNING), "some game ends");
+    let pairs = [
+        (hidden.clone(), Controller::Kb),
+        (Controller::Kb, recurrent.clone()),
+        (recurrent, hidden),
+        (role_hidden.clone(), Controller::Kb),
+        (role_recurrent.clone(), role_hidden),
+        (Controller::Idle, role_recurrent),
+    ];
+    for k in [3, 4] {
+        let mut cfg = Config::default();
+        cfg.game.max_steps = 300;
+        cfg.game.team_size = k;
+        let specs: Vec<GameSpec> = (0..24)
+            .map(|i| {
+                let (red, green) = pairs[i % pairs.len()].clone();
+                GameSpec { world: i % worlds.len(), start_seed: 900 + i as u64, red, green }
+            })
+            .collect();
+        let batch = Batch::new(&cfg.validated().unwrap(), &worlds, &specs).unwrap();
+        let end = same_every_step(&g, batch, 300, &format!("mirrored networks, teams of {k}"));
+        assert!(end.games.iter().any(|x| x.outcome != RUNNING), "some game ends");
+    }
 }
 
 #[test]

@@ -40,11 +40,12 @@ fn resume_after_fewer_generations_equals_an_uninterrupted_run() {
 }
 
 #[test]
-fn a_run_with_recurrent_pairs_resumes_identically() {
-    // the networks with hidden state: their genomes in the checkpoint, the run's own config on resume
+fn a_run_with_recurrent_pairs_and_roles_resumes_identically() {
+    // the networks with hidden state and the role input: their genomes in the checkpoint, the run's own
+    // config on resume
     let (a, b) = (tmp("rec-full"), tmp("rec-split"));
     let cfg = a.with_extension("toml");
-    std::fs::write(&cfg, "[coevolution]\nnetwork = \"recurrent\"\nhidden_rate = 0.5\n").unwrap();
+    std::fs::write(&cfg, "[coevolution]\nnetwork = \"recurrent\"\nhidden_rate = 0.5\nrole_rate = 0.3\n").unwrap();
     let with =
         |gens: &'static str| vec!["--generations", gens, "--checkpoint-every", "2", "--config", cfg.to_str().unwrap()];
     ok(&common::evolve_small(&a, &with("6")));
@@ -57,6 +58,9 @@ fn a_run_with_recurrent_pairs_resumes_identically() {
     let hall = std::fs::read_to_string(a.join("hall.jsonl")).unwrap();
     let hidden = |l: &str| serde_json::from_str::<Value>(l).unwrap()["genome"]["hidden"].as_u64().unwrap();
     assert!(hall.lines().any(|l| hidden(l) >= 2), "the run evolved hidden pairs");
+    let checkpoint: Value = serde_json::from_slice(&std::fs::read(a.join("checkpoint.json")).unwrap()).unwrap();
+    let population = checkpoint["population"].as_array().unwrap();
+    assert!(population.iter().any(|g| g["version"] == 2), "the run evolved role connections (genome version 2)");
     for d in [a, b] {
         std::fs::remove_dir_all(d).ok();
     }

@@ -149,8 +149,9 @@ pub(crate) fn config_or_default(c: Option<&Config>) -> ValidConfig {
 }
 
 /// A network genome: 151 inputs (nodes 0–149 the readings, 150 the bias), `hidden` hidden neurons
-/// (nodes 151 …), then the two motor outputs (left, right). Weights are held in Q12 (multiples of
-/// 1/4096, |w| <= 8): what is built or loaded is rounded to that grid, exactly what the engine runs.
+/// (nodes 151 …), then the two motor outputs (left, right), and after them the role input (node
+/// `role`, a source only: −1 … 1 by the robot's rank in its team). Weights are held in Q12 (multiples
+/// of 1/4096, |w| <= 8): what is built or loaded is rounded to that grid, exactly what the engine runs.
 #[pyclass(frozen, module = "ctf_evo")]
 pub struct Genome {
     pub(crate) inner: Arc<CoreGenome>,
@@ -226,6 +227,13 @@ impl Genome {
     #[getter]
     fn hidden(&self) -> usize {
         self.inner.hidden
+    }
+
+    /// The role input's node (151 + hidden + 2): its value is −1 for a team's first robot, +1 for its
+    /// last, evenly spaced between (0 for a robot alone), so one network can drive teammates differently.
+    #[getter]
+    fn role(&self) -> u32 {
+        self.inner.role()
     }
 
     /// (sources, targets, weights) as NumPy arrays; the weights exactly as the engine holds them.

@@ -83,6 +83,17 @@ def test_weights_are_rounded_to_q12():
     np.testing.assert_array_equal(w * ctf_evo.Q_ONE, np.round(np.array([0.3, -1.0 / 3]) * 4096))
 
 
+def test_the_role_input_is_the_node_after_the_outputs():
+    # bias 0.5 and role 0.5 to both motors: with teams of three, rank 0 (role -1) stands still
+    g = Genome.from_arrays(0, np.array([150, 150, 153, 153]), np.array([151, 152, 151, 152]), np.full(4, 0.5))
+    assert g.role == 153
+    assert '"version": 2' in g.to_json()
+    with pytest.raises(ValueError, match="unknown source node 154"):
+        Genome.from_arrays(0, np.array([154]), np.array([151]), np.array([0.5]))
+    two = Genome.from_arrays(2, np.array([155]), np.array([151]), np.array([0.5]))
+    assert two.role == 155
+
+
 @pytest.mark.parametrize(
     "args, message",
     [

@@ -261,6 +261,11 @@ pub struct CoevolutionConfig {
     /// Under a `network` with hidden neurons, the share of offspring whose mutation adds or changes a
     /// hidden pair (src/evolve/mirror.rs) instead of the direct sector-coherent one.
     pub hidden_rate: f64,
+    /// Under `variation = "sector"`, the share of offspring whose one mutation changes the weights from
+    /// the role input (src/net.rs `role_value`: −1 … 1 by rank within the team) to the motors or to a
+    /// hidden pair (src/evolve/mirror.rs `perturb_role`), so that teammates can learn to behave
+    /// differently. 0: no role input, as before.
+    pub role_rate: f64,
 }
 
 impl Default for CoevolutionConfig {
@@ -284,6 +289,7 @@ impl Default for CoevolutionConfig {
             initial_sector_mutations: 10,
             network: NetworkKind::Linear,
             hidden_rate: 0.25,
+            role_rate: 0.0,
         }
     }
 }

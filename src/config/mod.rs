@@ -332,6 +332,14 @@ impl Config {
         check("coevolution.progress_games", c.progress_games as f64, 2.0, 100_000.0)?;
         check("coevolution.initial_sector_mutations", c.initial_sector_mutations as f64, 0.0, 10_000.0)?;
         check("coevolution.hidden_rate", c.hidden_rate, 0.0, 1.0)?;
+        check("coevolution.role_rate", c.role_rate, 0.0, 1.0)?;
+        if c.role_rate > 0.0 && c.variation != Variation::Sector {
+            bail!(
+                "coevolution.role_rate = {} needs coevolution.variation = \"sector\" (the role mutation is one of \
+                 the sector-coherent operators)",
+                c.role_rate
+            );
+        }
         if c.network != NetworkKind::Linear && c.variation != Variation::Sector {
             bail!(
                 "coevolution.network = \"{}\" needs coevolution.variation = \"sector\" (its hidden pairs are made by \

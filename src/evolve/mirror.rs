@@ -20,14 +20,15 @@ use crate::rng::Rng;
 use crate::sense::{CLASSES, SECTORS};
 
 /// The mirror image of node `n` of a genome with `hidden` hidden neurons: reading sector s of a class
-/// ↔ sector 29 − s of it, hidden neuron 2j ↔ 2j + 1, left motor ↔ right motor; the bias is its own.
+/// ↔ sector 29 − s of it, hidden neuron 2j ↔ 2j + 1, left motor ↔ right motor; the bias and the role
+/// input are their own.
 pub fn mirror(n: u32, hidden: usize) -> u32 {
     let n = n as usize;
     let (inputs, outputs) = (CLASSES * SECTORS, N_INPUTS + hidden);
     let m = if n < inputs {
         (n / SECTORS) * SECTORS + (SECTORS - 1 - n % SECTORS)
-    } else if n < N_INPUTS {
-        n // the bias
+    } else if n < N_INPUTS || n >= outputs + N_OUTPUTS {
+        n // the bias, the role input
     } else if n < outputs {
         N_INPUTS + ((n - N_INPUTS) ^ 1)
     } else {
@@ -36,14 +37,19 @@ pub fn mirror(n: u32, hidden: usize) -> u32 {
     m as u32
 }
 
-/// Whether the genome is its own mirror image: an even number of hidden neurons, and every connection's
-/// mirror image present with the same weight.
+/// Whether the genome is its own mirror image: an even number of hidden neurons, every connection's
+/// mirror image present with the same weight, and each connection from the role input present to the
+/// mirror image of its target too (with any weight: [`perturb_role`] makes both the symmetric and the
+/// antisymmetric parts).
 pub fn is_mirrored(g: &Genome) -> bool {
     let m = |n| mirror(n, g.hidden);
+    let role = g.role();
     g.hidden.is_multiple_of(2)
-        && g.connections
-            .iter()
-            .all(|c| g.connections.iter().any(|d| d.from == m(c.from) && d.to == m(c.to) && d.weight == c.weight))
+        && g.connections.iter().all(|c| {
+            g.connections
+                .iter()
+                .any(|d| d.from == m(c.from) && d.to == m(c.to) && (c.from == role || d.weight == c.weight))
+        })
 }
 
 /// Add `dw` (Q12) to `from → to` and to its mirror image ([`add_weight`] each); nothing changes when the
@@ -57,6 +63,27 @@ fn add_mirrored(g: &mut Genome, from: u32, to: u32, dw: i32, caps: &NetConfig) {
     for (f, t) in pair {
         add_weight(g, f, t, dw, caps);
     }
+}
+
+/// A role mutation: N(0, `sigma`) added to the weights from the role input to one mirrored pair of
+/// targets (the motors, or a hidden pair, drawn evenly), to both with the same sign (half the time:
+/// ranks differ in speed, or in how strongly a pair's filter drives them) or with opposite signs (ranks
+/// turn to opposite sides; the team is then its own mirror image with the ranks reversed, as the role
+/// values are). Nothing changes when the cap leaves no room for both connections.
+pub fn perturb_role(g: &mut Genome, rng: &mut Rng, sigma: f64, caps: &NetConfig) {
+    let pairs = g.hidden / 2;
+    let pick = rng.below(pairs as u64 + 1) as usize;
+    let first = (N_INPUTS + if pick == pairs { g.hidden } else { 2 * pick }) as u32;
+    let opposite = rng.below(2) == 1;
+    let dw = draw(rng, sigma);
+    let role = g.role();
+    let missing =
+        [first, first + 1].iter().filter(|&&t| !g.connections.iter().any(|c| c.from == role && c.to == t)).count();
+    if dw == 0 || g.connections.len() + missing > caps.max_connections as usize {
+        return;
+    }
+    add_weight(g, role, first, dw, caps);
+    add_weight(g, role, first + 1, if opposite { -dw } else { dw }, caps);
 }
 
 /// A Q12 weight of N(0, `sigma`).

@@ -351,8 +351,11 @@ impl Evolution {
                 Arc::new(if sector {
                     let mut g = (*self.population[p]).clone();
                     let co = &self.cfg.coevolution;
-                    // drawn only with hidden neurons, so linear runs keep their random streams
-                    if co.network != NetworkKind::Linear && rng.chance(co.hidden_rate) {
+                    // each draw made only where its option is on, so that runs without it keep their
+                    // random streams
+                    if co.role_rate > 0.0 && rng.chance(co.role_rate) {
+                        mirror::perturb_role(&mut g, &mut rng, m.sector_sigma, caps);
+                    } else if co.network != NetworkKind::Linear && rng.chance(co.hidden_rate) {
                         mirror::perturb_hidden(&mut g, &mut rng, m.sector_sigma, co.network, caps);
                     } else {
                         mutate::perturb_sectors(&mut g, &mut rng, m.sector_sigma, caps);

@@ -21,7 +21,7 @@ pub(super) fn lookup_tables() -> Vec<i32> {
 /// elements of four words): the world headers of the cell blocks (`width, height, cell_offset,
 /// stride`), then from [`WorldsAndNets::nets_at`] one element per genome (`first neuron, hidden`), one per
 /// neuron (`first connection, end`, all element indices into this array), and the connections, four to
-/// an element, each as one word `weight << 9 | source` (a source is below 2^9, 409 values at most; a
+/// an element, each as one word `weight << 9 | source` (a source is below 2^9, 410 values at most; a
 /// weight within ±2^15, MAX_WEIGHT 8 in Q12), each neuron's run padded to whole elements with zero
 /// words (a zero weight adds nothing to the sum: `(0 · v) >> 12 = 0`, and the sum of integers does not
 /// depend on the order), then from [`WorldsAndNets::fields_at`] one element per distance field of the

@@ -363,7 +363,7 @@ mod tests {
                         ref other => panic!("{name}: {other:?}"),
                     }
                 };
-                let values = crate::layout::N_INPUTS + header.max_hidden + crate::layout::N_OUTPUTS;
+                let values = crate::layout::N_INPUTS + header.max_hidden + crate::layout::N_OUTPUTS + 1;
                 assert_eq!(len("vals"), values - crate::layout::PACKED_READINGS, "{header:?}");
                 assert_eq!(len("slots"), 2 * header.max_team_size + 1, "{header:?}");
             }

@@ -1,6 +1,6 @@
 //! The step as SPIR-V for Vulkan adapters, compiled here with naga (the compiler inside wgpu) so that
 //! it is valid SPIR-V. naga decorates every array type with `ArrayStride` and every struct member with
-//! `Offset`, also the types of function-scope variables (the step's `array<i32, 334>` of a robot's
+//! `Offset`, also the types of function-scope variables (the step's `array<i32, 335>` of a robot's
 //! values and the like), which SPIR-V 1.4 and later forbid there (the Khronos validation layer's
 //! `VUID-StandaloneSpirv-None-10684`; naga's open issue gfx-rs/wgpu#7696), and NVIDIA's driver has been
 //! seen to crash on in `vkCreateComputePipelines`. [`without_function_layouts`] removes those

@@ -46,7 +46,12 @@ mod tests {
         let mut nets = PackedNets::default();
         // from two connections to the caps (256 hidden neurons, 2048 connections), recurrent loops included
         let sizes = [(0, 2), (2, 20), (4, 50), (16, 300), (64, 1000), (256, 2048), (256, 600), (1, 2048)];
-        let genomes: Vec<Genome> = sizes.iter().map(|&(h, c)| Genome::random(&mut rng, h, c)).collect();
+        let mut genomes: Vec<Genome> = sizes.iter().map(|&(h, c)| Genome::random(&mut rng, h, c)).collect();
+        // the role input (after the outputs) read by each genome with room for one more connection
+        for g in genomes.iter_mut().filter(|g| g.connections.len() < 2048) {
+            let to = (N_INPUTS + g.hidden) as u32;
+            g.connections.push(crate::net::Connection { from: g.role(), to, weight: -3000 });
+        }
         for g in &genomes {
             nets.push(g);
         }
@@ -57,7 +62,7 @@ mod tests {
         let lookup = lookup_tables();
         let squash_table = &tables().squash;
         for (i, g) in genomes.iter().enumerate() {
-            let mut reference = vec![0i32; N_INPUTS + g.hidden + 2];
+            let mut reference = vec![0i32; N_INPUTS + g.hidden + 3];
             let mut shader = [0i32; crate::layout::PACKED_VALUES as usize];
             for step in 0..20 {
                 let readings: Vec<i32> = (0..150).map(|_| rng.below(4097) as i32).collect();
@@ -67,13 +72,16 @@ mod tests {
                     shader[p] = readings[2 * p] | (readings[2 * p + 1] << 16);
                 }
                 shader[N_READINGS as usize - PACKED_READINGS as usize] = 4096;
+                let role = crate::net::role_value(step % 3, 3);
+                reference[N_INPUTS + g.hidden + 2] = role;
+                shader[(N_INPUTS - PACKED_READINGS as usize) + g.hidden + 2] = role;
                 let want = crate::net::eval(&nets, i as u32, &mut reference, squash_table);
                 let got = eval_packed(&words, packed.nets_at(), i as u32, &mut shader, &lookup);
                 assert_eq!(got, want, "genome {i} ({sizes:?}), step {step}", sizes = sizes[i]);
                 let neurons_at = (N_INPUTS as u32 - PACKED_READINGS) as usize;
                 assert_eq!(
                     &shader[neurons_at..neurons_at + g.hidden + 2],
-                    &reference[N_INPUTS..],
+                    &reference[N_INPUTS..N_INPUTS + g.hidden + 2],
                     "genome {i}, step {step}"
                 );
             }
