@@ -100,13 +100,31 @@ fn every_cell_is_the_run_evolve_would_make_and_the_summary_has_them_all() {
     // resuming a finished sweep plays nothing new and gives the same summary
     ok(&sweep(&d, &["--generations", "4", "--resume"]));
     assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
-    // resuming with other axes is refused
+    // resuming with other axes is refused, naming what differs
     let o = sweep(&d, &["--generations", "5", "--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && err.contains("axes.generations = 4 in the directory, 5 now"), "{err}");
+    assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
+    // a manifest written before a config key existed: one whose default has not changed since (the role
+    // input's) resumes; one whose older value differs from today's default (the generated mazes, 0
+    // before they were made the default) is refused naming it, the files left as they were
+    let manifest = d.join("sweep.json");
+    let mut m: serde_json::Value = serde_json::from_slice(&std::fs::read(&manifest).unwrap()).unwrap();
+    m["sweep"]["base"]["coevolution"].as_object_mut().unwrap().remove("role_rate");
+    m["fingerprint"] = "0123456789abcdef".into(); // what that version computed from its own keys
+    std::fs::write(&manifest, serde_json::to_string_pretty(&m).unwrap()).unwrap();
+    ok(&sweep(&d, &["--generations", "4", "--resume"]));
+    assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
+    m["sweep"]["base"]["coevolution"].as_object_mut().unwrap().remove("generated_mazes");
+    let older = serde_json::to_string_pretty(&m).unwrap();
+    std::fs::write(&manifest, &older).unwrap();
+    let o = sweep(&d, &["--generations", "4", "--resume"]);
+    let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        !o.status.success() && String::from_utf8_lossy(&o.stderr).contains("different sweep"),
-        "{}",
-        String::from_utf8_lossy(&o.stderr)
+        !o.status.success() && err.contains("base.coevolution.generated_mazes = 0 in the directory, 8 now"),
+        "{err}"
     );
+    assert_eq!(std::fs::read_to_string(&manifest).unwrap(), older);
     assert_eq!(std::fs::read(d.join("summary.csv")).unwrap(), before);
     std::fs::remove_dir_all(d).ok();
 }

@@ -87,8 +87,9 @@ pub fn run_differences(then: &Config, now: &Config) -> Vec<String> {
     differences(&comparable(then), &comparable(now), "then")
 }
 
-/// The keys whose values differ between two configs, as "key = a (checkpoint) vs b (now)".
-fn differences(a: &Config, b: &Config, label: &str) -> Vec<String> {
+/// The keys whose values differ between two values of one type (configs, sweeps), as
+/// "key = a LABEL, b now", keys dotted (`coevolution.generated_mazes`).
+pub fn differences<T: serde::Serialize>(a: &T, b: &T, label: &str) -> Vec<String> {
     fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
         match v {
             serde_json::Value::Object(m) => m

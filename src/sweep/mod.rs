@@ -102,15 +102,24 @@ impl Sweep {
         Ok(cells)
     }
 
-    /// A fingerprint of the sweep: shards and resumes must agree on it.
-    pub fn fingerprint(&self) -> String {
-        // seeds as a list, so "1..2" and [1, 2] are the same sweep
+    /// The sweep with its seeds as a list, so that "1..2" and [1, 2] are the same sweep.
+    fn normalized(&self) -> Sweep {
         let mut norm = self.clone();
         if let Ok(list) = norm.axes.seeds.list() {
             norm.axes.seeds = Seeds::List(list);
         }
-        let text = serde_json::to_string(&norm).expect("a sweep serializes");
+        norm
+    }
+
+    /// A fingerprint of the sweep: shards and resumes must agree on it.
+    pub fn fingerprint(&self) -> String {
+        let text = serde_json::to_string(&self.normalized()).expect("a sweep serializes");
         format!("{:016x}", crate::fixed::fnv1a(text.as_bytes(), crate::fixed::FNV_OFFSET))
+    }
+
+    /// The axes and config keys in which `self` and `now` differ, as "key = self's LABEL, now's now".
+    pub fn differences(&self, now: &Sweep, label: &str) -> Vec<String> {
+        crate::evolve::checkpoint::differences(&self.normalized(), &now.normalized(), label)
     }
 }
 
@@ -227,8 +236,23 @@ pub fn run(
             bail!("{} already holds a sweep: continue it with --resume, or choose another --out", out.display());
         }
         let old = Manifest::load(&mpath)?;
-        if old.fingerprint != manifest.fingerprint || old.shard != manifest.shard {
-            bail!("{}: holds a different sweep or shard (fingerprint {}, shard {:?}; this one {}, {:?}); the files were left as they are", mpath.display(), old.fingerprint, old.shard, manifest.fingerprint, manifest.shard);
+        if old.shard != manifest.shard {
+            bail!(
+                "{}: holds another shard ({:?}; this one {:?}); the files were left as they are",
+                mpath.display(),
+                old.shard,
+                manifest.shard
+            );
+        }
+        // compared as this version reads both, not by the fingerprint written then, so that a sweep
+        // made before a config key was added still resumes
+        if old.sweep.fingerprint() != manifest.fingerprint {
+            let diffs = old.sweep.differences(sweep, "in the directory");
+            bail!(
+                "{}: holds a different sweep; the files were left as they are. What differs (set the directory's values in the sweep file or flags to continue it):\n  {}",
+                mpath.display(),
+                diffs.join("\n  ")
+            );
         }
     } else if resume {
         bail!("{}: no sweep to resume", mpath.display());

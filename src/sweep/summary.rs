@@ -126,11 +126,16 @@ pub const MANIFEST_FORMAT: &str = "ctf-evo sweep v1";
 impl Manifest {
     pub fn load(path: &Path) -> Result<Manifest> {
         let text = std::fs::read_to_string(path).with_context(|| format!("{}: cannot read", path.display()))?;
-        let m: Manifest = serde_json::from_str(&text)
+        let value: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("{}: not a sweep manifest: {e}", path.display()))?;
+        let mut m: Manifest = serde_json::from_value(value.clone())
             .map_err(|e| anyhow::anyhow!("{}: not a sweep manifest: {e}", path.display()))?;
         if m.format != MANIFEST_FORMAT {
             bail!("{}: format {:?}, expected {MANIFEST_FORMAT:?}", path.display(), m.format);
         }
+        // a manifest written before a key existed holds the sweep as it was then: the keys it lacks take
+        // the values of that time (Config::older_defaults), or the default where it has not changed
+        m.sweep.base.older_defaults(|key| value["sweep"]["base"]["coevolution"].get(key).is_some());
         Ok(m)
     }
 }
@@ -146,13 +151,14 @@ pub fn merge(dirs: &[PathBuf]) -> Result<(Manifest, Vec<SummaryRow>, Vec<String>
     for d in dirs {
         let m = Manifest::load(&d.join("sweep.json"))?;
         if let Some(f) = &first {
-            if f.fingerprint != m.fingerprint {
+            // as this version reads both (Manifest::load), so shards written by different versions of
+            // one sweep merge
+            if f.sweep.fingerprint() != m.sweep.fingerprint() {
                 bail!(
-                    "{}: a different sweep ({}) from {} ({})",
+                    "{}: a different sweep from {}:\n  {}",
                     d.display(),
-                    m.fingerprint,
                     dirs[0].display(),
-                    f.fingerprint
+                    f.sweep.differences(&m.sweep, "there").join("\n  ")
                 );
             }
         }
