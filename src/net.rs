@@ -120,6 +120,23 @@ pub const fn role_value(rank: u32, team_size: u32) -> i32 {
     (2 * rank as i32 - last) * VAL_ONE / last
 }
 
+/// [`role_value`] of rank r in teams of k at `[k][r]`, computed at compile time: the step reads its
+/// robots' roles from here rather than dividing once per robot and step.
+pub const ROLE_VALUES: [[i32; MAX_TEAM]; MAX_TEAM + 1] = {
+    let mut t = [[0; MAX_TEAM]; MAX_TEAM + 1];
+    let mut k = 1;
+    while k <= MAX_TEAM {
+        let mut r = 0;
+        while r < k {
+            t[k][r] = role_value(r as u32, k as u32);
+            r += 1;
+        }
+        k += 1;
+    }
+    t
+};
+const MAX_TEAM: usize = crate::layout::MAX_TEAM_SIZE as usize;
+
 impl Genome {
     pub fn nodes(&self) -> usize {
         N_INPUTS + self.hidden + N_OUTPUTS

@@ -111,7 +111,7 @@ pub fn think<V: I32s>(
             }
             let state = &mut acts[at..at + s];
             vals[N_INPUTS..N_INPUTS + s].copy_from_slice(state);
-            vals[N_INPUTS + s] = net::role_value((i % k) as u32, k as u32);
+            vals[N_INPUTS + s] = net::ROLE_VALUES[k][i % k];
             let (l, r, s_) = if V::N > 1 && sh.lanes.is_some() {
                 lanes::net::eval::<V>(sh.nets, idx, vals, &tables().squash)
             } else {

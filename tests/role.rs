@@ -6,7 +6,7 @@ use ctf_evo::backend::{cpu::CpuBackend, Backend};
 use ctf_evo::config::{Config, NetConfig, NetworkKind};
 use ctf_evo::evolve::{mirror, mutate};
 use ctf_evo::game::{Batch, Controller, GameSpec};
-use ctf_evo::net::{role_value, Connection, Genome, BIAS, N_INPUTS};
+use ctf_evo::net::{role_value, Connection, Genome, BIAS, N_INPUTS, ROLE_VALUES};
 use ctf_evo::rng::Rng;
 use ctf_evo::world;
 use std::sync::Arc;
@@ -23,6 +23,7 @@ fn role_values_run_evenly_from_minus_one_to_one() {
         assert!(v.windows(2).all(|w| w[0] < w[1]), "team of {k}: {v:?}");
         assert!((0..k as usize).all(|r| v[r] == -v[k as usize - 1 - r]), "team of {k}: {v:?}");
         assert_eq!((v[0], v[k as usize - 1]), (-4096, 4096));
+        assert_eq!(&ROLE_VALUES[k as usize][..k as usize], &v[..], "the step's table, teams of {k}");
     }
 }
 
