@@ -28,6 +28,7 @@ pub mod replay;
 pub mod report;
 pub mod result;
 pub mod rng;
+pub mod role;
 pub mod rundir;
 pub mod sense;
 pub mod start;
