@@ -421,8 +421,9 @@ pub fn sparse_sum(conns: &[PackedConn], vals: &[i32]) -> i32 {
     ck::add(ck::add(acc[0], acc[1]), ck::add(acc[2], acc[3]))
 }
 
-/// Evaluate one network step (docs/DESIGN.md, "Networks"). `vals[..151]` holds this step's inputs, `vals[151..]` the
-/// previous values of the neurons and after them the role input (`vals[151 + hidden + 2]`); neurons are updated in place in index order, so a source computed
+/// Evaluate one network step (docs/DESIGN.md, "Networks"). `vals[..151]` holds this step's inputs,
+/// `vals[151..]` the previous values of the neurons and after them the role input
+/// (`vals[151 + hidden + 2]`); neurons are updated in place in index order, so a source computed
 /// earlier in this step gives its new value and any other its previous one. Each product is shifted to
 /// Q12 before summing (see [`MAX_CONNECTIONS`]). Returns the motor commands (Q12, clamped to [-1, 1])
 /// and whether a raw output left [-1, 1].

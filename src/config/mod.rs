@@ -384,3 +384,24 @@ impl Config {
         }
     }
 }
+
+/// The keys whose values differ between two values of one type (configs, sweeps), as
+/// "key = a LABEL, b now", keys dotted (`coevolution.generated_mazes`).
+pub fn differences<T: serde::Serialize>(a: &T, b: &T, label: &str) -> Vec<String> {
+    fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
+        match v {
+            serde_json::Value::Object(m) => m
+                .iter()
+                .for_each(|(k, v)| flat(&if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, v, out)),
+            _ => out.push((prefix.to_string(), v.to_string())),
+        }
+    }
+    let (mut fa, mut fb) = (Vec::new(), Vec::new());
+    flat("", &serde_json::to_value(a).unwrap_or_default(), &mut fa);
+    flat("", &serde_json::to_value(b).unwrap_or_default(), &mut fb);
+    fa.iter()
+        .zip(fb.iter())
+        .filter(|(x, y)| x.1 != y.1)
+        .map(|(x, y)| format!("{} = {} {label}, {} now", x.0, x.1, y.1))
+        .collect()
+}

@@ -84,28 +84,7 @@ fn comparable(c: &Config) -> Config {
 /// The keys whose values differ between a run's config and the config now, beyond where to stop and
 /// how often to checkpoint: empty when `now` continues the run of `then`.
 pub fn run_differences(then: &Config, now: &Config) -> Vec<String> {
-    differences(&comparable(then), &comparable(now), "then")
-}
-
-/// The keys whose values differ between two values of one type (configs, sweeps), as
-/// "key = a LABEL, b now", keys dotted (`coevolution.generated_mazes`).
-pub fn differences<T: serde::Serialize>(a: &T, b: &T, label: &str) -> Vec<String> {
-    fn flat(prefix: &str, v: &serde_json::Value, out: &mut Vec<(String, String)>) {
-        match v {
-            serde_json::Value::Object(m) => m
-                .iter()
-                .for_each(|(k, v)| flat(&if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") }, v, out)),
-            _ => out.push((prefix.to_string(), v.to_string())),
-        }
-    }
-    let (mut fa, mut fb) = (Vec::new(), Vec::new());
-    flat("", &serde_json::to_value(a).unwrap_or_default(), &mut fa);
-    flat("", &serde_json::to_value(b).unwrap_or_default(), &mut fb);
-    fa.iter()
-        .zip(fb.iter())
-        .filter(|(x, y)| x.1 != y.1)
-        .map(|(x, y)| format!("{} = {} {label}, {} now", x.0, x.1, y.1))
-        .collect()
+    crate::config::differences(&comparable(then), &comparable(now), "then")
 }
 
 /// A run from checkpoint text, checked against the config of the run that resumes it and against the
@@ -127,7 +106,7 @@ pub fn from_json(text: &str, cfg: &ValidConfig, worlds: Vec<crate::world::World>
     if f.version <= 2 {
         f.config.coevolution.variation = Variation::Mutation;
     }
-    let diffs = differences(&comparable(&f.config), &comparable(cfg), "in the checkpoint");
+    let diffs = crate::config::differences(&comparable(&f.config), &comparable(cfg), "in the checkpoint");
     if !diffs.is_empty() {
         let old = match f.version {
             1 => "\n  (a run directory of an older version resumes only as method = \"paper\": pass --method paper)",

@@ -55,12 +55,18 @@ pub fn is_mirrored(g: &Genome) -> bool {
 /// Add `dw` (Q12) to `from → to` and to its mirror image ([`add_weight`] each); nothing changes when the
 /// cap leaves no room for both.
 fn add_mirrored(g: &mut Genome, from: u32, to: u32, dw: i32, caps: &NetConfig) {
-    let pair = [(from, to), (mirror(from, g.hidden), mirror(to, g.hidden))];
-    let missing = pair.iter().filter(|&&(f, t)| !g.connections.iter().any(|c| c.from == f && c.to == t)).count();
-    if dw == 0 || g.connections.len() + missing > caps.max_connections as usize {
+    let image = (mirror(from, g.hidden), mirror(to, g.hidden), dw);
+    add_both(g, [(from, to, dw), image], caps);
+}
+
+/// Add each `(from, to, dw)` of the pair ([`add_weight`]), both or, when the first `dw` is 0 or the cap
+/// leaves no room for both connections, neither.
+fn add_both(g: &mut Genome, pair: [(u32, u32, i32); 2], caps: &NetConfig) {
+    let missing = pair.iter().filter(|&&(f, t, _)| !g.connections.iter().any(|c| c.from == f && c.to == t)).count();
+    if pair[0].2 == 0 || g.connections.len() + missing > caps.max_connections as usize {
         return;
     }
-    for (f, t) in pair {
+    for (f, t, dw) in pair {
         add_weight(g, f, t, dw, caps);
     }
 }
@@ -77,13 +83,7 @@ pub fn perturb_role(g: &mut Genome, rng: &mut Rng, sigma: f64, caps: &NetConfig)
     let opposite = rng.below(2) == 1;
     let dw = draw(rng, sigma);
     let role = g.role();
-    let missing =
-        [first, first + 1].iter().filter(|&&t| !g.connections.iter().any(|c| c.from == role && c.to == t)).count();
-    if dw == 0 || g.connections.len() + missing > caps.max_connections as usize {
-        return;
-    }
-    add_weight(g, role, first, dw, caps);
-    add_weight(g, role, first + 1, if opposite { -dw } else { dw }, caps);
+    add_both(g, [(role, first, dw), (role, first + 1, if opposite { -dw } else { dw })], caps);
 }
 
 /// A Q12 weight of N(0, `sigma`).

@@ -119,7 +119,7 @@ impl Sweep {
 
     /// The axes and config keys in which `self` and `now` differ, as "key = self's LABEL, now's now".
     pub fn differences(&self, now: &Sweep, label: &str) -> Vec<String> {
-        crate::evolve::checkpoint::differences(&self.normalized(), &now.normalized(), label)
+        crate::config::differences(&self.normalized(), &now.normalized(), label)
     }
 }
 
